@@ -1,0 +1,165 @@
+//! Smoothing kernels normalised on a 2-D sheet.
+//!
+//! The shell mid-surface is a 2-D manifold, so every kernel here is normalised so that
+//! `∫_{R²} W(|r|, h) dA = 1`. All kernels have compact support of radius
+//! [`Kernel::support_radius`] `= 2h`. Kernels are only evaluated during set-up (the
+//! scheme is Total Lagrangian), so dynamic dispatch costs nothing at run time.
+
+use std::f64::consts::PI;
+use std::fmt::Debug;
+
+/// A radially symmetric smoothing kernel `W(r, h)` on a 2-D sheet.
+pub trait Kernel: Send + Sync + Debug {
+    /// Support radius in units of `h` (the kernel vanishes for `r >= support * h`).
+    fn support(&self) -> f64;
+    /// Kernel value `W(r, h)` [1/m²] at distance `r` [m] with smoothing length `h` [m].
+    fn w(&self, r: f64, h: f64) -> f64;
+    /// Radial derivative `∂W/∂r` [1/m³]; zero at `r = 0` and outside the support.
+    fn dw_dr(&self, r: f64, h: f64) -> f64;
+    /// Support radius `support() * h` [m].
+    fn support_radius(&self, h: f64) -> f64 {
+        self.support() * h
+    }
+}
+
+/// Cubic B-spline (Monaghan & Lattanzio 1985), support `2h`:
+///
+/// `W = σ (1 - 3/2 q² + 3/4 q³)` for `0 <= q < 1`, `W = σ/4 (2 - q)³` for `1 <= q < 2`,
+/// `q = r/h`, `σ = 10 / (7 π h²)`.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct CubicSpline;
+
+impl Kernel for CubicSpline {
+    fn support(&self) -> f64 {
+        2.0
+    }
+    fn w(&self, r: f64, h: f64) -> f64 {
+        let q = r / h;
+        let s = 10.0 / (7.0 * PI * h * h);
+        if q < 1.0 {
+            s * (1.0 - 1.5 * q * q + 0.75 * q * q * q)
+        } else if q < 2.0 {
+            let a = 2.0 - q;
+            s * 0.25 * a * a * a
+        } else {
+            0.0
+        }
+    }
+    fn dw_dr(&self, r: f64, h: f64) -> f64 {
+        let q = r / h;
+        let s = 10.0 / (7.0 * PI * h * h * h);
+        if q < 1.0 {
+            s * (-3.0 * q + 2.25 * q * q)
+        } else if q < 2.0 {
+            let a = 2.0 - q;
+            -s * 0.75 * a * a
+        } else {
+            0.0
+        }
+    }
+}
+
+/// Wendland C2 (Wendland 1995), support `2h`:
+///
+/// `W = σ (1 - q/2)⁴ (1 + 2q)` for `0 <= q < 2`, `q = r/h`, `σ = 7 / (4 π h²)`.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct WendlandC2;
+
+impl Kernel for WendlandC2 {
+    fn support(&self) -> f64 {
+        2.0
+    }
+    fn w(&self, r: f64, h: f64) -> f64 {
+        let q = r / h;
+        if q >= 2.0 {
+            return 0.0;
+        }
+        let a = 1.0 - 0.5 * q;
+        7.0 / (4.0 * PI * h * h) * a * a * a * a * (1.0 + 2.0 * q)
+    }
+    fn dw_dr(&self, r: f64, h: f64) -> f64 {
+        let q = r / h;
+        if q >= 2.0 {
+            return 0.0;
+        }
+        let a = 1.0 - 0.5 * q;
+        // d/dq [(1-q/2)^4 (1+2q)] = -5 q (1-q/2)^3
+        -7.0 / (4.0 * PI * h * h * h) * 5.0 * q * a * a * a
+    }
+}
+
+/// Choice of kernel, as stored in parameter structs and scene files.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash)]
+pub enum KernelKind {
+    /// [`WendlandC2`] (the default: positive Fourier transform, no pairing instability).
+    #[default]
+    WendlandC2,
+    /// [`CubicSpline`].
+    CubicSpline,
+}
+
+impl Kernel for KernelKind {
+    fn support(&self) -> f64 {
+        2.0
+    }
+    fn w(&self, r: f64, h: f64) -> f64 {
+        match self {
+            KernelKind::WendlandC2 => WendlandC2.w(r, h),
+            KernelKind::CubicSpline => CubicSpline.w(r, h),
+        }
+    }
+    fn dw_dr(&self, r: f64, h: f64) -> f64 {
+        match self {
+            KernelKind::WendlandC2 => WendlandC2.dw_dr(r, h),
+            KernelKind::CubicSpline => CubicSpline.dw_dr(r, h),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn radial_integral(k: &dyn Kernel, h: f64) -> f64 {
+        // ∫ W 2πr dr by Simpson's rule
+        let n = 4000;
+        let rmax = k.support_radius(h);
+        let dr = rmax / n as f64;
+        let mut s = 0.0;
+        for i in 0..=n {
+            let r = i as f64 * dr;
+            let c = if i == 0 || i == n {
+                1.0
+            } else if i % 2 == 1 {
+                4.0
+            } else {
+                2.0
+            };
+            s += c * k.w(r, h) * 2.0 * PI * r;
+        }
+        s * dr / 3.0
+    }
+
+    #[test]
+    fn kernels_integrate_to_one() {
+        for k in [KernelKind::WendlandC2, KernelKind::CubicSpline] {
+            for h in [0.01, 0.3, 2.0] {
+                let i = radial_integral(&k, h);
+                assert!((i - 1.0).abs() < 1e-9, "{k:?} h={h}: {i}");
+            }
+        }
+    }
+
+    #[test]
+    fn derivative_matches_finite_difference() {
+        for k in [KernelKind::WendlandC2, KernelKind::CubicSpline] {
+            let h = 0.7;
+            for i in 1..60 {
+                let r = i as f64 * 0.025;
+                let e = 1e-6;
+                let fd = (k.w(r + e, h) - k.w(r - e, h)) / (2.0 * e);
+                assert!((fd - k.dw_dr(r, h)).abs() < 1e-6, "{k:?} r={r}");
+            }
+        }
+    }
+}
