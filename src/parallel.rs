@@ -1,0 +1,61 @@
+//! Explicit parallelism, passed by the caller (in the style of faer).
+//!
+//! Every per-particle loop in the crate is a *gather*: particle `i` reads its neighbours
+//! and writes only its own slot. The serial and the parallel loop therefore perform the
+//! same floating-point operations in the same order per slot, and their results are
+//! bit-identical.
+
+/// How per-particle loops run.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum Parallelism {
+    /// One thread.
+    #[default]
+    Serial,
+    /// Rayon's global thread pool (feature `rayon`).
+    #[cfg(feature = "rayon")]
+    Rayon,
+}
+
+/// Minimum particles per task for the parallel loops.
+#[cfg(feature = "rayon")]
+const CHUNK: usize = 256;
+
+/// Run `f(i, &mut out[i])` for every `i`.
+#[inline]
+pub fn for_each<T, F>(par: Parallelism, out: &mut [T], f: F)
+where
+    T: Send,
+    F: Fn(usize, &mut T) + Sync + Send,
+{
+    match par {
+        Parallelism::Serial => out.iter_mut().enumerate().for_each(|(i, o)| f(i, o)),
+        #[cfg(feature = "rayon")]
+        Parallelism::Rayon => {
+            use rayon::prelude::*;
+            out.par_iter_mut().with_min_len(CHUNK).enumerate().for_each(|(i, o)| f(i, o))
+        }
+    }
+}
+
+/// Run `f(i, &mut a[i], &mut b[i])` for every `i` (`a` and `b` of equal length).
+#[inline]
+pub fn for_each2<T, U, F>(par: Parallelism, a: &mut [T], b: &mut [U], f: F)
+where
+    T: Send,
+    U: Send,
+    F: Fn(usize, &mut T, &mut U) + Sync + Send,
+{
+    debug_assert_eq!(a.len(), b.len());
+    match par {
+        Parallelism::Serial => a.iter_mut().zip(b.iter_mut()).enumerate().for_each(|(i, (x, y))| f(i, x, y)),
+        #[cfg(feature = "rayon")]
+        Parallelism::Rayon => {
+            use rayon::prelude::*;
+            a.par_iter_mut()
+                .zip(b.par_iter_mut())
+                .with_min_len(CHUNK)
+                .enumerate()
+                .for_each(|(i, (x, y))| f(i, x, y))
+        }
+    }
+}

@@ -1,0 +1,496 @@
+//! The simulation: reference data, evolving state, and the explicit step.
+
+use std::ops::ControlFlow;
+
+use nalgebra::{UnitQuaternion, Vector3};
+
+use crate::constraints::ResolvedConstraints;
+use crate::effects::{Effect, StepContext};
+use crate::error::{Result, ShellError};
+use crate::forces::{ForceForm, GeneralisedStress, force_pass, stress_pass};
+use crate::integrator::critical_time_step;
+use crate::kernel::KernelKind;
+use crate::kinematics::ReferenceGeometry;
+use crate::loads::NodalLoad;
+use crate::material::SaintVenantKirchhoff;
+use crate::parallel::{Parallelism, for_each};
+
+/// Numerical parameters of the solver, each with a documented, measured default
+/// (see docs/theory.md and docs/accuracy.md).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SolverParams {
+    /// Smoothing kernel. Default: Wendland C2.
+    pub kernel: KernelKind,
+    /// Smoothing length over particle spacing, `h / dp` [-]. Default 1.3 (support 2.6 dp).
+    pub h_over_dp: f64,
+    /// Gauss points through the thickness (1–5). Default 2.
+    pub gauss_points: usize,
+    /// Discretisation of the divergence. Default [`ForceForm::Symmetric`].
+    pub force_form: ForceForm,
+    /// Rotary-inertia scale `α` [-] (≥ 1): rotary inertia is `α ρ t³/12`. Default 1
+    /// (physical). Values > 1 lift the bending time-step bound at an accuracy cost in
+    /// dynamics; statics are unaffected.
+    pub rotary_inertia_scaling: f64,
+    /// Time step as a fraction of the critical estimate [-]. Default 0.5.
+    pub time_step_safety: f64,
+    /// Largest accepted CSPM condition number. Default 1e3.
+    pub max_condition: f64,
+    /// Mass-proportional damping coefficient `c` [1/s] on translations and rotations.
+    /// Default 0 (off).
+    pub damping: f64,
+    /// How per-particle loops run. Default serial.
+    pub parallelism: Parallelism,
+}
+
+impl Default for SolverParams {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl SolverParams {
+    /// The defaults listed on each field.
+    pub fn new() -> Self {
+        Self {
+            kernel: KernelKind::WendlandC2,
+            h_over_dp: 1.3,
+            gauss_points: 2,
+            force_form: ForceForm::Symmetric,
+            rotary_inertia_scaling: 1.0,
+            time_step_safety: 0.5,
+            max_condition: crate::correction::DEFAULT_MAX_CONDITION,
+            damping: 0.0,
+            parallelism: Parallelism::Serial,
+        }
+    }
+
+    /// Check ranges.
+    pub fn validate(&self) -> Result<()> {
+        let bad = |name, value, reason| Err(ShellError::InvalidParameter { name, value, reason });
+        if !(self.h_over_dp.is_finite() && self.h_over_dp >= 0.8 && self.h_over_dp <= 3.0) {
+            return bad("h_over_dp", self.h_over_dp, "must lie in [0.8, 3]");
+        }
+        if !(1..=5).contains(&self.gauss_points) {
+            return bad("gauss_points", self.gauss_points as f64, "must be 1..=5");
+        }
+        if !(self.rotary_inertia_scaling.is_finite() && self.rotary_inertia_scaling >= 1.0) {
+            return bad("rotary_inertia_scaling", self.rotary_inertia_scaling, "must be finite and >= 1");
+        }
+        if !(self.time_step_safety > 0.0 && self.time_step_safety <= 1.0) {
+            return bad("time_step_safety", self.time_step_safety, "must lie in (0, 1]");
+        }
+        if !(self.max_condition.is_finite() && self.max_condition >= 1.0) {
+            return bad("max_condition", self.max_condition, "must be finite and >= 1");
+        }
+        if !(self.damping.is_finite() && self.damping >= 0.0) {
+            return bad("damping", self.damping, "must be finite and >= 0");
+        }
+        Ok(())
+    }
+}
+
+/// The evolving state: one array per particle field.
+#[derive(Debug, Clone)]
+pub struct State {
+    /// Simulated time [s].
+    pub time: f64,
+    /// Steps taken.
+    pub step: u64,
+    /// Positions `x` [m].
+    pub x: Vec<Vector3<f64>>,
+    /// Velocities [m/s].
+    pub v: Vec<Vector3<f64>>,
+    /// Orientations `R` (unit quaternions), `d = R n0`.
+    pub rotation: Vec<UnitQuaternion<f64>>,
+    /// Directors `d` (unit).
+    pub d: Vec<Vector3<f64>>,
+    /// Angular velocities `ω` [rad/s], perpendicular to `d`.
+    pub omega: Vec<Vector3<f64>>,
+}
+
+/// Scratch arrays rebuilt every step.
+#[derive(Debug, Clone)]
+pub(crate) struct Work {
+    pub stress: Vec<GeneralisedStress>,
+    pub force: Vec<Vector3<f64>>,
+    pub torque: Vec<Vector3<f64>>,
+    pub ready: bool,
+}
+
+/// A shell simulation built by [`crate::builder::SimulationBuilder`].
+#[derive(Debug)]
+pub struct Simulation {
+    pub(crate) geo: ReferenceGeometry,
+    pub(crate) material: SaintVenantKirchhoff,
+    pub(crate) params: SolverParams,
+    pub(crate) rule: &'static [(f64, f64)],
+    pub(crate) state: State,
+    pub(crate) work: Work,
+    pub(crate) loads: Vec<NodalLoad>,
+    pub(crate) constraints: ResolvedConstraints,
+    pub(crate) effects: Vec<Box<dyn Effect>>,
+    pub(crate) inv_mass: Vec<f64>,
+    pub(crate) inv_inertia: Vec<f64>,
+    pub(crate) dt: f64,
+    pub(crate) load_factor: Option<f64>,
+    pub(crate) external_work: f64,
+    pub(crate) external_power: f64,
+    pub(crate) sets: std::collections::BTreeMap<String, crate::geometry::ParticleSet>,
+}
+
+impl Simulation {
+    /// Number of particles.
+    pub fn len(&self) -> usize {
+        self.geo.len()
+    }
+    /// Whether there are no particles (never true for a built simulation).
+    pub fn is_empty(&self) -> bool {
+        self.geo.is_empty()
+    }
+    /// Reference geometry (never changes).
+    pub fn reference(&self) -> &ReferenceGeometry {
+        &self.geo
+    }
+    /// The material.
+    pub fn material(&self) -> &SaintVenantKirchhoff {
+        &self.material
+    }
+    /// Solver parameters in force.
+    pub fn params(&self) -> &SolverParams {
+        &self.params
+    }
+    /// The current state.
+    pub fn state(&self) -> &State {
+        &self.state
+    }
+    /// Simulated time [s].
+    pub fn time(&self) -> f64 {
+        self.state.time
+    }
+    /// Steps taken.
+    pub fn steps(&self) -> u64 {
+        self.state.step
+    }
+    /// Time step in use [s].
+    pub fn time_step(&self) -> f64 {
+        self.dt
+    }
+    /// Named particle sets carried over from the geometry.
+    pub fn set(&self, name: &str) -> Result<&crate::geometry::ParticleSet> {
+        self.sets.get(name).ok_or_else(|| ShellError::NoSuchSet(name.to_string()))
+    }
+    /// Thinnest particle [m].
+    fn min_thickness(&self) -> f64 {
+        self.geo.thickness.iter().cloned().fold(f64::INFINITY, f64::min)
+    }
+    /// Critical time-step estimate `min(Δt_m, Δt_b)` [s] of METHOD.md §7 for the current
+    /// rotary-inertia scaling; the stable limit a user step is checked against.
+    pub fn critical_time_step(&self) -> f64 {
+        critical_time_step(self.geo.h, self.min_thickness(), &self.material, self.rotary_scaling())
+    }
+    /// The rotary-inertia scale `α` currently in force.
+    pub fn rotary_scaling(&self) -> f64 {
+        let i = 0;
+        let phys = self.material.density * self.geo.thickness[i].powi(3) / 12.0 * self.geo.area[i];
+        1.0 / (self.inv_inertia[i] * phys)
+    }
+    /// Set the time step [s]; [`ShellError::TimeStepTooLarge`] above the critical estimate.
+    pub fn set_time_step(&mut self, dt: f64) -> Result<()> {
+        let stable = self.critical_time_step();
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(ShellError::InvalidParameter { name: "time_step", value: dt, reason: "must be finite and > 0" });
+        }
+        if dt > stable {
+            return Err(ShellError::TimeStepTooLarge { requested: dt, stable });
+        }
+        self.dt = dt;
+        Ok(())
+    }
+    /// Set the mass-proportional damping coefficient [1/s].
+    pub fn set_damping(&mut self, c: f64) -> Result<()> {
+        if !(c.is_finite() && c >= 0.0) {
+            return Err(ShellError::InvalidParameter { name: "damping", value: c, reason: "must be finite and >= 0" });
+        }
+        self.params.damping = c;
+        Ok(())
+    }
+    /// Set the rotary-inertia scale `α ≥ 1` (rotary inertia `α ρ t³/12 V0`); the time step
+    /// is reset to `safety ×` the new critical estimate.
+    pub fn set_rotary_scaling(&mut self, alpha: f64) -> Result<()> {
+        if !(alpha.is_finite() && alpha >= 1.0) {
+            return Err(ShellError::InvalidParameter {
+                name: "rotary_inertia_scaling",
+                value: alpha,
+                reason: "must be finite and >= 1",
+            });
+        }
+        let rho = self.material.density;
+        for i in 0..self.len() {
+            let t = self.geo.thickness[i];
+            self.inv_inertia[i] = 1.0 / (alpha * rho * t * t * t / 12.0 * self.geo.area[i]);
+        }
+        self.params.rotary_inertia_scaling = alpha;
+        self.dt = self.params.time_step_safety * self.critical_time_step();
+        Ok(())
+    }
+    /// Override every load's time function by a fixed load factor (quasi-static solves);
+    /// `None` restores the time functions.
+    pub fn set_load_factor(&mut self, factor: Option<f64>) {
+        self.load_factor = factor;
+        self.work.ready = false;
+    }
+    /// Current positions [m].
+    pub fn positions(&self) -> &[Vector3<f64>] {
+        &self.state.x
+    }
+    /// Current velocities [m/s].
+    pub fn velocities(&self) -> &[Vector3<f64>] {
+        &self.state.v
+    }
+    /// Current directors.
+    pub fn directors(&self) -> &[Vector3<f64>] {
+        &self.state.d
+    }
+    /// Displacement `x - X` of particle `i` [m].
+    pub fn displacement(&self, i: usize) -> Result<Vector3<f64>> {
+        if i >= self.len() {
+            return Err(ShellError::NoSuchParticle { what: "probe", particle: i, count: self.len() });
+        }
+        Ok(self.state.x[i] - self.geo.position[i])
+    }
+    /// Generalised stresses of the last force evaluation.
+    pub fn stresses(&self) -> &[GeneralisedStress] {
+        &self.work.stress
+    }
+    /// Total generalised force (internal + external + effects) of the last evaluation:
+    /// forces [N] and torques [N·m].
+    pub fn generalised_forces(&self) -> (&[Vector3<f64>], &[Vector3<f64>]) {
+        (&self.work.force, &self.work.torque)
+    }
+    /// Kinetic energy `Σ ½ m v² + ½ I ω²` [J].
+    pub fn kinetic_energy(&self) -> f64 {
+        let s = &self.state;
+        (0..self.len())
+            .map(|i| 0.5 * (s.v[i].norm_squared() / self.inv_mass[i] + s.omega[i].norm_squared() / self.inv_inertia[i]))
+            .sum()
+    }
+    /// Stored strain energy `Σ V0 Ψ` [J] of the last force evaluation.
+    pub fn strain_energy(&mut self) -> f64 {
+        self.ensure_forces();
+        self.work.stress.iter().map(|s| s.energy).sum()
+    }
+    /// Work done by the external loads since the start [J] (trapezoidal in time).
+    pub fn external_work(&self) -> f64 {
+        self.external_work
+    }
+
+    fn ensure_forces(&mut self) {
+        if !self.work.ready {
+            self.evaluate_forces();
+            self.external_power = self.load_power();
+        }
+    }
+
+    fn load_scale(&self, load: &NodalLoad) -> f64 {
+        match self.load_factor {
+            Some(f) => f,
+            None => load.time_function.at(self.state.time),
+        }
+    }
+
+    fn load_power(&self) -> f64 {
+        self.loads
+            .iter()
+            .map(|l| self.load_scale(l) * l.power(&self.state.v, &self.state.omega))
+            .sum()
+    }
+
+    /// Evaluate all generalised forces at the current state into the work arrays.
+    pub(crate) fn evaluate_forces(&mut self) {
+        let par = self.params.parallelism;
+        let s = &self.state;
+        stress_pass(&self.geo, &self.material, self.rule, &s.x, &s.d, &mut self.work.stress, par);
+        force_pass(&self.geo, self.params.force_form, &self.work.stress, &s.d, &mut self.work.force, &mut self.work.torque, par);
+        for l in &self.loads {
+            let f = match self.load_factor {
+                Some(f) => f,
+                None => l.time_function.at(s.time),
+            };
+            l.accumulate(f, &s.d, &mut self.work.force, &mut self.work.torque);
+        }
+        if !self.effects.is_empty() {
+            let ctx = StepContext {
+                geometry: &self.geo,
+                material: &self.material,
+                x: &s.x,
+                v: &s.v,
+                d: &s.d,
+                omega: &s.omega,
+                stress: &self.work.stress,
+                time: s.time,
+                parallelism: par,
+            };
+            for e in &self.effects {
+                e.accumulate(&ctx, &mut self.work.force, &mut self.work.torque);
+            }
+        }
+        self.work.ready = true;
+    }
+
+    /// `v += h f/m`, `ω += h τ/I` with damping decay, drilling removed, constraints applied.
+    fn kick(&mut self, h: f64) {
+        let decay = (-self.params.damping * h).exp();
+        let s = &mut self.state;
+        let w = &self.work;
+        for i in 0..s.v.len() {
+            s.v[i] = s.v[i] * decay + w.force[i] * (h * self.inv_mass[i]);
+            let om = s.omega[i] * decay + w.torque[i] * (h * self.inv_inertia[i]);
+            s.omega[i] = om - s.d[i] * s.d[i].dot(&om);
+        }
+        self.constraints.apply(s.time, &mut s.v, &mut s.omega);
+    }
+
+    /// `x += Δt v`, `R = exp(Δt ω) R`, `d = R n0`.
+    fn drift(&mut self, dt: f64) {
+        let par = self.params.parallelism;
+        let s = &mut self.state;
+        let v = &s.v;
+        for_each(par, &mut s.x, |i, x| *x += v[i] * dt);
+        let om = &s.omega;
+        for_each(par, &mut s.rotation, |i, q| {
+            *q = UnitQuaternion::from_scaled_axis(om[i] * dt) * *q;
+            q.renormalize_fast();
+        });
+        let (rot, n0) = (&s.rotation, &self.geo.normal);
+        for_each(par, &mut s.d, |i, d| *d = rot[i] * n0[i]);
+    }
+
+    /// One explicit central-difference step of size [`Self::time_step`].
+    ///
+    /// Returns [`ShellError::Diverged`] (and leaves the state as it is) if any position
+    /// became non-finite.
+    pub fn step(&mut self) -> Result<()> {
+        self.ensure_forces();
+        let dt = self.dt;
+        let p0 = self.external_power;
+        self.kick(0.5 * dt);
+        self.drift(dt);
+        self.state.time += dt;
+        self.state.step += 1;
+        self.evaluate_forces();
+        self.kick(0.5 * dt);
+        if !self.loads.is_empty() {
+            self.external_power = self.load_power();
+            self.external_work += 0.5 * dt * (p0 + self.external_power);
+        }
+        self.check_finite()
+    }
+
+    fn check_finite(&self) -> Result<()> {
+        let s = &self.state;
+        let sum: f64 = s.x.iter().map(|x| x.x + x.y + x.z).sum::<f64>() + s.omega.iter().map(|w| w.x + w.y + w.z).sum::<f64>();
+        if sum.is_finite() {
+            return Ok(());
+        }
+        let particle = (0..self.len())
+            .find(|&i| !(s.x[i].iter().all(|c| c.is_finite()) && s.omega[i].iter().all(|c| c.is_finite())))
+            .unwrap_or(0);
+        Err(ShellError::Diverged { step: s.step, time: s.time, particle })
+    }
+
+    /// Take `n` steps.
+    pub fn run_steps(&mut self, n: u64) -> Result<()> {
+        for _ in 0..n {
+            self.step()?;
+        }
+        Ok(())
+    }
+
+    /// Step until the time reaches `t_end` [s] (the last step is not shortened), calling
+    /// `observer` after every step; the observer may stop the run early with
+    /// `ControlFlow::Break(())`.
+    pub fn run_until(&mut self, t_end: f64, mut observer: impl FnMut(&Simulation) -> ControlFlow<()>) -> Result<()> {
+        while self.state.time < t_end - 1e-12 * self.dt {
+            self.step()?;
+            if observer(self).is_break() {
+                break;
+            }
+        }
+        Ok(())
+    }
+
+    /// Step for `duration` [s] of simulated time; see [`Self::run_until`].
+    pub fn run_for(&mut self, duration: f64, observer: impl FnMut(&Simulation) -> ControlFlow<()>) -> Result<()> {
+        let t = self.state.time + duration;
+        self.run_until(t, observer)
+    }
+
+    /// Set the velocity of particle `i` [m/s] (initial conditions); constraints apply at the
+    /// next step.
+    pub fn set_velocity(&mut self, i: usize, v: Vector3<f64>) -> Result<()> {
+        if i >= self.len() {
+            return Err(ShellError::NoSuchParticle { what: "velocity", particle: i, count: self.len() });
+        }
+        if !v.iter().all(|c| c.is_finite()) {
+            return Err(ShellError::NonFinite { particle: i, field: "velocity" });
+        }
+        self.state.v[i] = v;
+        self.work.ready = false;
+        Ok(())
+    }
+
+    /// Move particle `i` to `x` [m] (initial perturbations); forces are re-evaluated.
+    pub fn set_position(&mut self, i: usize, x: Vector3<f64>) -> Result<()> {
+        if i >= self.len() {
+            return Err(ShellError::NoSuchParticle { what: "position", particle: i, count: self.len() });
+        }
+        if !x.iter().all(|c| c.is_finite()) {
+            return Err(ShellError::NonFinite { particle: i, field: "position" });
+        }
+        self.state.x[i] = x;
+        self.work.ready = false;
+        Ok(())
+    }
+
+    /// Rotate particle `i`'s orientation by the rotation vector `theta` [rad] (initial
+    /// perturbations); forces are re-evaluated.
+    pub fn rotate_particle(&mut self, i: usize, theta: Vector3<f64>) -> Result<()> {
+        if i >= self.len() {
+            return Err(ShellError::NoSuchParticle { what: "rotation", particle: i, count: self.len() });
+        }
+        if !theta.iter().all(|c| c.is_finite()) {
+            return Err(ShellError::NonFinite { particle: i, field: "rotation" });
+        }
+        let q = UnitQuaternion::from_scaled_axis(theta) * self.state.rotation[i];
+        self.state.rotation[i] = q;
+        self.state.d[i] = q * self.geo.normal[i];
+        self.work.ready = false;
+        Ok(())
+    }
+
+    /// Zero all velocities and angular velocities.
+    pub fn stop_motion(&mut self) {
+        self.state.v.iter_mut().for_each(|v| *v = Vector3::zeros());
+        self.state.omega.iter_mut().for_each(|w| *w = Vector3::zeros());
+    }
+
+    /// Relative residual of static equilibrium on the free DOFs:
+    /// `sqrt(Σ|f|² + Σ|τ/h|²) / sqrt(Σ|f_ext|² + Σ|τ_ext/h|²)` with `h` the smoothing
+    /// length (torques over a kernel length have the units of force). Returns the
+    /// absolute residual when no load acts.
+    pub fn residual(&mut self) -> f64 {
+        self.ensure_forces();
+        let h = self.geo.h;
+        let mut f = self.work.force.clone();
+        let mut t = self.work.torque.clone();
+        self.constraints.project_forces(&mut f, &mut t);
+        let r2: f64 = f.iter().map(|v| v.norm_squared()).sum::<f64>() + t.iter().map(|v| v.norm_squared()).sum::<f64>() / (h * h);
+        let (mut fe, mut te) = (vec![Vector3::zeros(); self.len()], vec![Vector3::zeros(); self.len()]);
+        for l in &self.loads {
+            l.accumulate(self.load_scale(l), &self.state.d, &mut fe, &mut te);
+        }
+        self.constraints.project_forces(&mut fe, &mut te);
+        let e2: f64 = fe.iter().map(|v| v.norm_squared()).sum::<f64>() + te.iter().map(|v| v.norm_squared()).sum::<f64>() / (h * h);
+        if e2 > 0.0 { (r2 / e2).sqrt() } else { r2.sqrt() }
+    }
+}
