@@ -2,7 +2,7 @@
 
 use nalgebra::{UnitQuaternion, Vector3};
 
-use crate::constraints::{Constraint, ResolvedConstraints};
+use crate::constraints::{Constraint, LinkedTranslation, ResolvedConstraints};
 use crate::effects::{Effect, SetupContext};
 use crate::error::{Result, ShellError};
 use crate::forces::GeneralisedStress;
@@ -45,6 +45,7 @@ pub struct SimulationBuilder {
     material: Option<SaintVenantKirchhoff>,
     params: SolverParams,
     constraints: Vec<Constraint>,
+    links: Vec<LinkedTranslation>,
     loads: Vec<(String, Load)>,
     effects: Vec<Box<dyn Effect>>,
     filter: Option<Box<dyn PairFilter>>,
@@ -95,6 +96,12 @@ impl SimulationBuilder {
     /// Add a constraint.
     pub fn constraint(mut self, c: Constraint) -> Self {
         self.constraints.push(c);
+        self
+    }
+    /// Tie the translations of a set of particles along a direction together (the set
+    /// moves as one along it), e.g. a plate edge that may move in-plane but stays straight.
+    pub fn linked_translation(mut self, l: LinkedTranslation) -> Self {
+        self.links.push(l);
         self
     }
     /// Add a load.
@@ -163,7 +170,9 @@ impl SimulationBuilder {
             &kernel,
             filter,
         )?;
-        let constraints = ResolvedConstraints::resolve(&self.constraints, &geo.position)?;
+        let rho = material.density;
+        let mass: Vec<f64> = (0..n).map(|i| rho * geo.thickness[i] * geo.area[i]).collect();
+        let constraints = ResolvedConstraints::resolve_with_links(&self.constraints, &self.links, &geo.position, &mass)?;
         let mut loads = Vec::with_capacity(self.loads.len());
         for (name, l) in self.loads {
             loads.push(resolve_load(name, l, &geo, &material)?);
@@ -173,9 +182,8 @@ impl SimulationBuilder {
         for e in effects.iter_mut() {
             e.init(&ctx)?;
         }
-        let rho = material.density;
         let alpha = self.params.rotary_inertia_scaling;
-        let inv_mass = (0..n).map(|i| 1.0 / (rho * geo.thickness[i] * geo.area[i])).collect();
+        let inv_mass = mass.iter().map(|m| 1.0 / m).collect();
         let inv_inertia = (0..n)
             .map(|i| 1.0 / (alpha * rho * geo.thickness[i].powi(3) / 12.0 * geo.area[i]))
             .collect();

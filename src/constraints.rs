@@ -7,6 +7,14 @@
 //! constrained components of the velocity and angular velocity are held at zero (or at a
 //! prescribed value) and never accumulate acceleration. Several constraints on one
 //! particle combine: their fixed directions are merged into one orthonormal set.
+//!
+//! Rotations: the admissible angular velocities of a particle are those perpendicular to
+//! its current director `d` (no drilling) *and* to every fixed rotation axis `c_k`. They
+//! are obtained by projecting out an orthonormal basis of `span{d, c_1, ...}` built
+//! afresh each step (Gram–Schmidt, `d` first). Projecting out `d` and the `c_k` one after
+//! the other would not do: once the director has tilted, `I - c cᵀ` puts back a
+//! component along `d`, and the constraint reaction then leaks into the free DOFs (a
+//! hard simply supported plate then never reaches equilibrium).
 
 use nalgebra::{Matrix3, Vector3};
 
@@ -143,6 +151,18 @@ impl Constraint {
     }
 }
 
+/// A linked DOF: the translations of a set of particles along `direction` are tied
+/// together so the set moves as one along it (e.g. the edge of a plate that may move
+/// in-plane but must stay straight). The common velocity is the mass-weighted mean; the
+/// residual of the group is the sum of its forces along `direction`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LinkedTranslation {
+    /// Particles moving together.
+    pub particles: Vec<usize>,
+    /// Global direction (normalised internally).
+    pub direction: Vector3<f64>,
+}
+
 /// Constraints resolved per particle: projectors onto the free DOFs.
 #[derive(Debug, Clone, Default)]
 pub struct ResolvedConstraints {
@@ -150,10 +170,14 @@ pub struct ResolvedConstraints {
     pub particle: Vec<u32>,
     /// Projector onto the free translations, `I - Σ c cᵀ`.
     pub free_translation: Vec<Matrix3<f64>>,
-    /// Projector onto the free rotations.
-    pub free_rotation: Vec<Matrix3<f64>>,
+    /// Fixed rotation axes (orthonormal), `rotation_count[k]` of them are used.
+    pub rotation_axes: Vec<[Vector3<f64>; 3]>,
+    /// Number of fixed rotation axes per constrained particle.
+    pub rotation_count: Vec<u8>,
     /// Prescribed motions: (particle, direction, speed, rotational, time function).
     pub prescribed: Vec<(u32, Vector3<f64>, f64, bool, TimeFunction)>,
+    /// Linked translations: (particles, unit direction, mass fractions `m_i / Σ m`).
+    pub linked: Vec<(Vec<u32>, Vector3<f64>, Vec<f64>)>,
 }
 
 fn merge(dirs: &mut Vec<Vector3<f64>>, c: Vector3<f64>) {
@@ -169,6 +193,17 @@ fn merge(dirs: &mut Vec<Vector3<f64>>, c: Vector3<f64>) {
 impl ResolvedConstraints {
     /// Resolve constraints against `n` particles with reference positions `x0`.
     pub fn resolve(constraints: &[Constraint], x0: &[Vector3<f64>]) -> Result<Self> {
+        Self::resolve_with_links(constraints, &[], x0, &vec![1.0; x0.len()])
+    }
+
+    /// Resolve constraints and linked translations; `mass` [kg] weights the common
+    /// velocity of a linked set (momentum is kept).
+    pub fn resolve_with_links(
+        constraints: &[Constraint],
+        links: &[LinkedTranslation],
+        x0: &[Vector3<f64>],
+        mass: &[f64],
+    ) -> Result<Self> {
         let n = x0.len();
         let mut trans: Vec<Vec<Vector3<f64>>> = vec![Vec::new(); n];
         let mut rot: Vec<Vec<Vector3<f64>>> = vec![Vec::new(); n];
@@ -230,6 +265,33 @@ impl ResolvedConstraints {
                 }
             }
         }
+        for l in links {
+            let dir = l.direction.normalize();
+            if !dir.iter().all(|v| v.is_finite()) {
+                return Err(ShellError::InvalidParameter {
+                    name: "linked direction",
+                    value: f64::NAN,
+                    reason: "must be finite and non-zero",
+                });
+            }
+            let mut ids = Vec::with_capacity(l.particles.len());
+            for &i in &l.particles {
+                if i >= n {
+                    return Err(ShellError::NoSuchParticle { what: "linked translation", particle: i, count: n });
+                }
+                ids.push(i as u32);
+            }
+            if ids.is_empty() {
+                return Err(ShellError::InvalidParameter {
+                    name: "linked translation",
+                    value: 0.0,
+                    reason: "needs at least one particle",
+                });
+            }
+            let total: f64 = ids.iter().map(|&i| mass[i as usize]).sum();
+            let w = ids.iter().map(|&i| mass[i as usize] / total).collect();
+            out.linked.push((ids, dir, w));
+        }
         for i in 0..n {
             if touched[i] {
                 let proj = |dirs: &[Vector3<f64>]| {
@@ -237,19 +299,64 @@ impl ResolvedConstraints {
                 };
                 out.particle.push(i as u32);
                 out.free_translation.push(proj(&trans[i]));
-                out.free_rotation.push(proj(&rot[i]));
+                let mut axes = [Vector3::zeros(); 3];
+                for (k, a) in rot[i].iter().enumerate() {
+                    axes[k] = *a;
+                }
+                out.rotation_axes.push(axes);
+                out.rotation_count.push(rot[i].len() as u8);
             }
         }
         Ok(out)
     }
 
+    /// Project an angular velocity (or torque) `w` of constrained particle number `k`
+    /// (director `d`) onto the admissible rotations: perpendicular to `d` and to every
+    /// fixed axis.
+    #[inline]
+    pub fn project_rotation(&self, k: usize, d: &Vector3<f64>, w: Vector3<f64>) -> Vector3<f64> {
+        let n = self.rotation_count[k] as usize;
+        if n == 0 {
+            return w;
+        }
+        let mut basis = [*d, Vector3::zeros(), Vector3::zeros()];
+        let mut m = 1;
+        for c in &self.rotation_axes[k][..n] {
+            let mut b = *c;
+            for e in &basis[..m] {
+                b -= e * e.dot(&b);
+            }
+            let len = b.norm();
+            if len > 1e-9 && m < 3 {
+                basis[m] = b / len;
+                m += 1;
+            }
+        }
+        if m == 3 {
+            return Vector3::zeros();
+        }
+        let mut out = w;
+        for e in &basis[..m] {
+            out -= e * e.dot(&out);
+        }
+        out
+    }
+
     /// Project velocities and angular velocities onto the free DOFs, then add the
-    /// prescribed motions at time `t`.
-    pub fn apply(&self, t: f64, v: &mut [Vector3<f64>], omega: &mut [Vector3<f64>]) {
+    /// prescribed motions at time `t`; `d` are the current directors.
+    pub fn apply(&self, t: f64, v: &mut [Vector3<f64>], omega: &mut [Vector3<f64>], d: &[Vector3<f64>]) {
         for (k, &p) in self.particle.iter().enumerate() {
             let i = p as usize;
             v[i] = self.free_translation[k] * v[i];
-            omega[i] = self.free_rotation[k] * omega[i];
+            omega[i] = self.project_rotation(k, &d[i], omega[i]);
+        }
+        for (ids, dir, w) in &self.linked {
+            // members share the momentum-weighted mean velocity along dir
+            let mean = ids.iter().zip(w).map(|(&i, w)| w * v[i as usize].dot(dir)).sum::<f64>();
+            for &i in ids {
+                let vi = &mut v[i as usize];
+                *vi += dir * (mean - vi.dot(dir));
+            }
         }
         for (p, dir, speed, rotational, tf) in &self.prescribed {
             let i = *p as usize;
@@ -262,12 +369,21 @@ impl ResolvedConstraints {
         }
     }
 
-    /// Project generalised forces onto the free DOFs (for residuals).
-    pub fn project_forces(&self, f: &mut [Vector3<f64>], tq: &mut [Vector3<f64>]) {
+    /// Project generalised forces onto the free DOFs (for residuals); `d` are the
+    /// current directors.
+    pub fn project_forces(&self, f: &mut [Vector3<f64>], tq: &mut [Vector3<f64>], d: &[Vector3<f64>]) {
         for (k, &p) in self.particle.iter().enumerate() {
             let i = p as usize;
             f[i] = self.free_translation[k] * f[i];
-            tq[i] = self.free_rotation[k] * tq[i];
+            tq[i] = self.project_rotation(k, &d[i], tq[i]);
+        }
+        for (ids, dir, w) in &self.linked {
+            // the group's net force along dir, shared out by mass: zero at equilibrium
+            let total = ids.iter().map(|&i| f[i as usize].dot(dir)).sum::<f64>();
+            for (&i, w) in ids.iter().zip(w) {
+                let fi = &mut f[i as usize];
+                *fi += dir * (total * w - fi.dot(dir));
+            }
         }
     }
 }

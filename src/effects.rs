@@ -130,3 +130,83 @@ impl Effect for ArtificialViscosity {
         });
     }
 }
+
+/// Hourglass control: a penalty on the part of the relative position of two neighbours
+/// that the particles' own deformation gradients do not explain (after Ganzenmüller 2015,
+/// here on the full vector so that transverse checkerboard modes of a flat sheet are
+/// controlled too).
+///
+/// For a pair with reference offset `ΔX_ij = X_j - X_i` and current `x_ij = x_j - x_i`,
+/// `δ_ij = ½ (F_i + F_j) ΔX_ij - x_ij` (with `F = F_m` the mid-surface deformation
+/// gradient) vanishes for every linear field and, because of the average, for every
+/// quadratic one too, so smooth deformations are barely stiffened; zero-energy
+/// (odd–even) modes of the nodal gradient, to which `∇` is blind, are not.
+///
+/// The penalty is split along the pair's mean director `n̄ = (d_i + d_j)/|d_i + d_j|`:
+/// the tangential part is weighted by the membrane stiffness `E t`, the transverse part
+/// by the bending stiffness scale `E t³/h²`, so that each competes with the physics it
+/// can pollute (a transverse penalty at membrane strength would stiffen bending by tens
+/// of per cent):
+/// `f_i = -c_hg Σ_j V0_i V0_j W(|ΔX_ij|)/|ΔX_ij|² E t̄ (δ_t + (t̄/h)² δ_n)`.
+/// Pairwise antisymmetric (momentum conserving) and zero for rigid motions.
+#[derive(Debug, Clone)]
+pub struct HourglassControl {
+    /// Dimensionless coefficient `c_hg` [-].
+    pub coefficient: f64,
+    coef: Vec<[f64; 2]>,
+}
+
+impl HourglassControl {
+    /// A penalty of strength `c_hg` (finite, ≥ 0; see docs/theory.md for the measured choice).
+    pub fn new(coefficient: f64) -> Result<Self> {
+        if !(coefficient.is_finite() && coefficient >= 0.0) {
+            return Err(ShellError::InvalidParameter {
+                name: "hourglass coefficient",
+                value: coefficient,
+                reason: "must be finite and >= 0",
+            });
+        }
+        Ok(Self { coefficient, coef: Vec::new() })
+    }
+}
+
+impl Effect for HourglassControl {
+    fn name(&self) -> &str {
+        "hourglass_control"
+    }
+    fn init(&mut self, ctx: &SetupContext<'_>) -> Result<()> {
+        let g = ctx.geometry;
+        let nb = &g.neighbours;
+        let e = ctx.material.youngs_modulus;
+        let c = self.coefficient;
+        self.coef = (0..g.len())
+            .flat_map(|i| nb.range(i).map(move |p| (i, p)))
+            .map(|(i, p)| {
+                let j = nb.index[p] as usize;
+                let t = 0.5 * (g.thickness[i] + g.thickness[j]);
+                let r = nb.distance[p];
+                let k = c * e * t * g.area[i] * g.area[j] * ctx.kernel.w(r, g.h) / (r * r);
+                [k, k * (t / g.h) * (t / g.h)]
+            })
+            .collect();
+        Ok(())
+    }
+    fn accumulate(&self, ctx: &StepContext<'_>, force: &mut [Vector3<f64>], _torque: &mut [Vector3<f64>]) {
+        let g = ctx.geometry;
+        let nb = &g.neighbours;
+        for_each(ctx.parallelism, force, |i, f| {
+            let fi = ctx.stress[i].fm;
+            let mut acc = Vector3::zeros();
+            for p in nb.range(i) {
+                let j = nb.index[p] as usize;
+                let dx0 = g.position[j] - g.position[i];
+                let delta = (fi + ctx.stress[j].fm) * dx0 * 0.5 - (ctx.x[j] - ctx.x[i]);
+                let nbar = (ctx.d[i] + ctx.d[j]).normalize();
+                let dn = nbar * nbar.dot(&delta);
+                let [kt, kn] = self.coef[p];
+                acc -= (delta - dn) * kt + dn * kn;
+            }
+            *f += acc;
+        });
+    }
+}

@@ -52,6 +52,8 @@ pub struct GeneralisedStress {
     pub n: Matrix3<f64>,
     /// Moment resultant `M̂ = ∫ z P dz` [N].
     pub m: Matrix3<f64>,
+    /// Mid-surface deformation gradient `F_m = [A | d] G0⁻¹` (global → global) [-].
+    pub fm: Matrix3<f64>,
 }
 
 impl Default for GeneralisedStress {
@@ -63,6 +65,7 @@ impl Default for GeneralisedStress {
             energy: 0.0,
             n: Matrix3::zeros(),
             m: Matrix3::zeros(),
+            fm: Matrix3::identity(),
         }
     }
 }
@@ -93,7 +96,10 @@ pub fn stress_pass(
             pa -= m12 * k12.transpose();
             s -= m12 * k3.transpose();
         }
-        *o = GeneralisedStress { pa, pd: m12, s, energy: r.energy * geo.area[i], n: r.n, m: r.m };
+        // F_m (global → global) = F̂_m Q0ᵀ
+        let q0 = nalgebra::Matrix3::from_columns(&[geo.e1[i], geo.e2[i], geo.normal[i]]);
+        let fm_global = fm * q0.transpose();
+        *o = GeneralisedStress { pa, pd: m12, s, energy: r.energy * geo.area[i], n: r.n, m: r.m, fm: fm_global };
     });
 }
 

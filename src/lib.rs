@@ -20,6 +20,7 @@ pub mod integrator;
 pub mod simulation;
 pub mod builder;
 pub mod quasistatic;
+pub mod cases;
 pub mod io;
 
 pub use error::{Result, ShellError};
@@ -27,8 +28,8 @@ pub use error::{Result, ShellError};
 /// The names most programs need.
 pub mod prelude {
     pub use crate::builder::SimulationBuilder;
-    pub use crate::constraints::{Constraint, ConstraintFrame, Dofs, PrescribedMotion};
-    pub use crate::effects::{ArtificialViscosity, Effect};
+    pub use crate::constraints::{Constraint, ConstraintFrame, Dofs, LinkedTranslation, PrescribedMotion};
+    pub use crate::effects::{ArtificialViscosity, Effect, HourglassControl};
     pub use crate::error::{Result, ShellError};
     pub use crate::forces::ForceForm;
     pub use crate::geometry::{ParticleCloud, ParticleSet};

@@ -273,7 +273,7 @@ impl Fire {
                     st.omega[i] = w - st.d[i] * st.d[i].dot(&w);
                 }
                 let time = st.time;
-                sim.constraints.apply(time, &mut st.v, &mut st.omega);
+                sim.constraints.apply(time, &mut st.v, &mut st.omega, &st.d);
             }
             self.positive_steps += 1;
             if self.positive_steps > Self::N_MIN {

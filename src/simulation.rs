@@ -347,7 +347,7 @@ impl Simulation {
             let om = s.omega[i] * decay + w.torque[i] * (h * self.inv_inertia[i]);
             s.omega[i] = om - s.d[i] * s.d[i].dot(&om);
         }
-        self.constraints.apply(s.time, &mut s.v, &mut s.omega);
+        self.constraints.apply(s.time, &mut s.v, &mut s.omega, &s.d);
     }
 
     /// `x += Δt v`, `R = exp(Δt ω) R`, `d = R n0`.
@@ -483,13 +483,13 @@ impl Simulation {
         let h = self.geo.h;
         let mut f = self.work.force.clone();
         let mut t = self.work.torque.clone();
-        self.constraints.project_forces(&mut f, &mut t);
+        self.constraints.project_forces(&mut f, &mut t, &self.state.d);
         let r2: f64 = f.iter().map(|v| v.norm_squared()).sum::<f64>() + t.iter().map(|v| v.norm_squared()).sum::<f64>() / (h * h);
         let (mut fe, mut te) = (vec![Vector3::zeros(); self.len()], vec![Vector3::zeros(); self.len()]);
         for l in &self.loads {
             l.accumulate(self.load_scale(l), &self.state.d, &mut fe, &mut te);
         }
-        self.constraints.project_forces(&mut fe, &mut te);
+        self.constraints.project_forces(&mut fe, &mut te, &self.state.d);
         let e2: f64 = fe.iter().map(|v| v.norm_squared()).sum::<f64>() + te.iter().map(|v| v.norm_squared()).sum::<f64>() / (h * h);
         if e2 > 0.0 { (r2 / e2).sqrt() } else { r2.sqrt() }
     }

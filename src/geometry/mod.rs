@@ -17,6 +17,20 @@ use nalgebra::Vector3;
 
 use crate::error::{Result, ShellError};
 
+pub mod annulus;
+pub mod cylinder;
+pub mod mesh;
+pub mod sphere;
+pub mod twisted;
+
+pub use annulus::{annulus, annulus_uniform};
+pub use cylinder::{cylinder, cylindrical_panel, cylindrical_panel_with_spacing};
+#[cfg(feature = "obj")]
+pub use mesh::read_obj;
+pub use mesh::from_triangles;
+pub use sphere::{spherical_sector_uniform, spherical_zone, spherical_zone_uniform};
+pub use twisted::{twisted_strip, twisted_strip_with_spacing};
+
 /// A named set of particles, e.g. an edge, with optional tributary lengths.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct ParticleSet {
