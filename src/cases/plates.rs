@@ -116,7 +116,7 @@ pub fn cccc_uniform(opts: &CaseOptions) -> Result<Vec<Measurement>> {
 pub fn large_deflection(opts: &CaseOptions) -> Result<Vec<Measurement>> {
     let (a, t, e, nu): (f64, f64, f64, f64) = (10.0, 1.0, 1.0e6, 0.3);
     let q = 100.0 * e * t.powi(4) / a.powi(4);
-    let plate = Plate { a, t, nu, e, intervals: 20, support: Support::SimpleStraight, pressure: q };
+    let plate = Plate { a, t, nu, e, intervals: 40, support: Support::SimpleStraight, pressure: q };
     let levels = [0.25, 0.5, 0.75, 1.0];
     let (res, n) = run_plate(&plate, opts, &levels)?;
     let (steps, wall) = res.iter().fold((0, 0.0), |acc, r| (acc.0 + r.2, acc.1 + r.3));

@@ -1,0 +1,130 @@
+//! Property tests: kernel normalisation and support, CSPM linear consistency on regular,
+//! jittered and edge-truncated particle sets, objectivity of the strain measures.
+
+use nalgebra::{Rotation3, Vector2, Vector3};
+use proptest::prelude::*;
+use shellsph::geometry::rectangle;
+use shellsph::kernel::{Kernel, KernelKind};
+use shellsph::kinematics::{ReferenceGeometry, ReferenceInput};
+use shellsph::neighbours::AllPairs;
+use shellsph::prelude::*;
+
+fn kernel_strategy() -> impl Strategy<Value = KernelKind> {
+    prop_oneof![Just(KernelKind::WendlandC2), Just(KernelKind::CubicSpline)]
+}
+
+fn geometry(cloud: &ParticleCloud, h_over_dp: f64, kernel: KernelKind) -> ReferenceGeometry {
+    let t = vec![0.01; cloud.len()];
+    ReferenceGeometry::new(
+        &ReferenceInput {
+            positions: &cloud.positions,
+            normals: &cloud.normals,
+            areas: &cloud.areas,
+            thickness: &t,
+            h: h_over_dp * cloud.spacing,
+            max_condition: 1e4,
+        },
+        &kernel,
+        &AllPairs,
+    )
+    .expect("valid particle set")
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+
+    /// Σ_j W(|x_j - x_i|) dp² = 1 on a fine lattice (any offset of the point), to the
+    /// lattice-quadrature error of a smooth kernel.
+    #[test]
+    fn kernel_is_normalised_on_a_lattice(kernel in kernel_strategy(), hdp in 2.0f64..4.0, ox in 0.0f64..1.0, oy in 0.0f64..1.0) {
+        let dp = 1.0;
+        let h = hdp * dp;
+        let n = 9;
+        let mut s = 0.0;
+        for i in -n..=n {
+            for j in -n..=n {
+                let r = ((i as f64 - ox).powi(2) + (j as f64 - oy).powi(2)).sqrt() * dp;
+                s += kernel.w(r, h) * dp * dp;
+            }
+        }
+        prop_assert!((s - 1.0).abs() < 1e-3, "sum {}", s);
+    }
+
+    /// Compact support, positivity, monotone decay.
+    #[test]
+    fn kernel_support_and_sign(kernel in kernel_strategy(), h in 0.01f64..10.0, q in 0.0f64..3.0) {
+        let r = q * h;
+        let w = kernel.w(r, h);
+        prop_assert!(w >= 0.0);
+        prop_assert!(kernel.dw_dr(r, h) <= 0.0);
+        if q >= 2.0 {
+            prop_assert_eq!(w, 0.0);
+            prop_assert_eq!(kernel.dw_dr(r, h), 0.0);
+        }
+        prop_assert!(kernel.w(r, h) >= kernel.w(r + 0.01 * h, h));
+    }
+
+    /// The corrected gradient reproduces every linear field to round-off, on regular,
+    /// jittered and edge-truncated (every particle of a small plate, corners included) sets.
+    #[test]
+    fn cspm_reproduces_linear_fields(
+        kernel in kernel_strategy(),
+        hdp in 1.1f64..2.0,
+        jitter in 0.0f64..0.3,
+        seed in 0u64..1000,
+        a in prop::array::uniform3(-5.0f64..5.0),
+        c in -3.0f64..3.0,
+    ) {
+        let mut cloud = rectangle(1.0, 0.7, 10, 7).unwrap();
+        cloud.jitter(jitter, seed);
+        let geo = geometry(&cloud, hdp, kernel);
+        let a = Vector3::from(a);
+        let f = |x: &Vector3<f64>| a.dot(x) + c;
+        let nb = &geo.neighbours;
+        for i in 0..geo.len() {
+            let mut g = Vector2::zeros();
+            for p in nb.range(i) {
+                let j = nb.index[p] as usize;
+                g += (f(&geo.position[j]) - f(&geo.position[i])) * Vector2::new(nb.grad[p][0], nb.grad[p][1]);
+            }
+            let exact = Vector2::new(a.dot(&geo.e1[i]), a.dot(&geo.e2[i]));
+            prop_assert!((g - exact).norm() <= 1e-9 * (1.0 + a.norm()), "particle {}: {} vs {}", i, g, exact);
+        }
+    }
+
+    /// A rigid translation plus an arbitrary large rotation of the whole shell gives zero
+    /// strain energy and zero internal force (objectivity), also on a jittered set.
+    #[test]
+    fn rigid_motion_is_strain_free(
+        axis in prop::array::uniform3(-1.0f64..1.0),
+        angle in -3.1f64..3.1,
+        shift in prop::array::uniform3(-10.0f64..10.0),
+        jitter in 0.0f64..0.25,
+        seed in 0u64..1000,
+    ) {
+        let axis = Vector3::from(axis);
+        prop_assume!(axis.norm() > 1e-3);
+        let rot = Rotation3::from_axis_angle(&nalgebra::Unit::new_normalize(axis), angle);
+        let mut cloud = rectangle(1.0, 0.5, 10, 5).unwrap();
+        cloud.jitter(jitter, seed);
+        let mut sim = SimulationBuilder::new()
+            .particles(cloud)
+            .thickness(0.02)
+            .material(SaintVenantKirchhoff::new(1e6, 0.3, 1.0).unwrap())
+            .build()
+            .unwrap();
+        let x0: Vec<Vector3<f64>> = sim.reference().position.clone();
+        for (i, x) in x0.iter().enumerate() {
+            sim.set_position(i, rot * x + Vector3::from(shift)).unwrap();
+            sim.rotate_particle(i, rot.scaled_axis()).unwrap();
+        }
+        let e = sim.strain_energy();
+        prop_assert!(e.abs() < 1e-18, "strain energy {}", e);
+        let (f, t) = sim.generalised_forces();
+        // force scale: E t dp ~ 1e6 * 0.02 * 0.1
+        let fmax = f.iter().map(|v| v.norm()).fold(0.0, f64::max);
+        let tmax = t.iter().map(|v| v.norm()).fold(0.0, f64::max);
+        prop_assert!(fmax < 1e-8 * 2e3, "force {}", fmax);
+        prop_assert!(tmax < 1e-8 * 2e3 * 0.1, "torque {}", tmax);
+    }
+}
