@@ -48,7 +48,10 @@ pub fn correction_matrix(
         n += 1;
     }
     let condition = condition_number(&a);
-    if !(condition <= max_condition) {
+    // written so that a NaN condition number is rejected too
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
+    let rejected = !(condition <= max_condition);
+    if rejected {
         return Err(ShellError::IllConditioned { particle, neighbours: n, condition });
     }
     // condition checked above, so the inverse exists

@@ -37,7 +37,10 @@ struct Plate {
     pressure: f64,
 }
 
-fn run_plate(p: &Plate, opts: &CaseOptions, levels: &[f64]) -> Result<(Vec<(f64, f64, u64, f64)>, usize)> {
+/// (load factor, centre deflection, steps, wall seconds) per level
+type PlatePath = Vec<(f64, f64, u64, f64)>;
+
+fn run_plate(p: &Plate, opts: &CaseOptions, levels: &[f64]) -> Result<(PlatePath, usize)> {
     let n = ((p.intervals as f64 * opts.refinement).round() as usize).max(4);
     let cloud = rectangle(p.a, p.a, n, n)?;
     let centre = cloud.indices("centre")?[0];

@@ -130,14 +130,13 @@ impl ParticleCloud {
             (state.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
         };
         let amp = fraction * self.spacing;
-        for i in 0..self.len() {
+        for ((x, n), &edge) in self.positions.iter_mut().zip(&self.normals).zip(&on_edge) {
             let (a, b) = (next() * 2.0 - 1.0, next() * 2.0 - 1.0);
-            if on_edge[i] {
+            if edge {
                 continue;
             }
-            let n = self.normals[i];
-            let (e1, e2) = crate::frame::tangent_basis(&n);
-            self.positions[i] += amp * (a * e1 + b * e2);
+            let (e1, e2) = crate::frame::tangent_basis(n);
+            *x += amp * (a * e1 + b * e2);
         }
     }
 }
