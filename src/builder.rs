@@ -16,9 +16,9 @@ use crate::simulation::{Simulation, SolverParams, State, Work};
 /// Thickness of the shell: one value or one per particle.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Thickness {
-    /// The same thickness [m] everywhere.
+    /// The same thickness \[m\] everywhere.
     Uniform(f64),
-    /// One thickness [m] per particle.
+    /// One thickness \[m\] per particle.
     PerParticle(Vec<f64>),
 }
 
@@ -68,17 +68,17 @@ impl SimulationBuilder {
         self.cloud = Some(cloud);
         self
     }
-    /// Particles from plain arrays: positions [m], unit normals, areas [m²], and the
-    /// nominal spacing `dp` [m] that sets `h = h_over_dp · dp`.
+    /// Particles from plain arrays: positions \[m\], unit normals, areas \[m²\], and the
+    /// nominal spacing `dp` \[m\] that sets `h = h_over_dp · dp`.
     pub fn particle_arrays(self, positions: Vec<Vector3<f64>>, normals: Vec<Vector3<f64>>, areas: Vec<f64>, spacing: f64) -> Self {
         self.particles(ParticleCloud { positions, normals, areas, spacing, sets: Default::default() })
     }
-    /// Uniform thickness [m].
+    /// Uniform thickness \[m\].
     pub fn thickness(mut self, t: f64) -> Self {
         self.thickness = Some(Thickness::Uniform(t));
         self
     }
-    /// Per-particle thickness [m].
+    /// Per-particle thickness \[m\].
     pub fn thicknesses(mut self, t: Vec<f64>) -> Self {
         self.thickness = Some(Thickness::PerParticle(t));
         self
@@ -120,7 +120,7 @@ impl SimulationBuilder {
         self.filter = Some(Box::new(f));
         self
     }
-    /// Use this time step [s] instead of `safety ×` the critical estimate; an error at
+    /// Use this time step \[s\] instead of `safety ×` the critical estimate; an error at
     /// build time if above the critical estimate.
     pub fn time_step(mut self, dt: f64) -> Self {
         self.time_step = Some(dt);

@@ -13,13 +13,13 @@ use std::f64::consts::PI;
 
 use crate::material::SaintVenantKirchhoff;
 
-/// The two bounds of METHOD.md §7 for smoothing length `h` [m], thinnest thickness `t`
-/// [m] and rotary-inertia scale `α` (≥ 1):
+/// The two bounds of METHOD.md §7 for smoothing length `h` \[m\], thinnest thickness `t`
+/// \[m\] and rotary-inertia scale `α` (≥ 1):
 ///
 /// * membrane: `Δt_m = h / c`, `c = sqrt(E / (ρ (1 - ν²)))`,
 /// * bending/shear: `Δt_b = h / c / sqrt(2 + (π²/12)(1 - ν)(1 + 1.5 (h/t)² / α))`,
 ///
-/// returned as `(Δt_m, Δt_b)` [s]. The rotary inertia `α ρ t³/12` enters only the
+/// returned as `(Δt_m, Δt_b)` \[s\]. The rotary inertia `α ρ t³/12` enters only the
 /// `(h/t)²` term, which comes from the rotational DOFs.
 pub fn time_step_bounds(h: f64, t: f64, mat: &SaintVenantKirchhoff, alpha: f64) -> (f64, f64) {
     let c = mat.wave_speed();
@@ -30,7 +30,7 @@ pub fn time_step_bounds(h: f64, t: f64, mat: &SaintVenantKirchhoff, alpha: f64) 
     (dtm, dtb)
 }
 
-/// The critical time step estimate `min(Δt_m, Δt_b)` [s]; see [`time_step_bounds`].
+/// The critical time step estimate `min(Δt_m, Δt_b)` \[s\]; see [`time_step_bounds`].
 pub fn critical_time_step(h: f64, t: f64, mat: &SaintVenantKirchhoff, alpha: f64) -> f64 {
     let (a, b) = time_step_bounds(h, t, mat, alpha);
     a.min(b)

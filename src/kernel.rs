@@ -12,11 +12,11 @@ use std::fmt::Debug;
 pub trait Kernel: Send + Sync + Debug {
     /// Support radius in units of `h` (the kernel vanishes for `r >= support * h`).
     fn support(&self) -> f64;
-    /// Kernel value `W(r, h)` [1/m²] at distance `r` [m] with smoothing length `h` [m].
+    /// Kernel value `W(r, h)` \[1/m²\] at distance `r` \[m\] with smoothing length `h` \[m\].
     fn w(&self, r: f64, h: f64) -> f64;
-    /// Radial derivative `∂W/∂r` [1/m³]; zero at `r = 0` and outside the support.
+    /// Radial derivative `∂W/∂r` \[1/m³\]; zero at `r = 0` and outside the support.
     fn dw_dr(&self, r: f64, h: f64) -> f64;
-    /// Support radius `support() * h` [m].
+    /// Support radius `support() * h` \[m\].
     fn support_radius(&self, h: f64) -> f64 {
         self.support() * h
     }

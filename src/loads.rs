@@ -1,7 +1,7 @@
 //! External loads and their time functions.
 //!
-//! Every load is reduced at build time to a sparse list of nodal forces [N] and torques
-//! [N·m] (a line load in N/m becomes forces weighted by the tributary lengths of the
+//! Every load is reduced at build time to a sparse list of nodal forces \[N\] and torques
+//! \[N·m\] (a line load in N/m becomes forces weighted by the tributary lengths of the
 //! edge particles, a pressure in Pa becomes `p V0 n0`, gravity `ρ t V0 g`), scaled at run
 //! time by its [`TimeFunction`] — or, in a quasi-static solve, by the load factor. A scene
 //! without a load therefore spends nothing on loads. Torques act on the rotational DOFs:
@@ -12,7 +12,7 @@ use std::sync::Arc;
 
 use nalgebra::Vector3;
 
-/// Scalar factor applied to a load as a function of time `t` [s].
+/// Scalar factor applied to a load as a function of time `t` \[s\].
 #[derive(Clone, Default)]
 pub enum TimeFunction {
     /// `1` for all `t`.
@@ -20,13 +20,13 @@ pub enum TimeFunction {
     Constant,
     /// Linear ramp from `0` at `t = 0` to `1` at `t = duration`, then `1`.
     Ramp {
-        /// Ramp duration [s] (> 0).
+        /// Ramp duration \[s\] (> 0).
         duration: f64,
     },
     /// Smooth ramp `(1 - cos(π t / duration)) / 2` up to `duration`, then `1`
     /// (no jump in the load rate: fewer transients).
     SmoothRamp {
-        /// Ramp duration [s] (> 0).
+        /// Ramp duration \[s\] (> 0).
         duration: f64,
     },
     /// Any user function of time.
@@ -49,7 +49,7 @@ impl TimeFunction {
     pub fn custom(f: impl Fn(f64) -> f64 + Send + Sync + 'static) -> Self {
         Self::Custom(Arc::new(f))
     }
-    /// The factor at time `t` [s].
+    /// The factor at time `t` \[s\].
     pub fn at(&self, t: f64) -> f64 {
         match self {
             Self::Constant => 1.0,
@@ -70,9 +70,9 @@ pub struct NodalLoad {
     pub name: String,
     /// Loaded particles.
     pub particles: Vec<u32>,
-    /// Force on each listed particle at factor 1 [N].
+    /// Force on each listed particle at factor 1 \[N\].
     pub force: Vec<Vector3<f64>>,
-    /// Torque on each listed particle at factor 1 [N·m] (empty if the load has none).
+    /// Torque on each listed particle at factor 1 \[N·m\] (empty if the load has none).
     pub torque: Vec<Vector3<f64>>,
     /// Time dependence.
     pub time_function: TimeFunction,
@@ -98,7 +98,7 @@ impl NodalLoad {
         }
     }
 
-    /// Power of the load `Σ f·v + τ·ω` [W] at factor 1.
+    /// Power of the load `Σ f·v + τ·ω` \[W\] at factor 1.
     pub fn power(&self, v: &[Vector3<f64>], omega: &[Vector3<f64>]) -> f64 {
         let mut p = 0.0;
         for (k, &i) in self.particles.iter().enumerate() {
@@ -114,46 +114,46 @@ impl NodalLoad {
 /// A load as the user states it; reduced to a [`NodalLoad`] by the builder.
 #[derive(Debug, Clone)]
 pub enum Load {
-    /// Force [N] on one particle.
+    /// Force \[N\] on one particle.
     PointForce {
         /// Particle index.
         particle: usize,
-        /// Global force vector [N].
+        /// Global force vector \[N\].
         force: Vector3<f64>,
         /// Time dependence.
         time_function: TimeFunction,
     },
-    /// Force per unit length [N/m] along an edge set (which must carry tributary lengths).
+    /// Force per unit length \[N/m\] along an edge set (which must carry tributary lengths).
     LineForce {
         /// The edge set.
         set: crate::geometry::ParticleSet,
-        /// Global force per unit length [N/m].
+        /// Global force per unit length \[N/m\].
         force_per_length: Vector3<f64>,
         /// Time dependence.
         time_function: TimeFunction,
     },
-    /// Moment [N·m] on one particle's rotational DOFs.
+    /// Moment \[N·m\] on one particle's rotational DOFs.
     PointMoment {
         /// Particle index.
         particle: usize,
-        /// Global moment vector [N·m].
+        /// Global moment vector \[N·m\].
         moment: Vector3<f64>,
         /// Time dependence.
         time_function: TimeFunction,
     },
-    /// Moment per unit length [N·m/m] along an edge set.
+    /// Moment per unit length \[N·m/m\] along an edge set.
     LineMoment {
         /// The edge set.
         set: crate::geometry::ParticleSet,
-        /// Global moment per unit length [N].
+        /// Global moment per unit length \[N\].
         moment_per_length: Vector3<f64>,
         /// Time dependence.
         time_function: TimeFunction,
     },
-    /// Dead pressure [Pa] along the reference normal `n0` on the listed particles (all if
+    /// Dead pressure \[Pa\] along the reference normal `n0` on the listed particles (all if
     /// `None`): `f = p V0 n0`.
     DeadPressure {
-        /// Pressure [Pa] (positive along `+n0`).
+        /// Pressure \[Pa\] (positive along `+n0`).
         pressure: f64,
         /// Particles (all if `None`).
         particles: Option<Vec<usize>>,
@@ -162,15 +162,15 @@ pub enum Load {
     },
     /// Gravity: `f = ρ t V0 g` on every particle.
     Gravity {
-        /// Acceleration [m/s²].
+        /// Acceleration \[m/s²\].
         acceleration: Vector3<f64>,
         /// Time dependence.
         time_function: TimeFunction,
     },
-    /// Dead traction per unit reference area [N/m²] in a fixed global direction (e.g. a
+    /// Dead traction per unit reference area \[N/m²\] in a fixed global direction (e.g. a
     /// self-weight given per area) on the listed particles (all if `None`).
     SurfaceTraction {
-        /// Traction [N/m²].
+        /// Traction \[N/m²\].
         traction: Vector3<f64>,
         /// Particles (all if `None`).
         particles: Option<Vec<usize>>,

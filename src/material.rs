@@ -17,13 +17,13 @@ use crate::error::{Result, ShellError};
 /// Plane-stress Saint Venant–Kirchhoff material with transverse shear.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SaintVenantKirchhoff {
-    /// Young's modulus `E` [Pa].
+    /// Young's modulus `E` \[Pa\].
     pub youngs_modulus: f64,
-    /// Poisson's ratio `ν` [-], in (-1, 0.5).
+    /// Poisson's ratio `ν` \[-\], in (-1, 0.5).
     pub poisson_ratio: f64,
-    /// Mass density `ρ` [kg/m³].
+    /// Mass density `ρ` \[kg/m³\].
     pub density: f64,
-    /// Transverse shear correction factor `k` [-] (5/6 for a homogeneous section).
+    /// Transverse shear correction factor `k` \[-\] (5/6 for a homogeneous section).
     pub shear_factor: f64,
 }
 
@@ -53,30 +53,30 @@ impl SaintVenantKirchhoff {
         Ok(())
     }
 
-    /// Shear modulus `μ = E / (2(1 + ν))` [Pa].
+    /// Shear modulus `μ = E / (2(1 + ν))` \[Pa\].
     pub fn mu(&self) -> f64 {
         self.youngs_modulus / (2.0 * (1.0 + self.poisson_ratio))
     }
 
-    /// Plane-stress Lamé constant `λ* = Eν / (1 - ν²)` [Pa].
+    /// Plane-stress Lamé constant `λ* = Eν / (1 - ν²)` \[Pa\].
     pub fn lambda_plane_stress(&self) -> f64 {
         let nu = self.poisson_ratio;
         self.youngs_modulus * nu / (1.0 - nu * nu)
     }
 
-    /// Plate wave speed `c = sqrt(E / (ρ (1 - ν²)))` [m/s].
+    /// Plate wave speed `c = sqrt(E / (ρ (1 - ν²)))` \[m/s\].
     pub fn wave_speed(&self) -> f64 {
         let nu = self.poisson_ratio;
         (self.youngs_modulus / (self.density * (1.0 - nu * nu))).sqrt()
     }
 
-    /// Bending stiffness `D = E t³ / (12 (1 - ν²))` [N·m] for thickness `t` [m].
+    /// Bending stiffness `D = E t³ / (12 (1 - ν²))` \[N·m\] for thickness `t` \[m\].
     pub fn bending_stiffness(&self, t: f64) -> f64 {
         let nu = self.poisson_ratio;
         self.youngs_modulus * t * t * t / (12.0 * (1.0 - nu * nu))
     }
 
-    /// Second Piola–Kirchhoff stress `S` and energy density `ψ` [J/m³] from `E` (local frame).
+    /// Second Piola–Kirchhoff stress `S` and energy density `ψ` \[J/m³\] from `E` (local frame).
     #[inline]
     pub fn second_piola(&self, e: &Matrix3<f64>) -> (Matrix3<f64>, f64) {
         let mu = self.mu();
@@ -144,7 +144,7 @@ pub fn gauss_legendre(n: usize) -> Result<&'static [(f64, f64)]> {
 
 /// Shell resultants of one particle, all per unit reference area, in the current global
 /// basis (rows) against the local reference axes (columns):
-/// `N = ∫ P dz` [N/m], `M = ∫ z P dz` [N], and the stored energy `Ψ = ∫ ψ dz` [J/m²].
+/// `N = ∫ P dz` \[N/m\], `M = ∫ z P dz` \[N\], and the stored energy `Ψ = ∫ ψ dz` \[J/m²\].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Resultants {
     /// Force resultant `N = ∫ P(z) dz`.

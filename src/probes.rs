@@ -33,37 +33,37 @@ use crate::simulation::Simulation;
 /// A scalar read off the simulation.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Probe {
-    /// Component (0 = x, 1 = y, 2 = z) of the displacement `x - X` of a particle [m].
+    /// Component (0 = x, 1 = y, 2 = z) of the displacement `x - X` of a particle \[m\].
     Displacement {
         /// Particle index.
         particle: usize,
         /// 0, 1 or 2.
         component: usize,
     },
-    /// Length of the displacement of a particle [m].
+    /// Length of the displacement of a particle \[m\].
     DisplacementNorm {
         /// Particle index.
         particle: usize,
     },
-    /// Component of the director of a particle [-].
+    /// Component of the director of a particle \[-\].
     Director {
         /// Particle index.
         particle: usize,
         /// 0, 1 or 2.
         component: usize,
     },
-    /// Component of the velocity of a particle [m/s].
+    /// Component of the velocity of a particle \[m/s\].
     Velocity {
         /// Particle index.
         particle: usize,
         /// 0, 1 or 2.
         component: usize,
     },
-    /// Total kinetic energy [J].
+    /// Total kinetic energy \[J\].
     KineticEnergy,
-    /// Total strain energy of the last force evaluation [J].
+    /// Total strain energy of the last force evaluation \[J\].
     StrainEnergy,
-    /// Work of the external loads since the start [J].
+    /// Work of the external loads since the start \[J\].
     ExternalWork,
 }
 
@@ -112,7 +112,7 @@ pub struct ProbeRecorder {
     every: u64,
     names: Vec<String>,
     probes: Vec<Probe>,
-    /// Times of the records [s].
+    /// Times of the records \[s\].
     pub times: Vec<f64>,
     /// One row per record, one value per probe.
     pub values: Vec<Vec<f64>>,

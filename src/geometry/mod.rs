@@ -36,7 +36,7 @@ pub use twisted::{twisted_strip, twisted_strip_with_spacing};
 pub struct ParticleSet {
     /// Particle indices into the cloud.
     pub indices: Vec<usize>,
-    /// For edge sets: the length of edge [m] each particle stands for (same order as
+    /// For edge sets: the length of edge \[m\] each particle stands for (same order as
     /// `indices`); their sum is the edge length. `None` for point sets.
     pub tributary_lengths: Option<Vec<f64>>,
 }
@@ -46,7 +46,7 @@ impl ParticleSet {
     pub fn points(indices: Vec<usize>) -> Self {
         Self { indices, tributary_lengths: None }
     }
-    /// An edge set with tributary lengths [m].
+    /// An edge set with tributary lengths \[m\].
     pub fn edge(indices: Vec<usize>, lengths: Vec<f64>) -> Self {
         Self { indices, tributary_lengths: Some(lengths) }
     }
@@ -63,13 +63,13 @@ impl ParticleSet {
 /// Particles on a reference mid-surface, ready for the builder.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct ParticleCloud {
-    /// Reference mid-surface positions `X` [m].
+    /// Reference mid-surface positions `X` \[m\].
     pub positions: Vec<Vector3<f64>>,
     /// Unit reference normals `n0` (exact surface normals where the generator knows them).
     pub normals: Vec<Vector3<f64>>,
-    /// Reference areas `V0` [m²] (sum = surface area).
+    /// Reference areas `V0` \[m²\] (sum = surface area).
     pub areas: Vec<f64>,
-    /// Nominal particle spacing `dp` [m]; the smoothing length is `h = (h/dp) * dp`.
+    /// Nominal particle spacing `dp` \[m\]; the smoothing length is `h = (h/dp) * dp`.
     pub spacing: f64,
     /// Named particle sets (edges, points of interest).
     pub sets: BTreeMap<String, ParticleSet>,
@@ -92,7 +92,7 @@ impl ParticleCloud {
     pub fn indices(&self, name: &str) -> Result<&[usize]> {
         Ok(&self.set(name)?.indices)
     }
-    /// Sum of the reference areas [m²].
+    /// Sum of the reference areas \[m²\].
     pub fn total_area(&self) -> f64 {
         self.areas.iter().sum()
     }
@@ -192,7 +192,7 @@ pub fn rectangle(lx: f64, ly: f64, nx: usize, ny: usize) -> Result<ParticleCloud
     Ok(c)
 }
 
-/// A rectangular grid with spacing as close as possible to `dp` [m] (at least one
+/// A rectangular grid with spacing as close as possible to `dp` \[m\] (at least one
 /// interval each way); see [`rectangle`].
 pub fn rectangle_with_spacing(lx: f64, ly: f64, dp: f64) -> Result<ParticleCloud> {
     if !(dp.is_finite() && dp > 0.0) {
