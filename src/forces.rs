@@ -40,19 +40,19 @@ pub enum ForceForm {
 /// Generalised stress of one particle (output of pass 1).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GeneralisedStress {
-    /// `Pa`, conjugate to `A = ∇x` [N/m].
+    /// `Pa`, conjugate to `A = ∇x` \[N/m\].
     pub pa: Matrix3x2<f64>,
-    /// `Pd`, conjugate to `D = ∇d` [N].
+    /// `Pd`, conjugate to `D = ∇d` \[N\].
     pub pd: Matrix3x2<f64>,
-    /// `s`, conjugate to `d` itself (transverse shear and curvature terms) [N/m].
+    /// `s`, conjugate to `d` itself (transverse shear and curvature terms) \[N/m\].
     pub s: Vector3<f64>,
-    /// Stored energy `V0 Ψ` of the particle [J].
+    /// Stored energy `V0 Ψ` of the particle \[J\].
     pub energy: f64,
-    /// Force resultant `N̂ = ∫ P dz` (current global basis × local reference axes) [N/m].
+    /// Force resultant `N̂ = ∫ P dz` (current global basis × local reference axes) \[N/m\].
     pub n: Matrix3<f64>,
-    /// Moment resultant `M̂ = ∫ z P dz` [N].
+    /// Moment resultant `M̂ = ∫ z P dz` \[N\].
     pub m: Matrix3<f64>,
-    /// Mid-surface deformation gradient `F_m = [A | d] G0⁻¹` (global → global) [-].
+    /// Mid-surface deformation gradient `F_m = [A | d] G0⁻¹` (global → global) \[-\].
     pub fm: Matrix3<f64>,
 }
 
@@ -99,11 +99,19 @@ pub fn stress_pass(
         // F_m (global → global) = F̂_m Q0ᵀ
         let q0 = nalgebra::Matrix3::from_columns(&[geo.e1[i], geo.e2[i], geo.normal[i]]);
         let fm_global = fm * q0.transpose();
-        *o = GeneralisedStress { pa, pd: m12, s, energy: r.energy * geo.area[i], n: r.n, m: r.m, fm: fm_global };
+        *o = GeneralisedStress {
+            pa,
+            pd: m12,
+            s,
+            energy: r.energy * geo.area[i],
+            n: r.n,
+            m: r.m,
+            fm: fm_global,
+        };
     });
 }
 
-/// Pass 2: nodal forces `f` [N] and torques `τ` [N·m] from the generalised stresses.
+/// Pass 2: nodal forces `f` \[N\] and torques `τ` \[N·m\] from the generalised stresses.
 /// Overwrites `force` and `torque`.
 pub fn force_pass(
     geo: &ReferenceGeometry,

@@ -27,7 +27,7 @@ use crate::neighbours::{Neighbours, PairFilter, SearchInput, gradient_sums};
 /// Everything about the reference configuration; never changes after set-up.
 #[derive(Debug, Clone)]
 pub struct ReferenceGeometry {
-    /// Reference positions `X` [m].
+    /// Reference positions `X` \[m\].
     pub position: Vec<Vector3<f64>>,
     /// Unit reference normals `n0`.
     pub normal: Vec<Vector3<f64>>,
@@ -35,9 +35,9 @@ pub struct ReferenceGeometry {
     pub e1: Vec<Vector3<f64>>,
     /// Second reference tangent `e2 = n0 × e1`.
     pub e2: Vec<Vector3<f64>>,
-    /// Reference areas `V0` [m²].
+    /// Reference areas `V0` \[m²\].
     pub area: Vec<f64>,
-    /// Thicknesses `t` [m].
+    /// Thicknesses `t` \[m\].
     pub thickness: Vec<f64>,
     /// `H = G0⁻¹ Q0` per particle.
     pub metric: Vec<Matrix3<f64>>,
@@ -47,7 +47,7 @@ pub struct ReferenceGeometry {
     pub grad_sum: Vec<Vector2<f64>>,
     /// The neighbour list with corrected gradients.
     pub neighbours: Neighbours,
-    /// Smoothing length `h` [m].
+    /// Smoothing length `h` \[m\].
     pub h: f64,
     /// Whether every `K` is zero (a flat sheet): the bending gradient then skips `K`.
     pub flat: bool,
@@ -56,15 +56,15 @@ pub struct ReferenceGeometry {
 /// What [`ReferenceGeometry::new`] needs.
 #[derive(Debug, Clone, Copy)]
 pub struct ReferenceInput<'a> {
-    /// Reference positions [m].
+    /// Reference positions \[m\].
     pub positions: &'a [Vector3<f64>],
     /// Unit normals.
     pub normals: &'a [Vector3<f64>],
-    /// Areas [m²].
+    /// Areas \[m²\].
     pub areas: &'a [f64],
-    /// Thicknesses [m].
+    /// Thicknesses \[m\].
     pub thickness: &'a [f64],
-    /// Smoothing length [m].
+    /// Smoothing length \[m\].
     pub h: f64,
     /// Largest accepted CSPM condition number.
     pub max_condition: f64,
@@ -72,39 +72,68 @@ pub struct ReferenceInput<'a> {
 
 impl ReferenceGeometry {
     /// Validate the particles, build frames, neighbours and the discrete metric.
-    pub fn new(inp: &ReferenceInput<'_>, kernel: &dyn Kernel, filter: &dyn PairFilter) -> Result<Self> {
+    pub fn new(
+        inp: &ReferenceInput<'_>,
+        kernel: &dyn Kernel,
+        filter: &dyn PairFilter,
+    ) -> Result<Self> {
         let n = inp.positions.len();
         if n == 0 {
             return Err(ShellError::NoParticles);
         }
-        for (field, len) in [("normals", inp.normals.len()), ("areas", inp.areas.len()), ("thickness", inp.thickness.len())] {
+        for (field, len) in [
+            ("normals", inp.normals.len()),
+            ("areas", inp.areas.len()),
+            ("thickness", inp.thickness.len()),
+        ] {
             if len != n {
-                return Err(ShellError::LengthMismatch { field, found: len, expected: n });
+                return Err(ShellError::LengthMismatch {
+                    field,
+                    found: len,
+                    expected: n,
+                });
             }
         }
         for i in 0..n {
             if !inp.positions[i].iter().all(|c| c.is_finite()) {
-                return Err(ShellError::NonFinite { particle: i, field: "position" });
+                return Err(ShellError::NonFinite {
+                    particle: i,
+                    field: "position",
+                });
             }
             let nn = inp.normals[i];
             if !nn.iter().all(|c| c.is_finite()) {
-                return Err(ShellError::NonFinite { particle: i, field: "normal" });
+                return Err(ShellError::NonFinite {
+                    particle: i,
+                    field: "normal",
+                });
             }
             let len = nn.norm();
             if (len - 1.0).abs() > 1e-6 {
-                return Err(ShellError::BadNormal { particle: i, length: len });
+                return Err(ShellError::BadNormal {
+                    particle: i,
+                    length: len,
+                });
             }
             for (field, v) in [("area", inp.areas[i]), ("thickness", inp.thickness[i])] {
                 if !v.is_finite() {
                     return Err(ShellError::NonFinite { particle: i, field });
                 }
                 if v <= 0.0 {
-                    return Err(ShellError::NonPositive { particle: i, field, value: v });
+                    return Err(ShellError::NonPositive {
+                        particle: i,
+                        field,
+                        value: v,
+                    });
                 }
             }
         }
         if !(inp.h.is_finite() && inp.h > 0.0) {
-            return Err(ShellError::InvalidParameter { name: "h", value: inp.h, reason: "must be finite and > 0" });
+            return Err(ShellError::InvalidParameter {
+                name: "h",
+                value: inp.h,
+                reason: "must be finite and > 0",
+            });
         }
         let normal: Vec<Vector3<f64>> = inp.normals.iter().map(|v| v.normalize()).collect();
         let (e1, e2): (Vec<_>, Vec<_>) = normal.iter().map(tangent_basis).unzip();
@@ -199,8 +228,16 @@ impl ReferenceGeometry {
         let h = &self.metric[i];
         let ad = Matrix3::from_columns(&[a.column(0).into(), a.column(1).into(), di]);
         let fm = ad * h;
-        let bend = if self.flat { dd } else { dd - ad * self.curvature[i] };
-        let b3 = Matrix3::from_columns(&[bend.column(0).into(), bend.column(1).into(), Vector3::zeros()]);
+        let bend = if self.flat {
+            dd
+        } else {
+            dd - ad * self.curvature[i]
+        };
+        let b3 = Matrix3::from_columns(&[
+            bend.column(0).into(),
+            bend.column(1).into(),
+            Vector3::zeros(),
+        ]);
         (fm, b3 * h)
     }
 }

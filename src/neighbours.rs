@@ -49,19 +49,19 @@ where
 /// Input of the neighbour set-up: reference geometry of every particle.
 #[derive(Debug, Clone, Copy)]
 pub struct SearchInput<'a> {
-    /// Reference positions `X` [m].
+    /// Reference positions `X` \[m\].
     pub positions: &'a [Vector3<f64>],
     /// Reference tangents `e1` of each particle's frame.
     pub e1: &'a [Vector3<f64>],
     /// Reference tangents `e2` of each particle's frame.
     pub e2: &'a [Vector3<f64>],
-    /// Particle areas `V0` [m²].
+    /// Particle areas `V0` \[m²\].
     pub areas: &'a [f64],
-    /// Smoothing length `h` [m] (support radius is `kernel.support() * h`).
+    /// Smoothing length `h` \[m\] (support radius is `kernel.support() * h`).
     pub h: f64,
     /// Largest accepted condition number of the CSPM moment matrix.
     pub max_condition: f64,
-    /// Distance [m] below which two particles count as duplicates.
+    /// Distance \[m\] below which two particles count as duplicates.
     pub duplicate_tolerance: f64,
 }
 
@@ -76,7 +76,7 @@ pub struct Neighbours {
     pub grad: Vec<[f64; 2]>,
     /// `V0_j g_ji` in the tangent frame of the neighbour `j` (the reverse pair).
     pub grad_rev: Vec<[f64; 2]>,
-    /// Reference pair distance `|X_j - X_i|` [m].
+    /// Reference pair distance `|X_j - X_i|` \[m\].
     pub distance: Vec<f64>,
     /// Per particle, the CSPM correction `B_i` (2 × 2).
     pub correction: Vec<Matrix2<f64>>,
@@ -115,7 +115,11 @@ impl Neighbours {
     /// Errors: non-finite coordinates ([`ShellError::NonFinite`]), coincident particles
     /// ([`ShellError::DuplicateParticles`]), and particles whose correction matrix is
     /// singular or ill-conditioned ([`ShellError::IllConditioned`]).
-    pub fn build(input: &SearchInput<'_>, kernel: &dyn Kernel, filter: &dyn PairFilter) -> Result<Self> {
+    pub fn build(
+        input: &SearchInput<'_>,
+        kernel: &dyn Kernel,
+        filter: &dyn PairFilter,
+    ) -> Result<Self> {
         let x = input.positions;
         let n = x.len();
         if n == 0 {
@@ -123,7 +127,10 @@ impl Neighbours {
         }
         for (i, p) in x.iter().enumerate() {
             if !p.iter().all(|c| c.is_finite()) {
-                return Err(ShellError::NonFinite { particle: i, field: "position" });
+                return Err(ShellError::NonFinite {
+                    particle: i,
+                    field: "position",
+                });
             }
         }
         let radius = kernel.support_radius(input.h);
@@ -136,9 +143,13 @@ impl Neighbours {
         let mut index: Vec<u32> = Vec::new();
         let mut distance = Vec::new();
         let mut row: Vec<(u32, f64)> = Vec::new();
-        for i in 0..n {
+        for (i, pi) in pts.iter().enumerate() {
             row.clear();
-            let found = tree.query(&pts[i]).within::<SquaredEuclidean<f64>>(r2).unsorted().execute();
+            let found = tree
+                .query(pi)
+                .within::<SquaredEuclidean<f64>>(r2)
+                .unsorted()
+                .execute();
             for item in found {
                 let j = item.item as usize;
                 if j == i {
@@ -202,7 +213,14 @@ impl Neighbours {
                 grad_rev[p] = [g[q][0] * s, g[q][1] * s];
             }
         }
-        Ok(Self { offsets, index, grad: g, grad_rev, distance, correction })
+        Ok(Self {
+            offsets,
+            index,
+            grad: g,
+            grad_rev,
+            distance,
+            correction,
+        })
     }
 }
 
@@ -210,6 +228,10 @@ impl Neighbours {
 /// of a regular grid, non-zero near edges).
 pub fn gradient_sums(nb: &Neighbours) -> Vec<Vector2<f64>> {
     (0..nb.len())
-        .map(|i| nb.grad[nb.range(i)].iter().fold(Vector2::zeros(), |s, g| s + Vector2::new(g[0], g[1])))
+        .map(|i| {
+            nb.grad[nb.range(i)]
+                .iter()
+                .fold(Vector2::zeros(), |s, g| s + Vector2::new(g[0], g[1]))
+        })
         .collect()
 }

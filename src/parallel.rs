@@ -32,7 +32,10 @@ where
         #[cfg(feature = "rayon")]
         Parallelism::Rayon => {
             use rayon::prelude::*;
-            out.par_iter_mut().with_min_len(CHUNK).enumerate().for_each(|(i, o)| f(i, o))
+            out.par_iter_mut()
+                .with_min_len(CHUNK)
+                .enumerate()
+                .for_each(|(i, o)| f(i, o))
         }
     }
 }
@@ -47,7 +50,11 @@ where
 {
     debug_assert_eq!(a.len(), b.len());
     match par {
-        Parallelism::Serial => a.iter_mut().zip(b.iter_mut()).enumerate().for_each(|(i, (x, y))| f(i, x, y)),
+        Parallelism::Serial => a
+            .iter_mut()
+            .zip(b.iter_mut())
+            .enumerate()
+            .for_each(|(i, (x, y))| f(i, x, y)),
         #[cfg(feature = "rayon")]
         Parallelism::Rayon => {
             use rayon::prelude::*;

@@ -29,9 +29,9 @@ use crate::simulation::Simulation;
 /// The relaxation scheme.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Relaxation {
-    /// Mass-proportional damping with coefficient `c` [1/s].
+    /// Mass-proportional damping with coefficient `c` \[1/s\].
     Viscous {
-        /// Damping coefficient [1/s].
+        /// Damping coefficient \[1/s\].
         coefficient: f64,
     },
     /// Kinetic damping: velocities zeroed at kinetic-energy peaks.
@@ -43,9 +43,9 @@ pub enum Relaxation {
 /// Parameters of a quasi-static solve.
 #[derive(Debug, Clone, PartialEq)]
 pub struct QuasiStaticParams {
-    /// Relative residual at which a level has converged [-]. Default 1e-5.
+    /// Relative residual at which a level has converged \[-\]. Default 1e-5.
     pub tolerance: f64,
-    /// Kinetic energy at convergence, relative to the strain energy [-]. Default 1e-8.
+    /// Kinetic energy at convergence, relative to the strain energy \[-\]. Default 1e-8.
     pub kinetic_tolerance: f64,
     /// Step budget per load level. Default 2,000,000.
     pub max_steps_per_level: u64,
@@ -56,8 +56,17 @@ pub struct QuasiStaticParams {
     /// Balance the rotary inertia against the translational one during the solve.
     /// Default `true`.
     pub balance_rotary_inertia: bool,
-    /// FIRE: largest time step as a fraction of the critical estimate. Default 0.9.
+    /// FIRE: largest time step as a fraction of the critical step. Default 0.9.
     pub max_time_step_factor: f64,
+    /// Measure the critical step `2/ω_max` of the model (with the rotary inertia in force
+    /// during the solve) by power iteration ([`Simulation::estimate_max_frequency`], 60
+    /// products, about 60 steps' worth of work) at the start of the solve, and use
+    /// `min(measured, 1.5 × estimate)` instead of the a-priori estimate
+    /// [`Simulation::critical_time_step`] as the critical step bounding FIRE's largest step
+    /// (the estimate is conservative by ≈ 25 % on flat strips, see docs/performance.md).
+    /// The measurement is about the undeformed state; FIRE's step reduction on negative
+    /// power handles stiffening. Default `false`.
+    pub measured_critical_step: bool,
 }
 
 impl Default for QuasiStaticParams {
@@ -77,25 +86,44 @@ impl QuasiStaticParams {
             relaxation: Relaxation::Fire,
             balance_rotary_inertia: true,
             max_time_step_factor: 0.9,
+            measured_critical_step: false,
         }
     }
     fn validate(&self) -> Result<()> {
-        let bad = |name, value, reason| Err(ShellError::InvalidParameter { name, value, reason });
+        let bad = |name, value, reason| {
+            Err(ShellError::InvalidParameter {
+                name,
+                value,
+                reason,
+            })
+        };
         if !(self.tolerance > 0.0 && self.tolerance.is_finite()) {
             return bad("tolerance", self.tolerance, "must be finite and > 0");
         }
         if !(self.kinetic_tolerance > 0.0 && self.kinetic_tolerance.is_finite()) {
-            return bad("kinetic_tolerance", self.kinetic_tolerance, "must be finite and > 0");
+            return bad(
+                "kinetic_tolerance",
+                self.kinetic_tolerance,
+                "must be finite and > 0",
+            );
         }
         if self.check_interval == 0 {
             return bad("check_interval", 0.0, "must be >= 1");
         }
         if !(self.max_time_step_factor > 0.0 && self.max_time_step_factor <= 1.0) {
-            return bad("max_time_step_factor", self.max_time_step_factor, "must lie in (0, 1]");
+            return bad(
+                "max_time_step_factor",
+                self.max_time_step_factor,
+                "must lie in (0, 1]",
+            );
         }
         if let Relaxation::Viscous { coefficient } = self.relaxation {
             if !(coefficient.is_finite() && coefficient > 0.0) {
-                return bad("coefficient", coefficient, "viscous damping must be finite and > 0");
+                return bad(
+                    "coefficient",
+                    coefficient,
+                    "viscous damping must be finite and > 0",
+                );
             }
         }
         Ok(())
@@ -111,11 +139,11 @@ pub struct LoadPathPoint {
     pub steps: u64,
     /// Relative residual reached.
     pub residual: f64,
-    /// Kinetic energy at convergence [J].
+    /// Kinetic energy at convergence \[J\].
     pub kinetic_energy: f64,
-    /// Strain energy at convergence [J].
+    /// Strain energy at convergence \[J\].
     pub strain_energy: f64,
-    /// Wall time spent on this level [s].
+    /// Wall time spent on this level \[s\].
     pub wall_s: f64,
 }
 
@@ -133,7 +161,11 @@ pub fn solve(
     params.validate()?;
     for &l in levels {
         if !l.is_finite() {
-            return Err(ShellError::InvalidParameter { name: "load factor", value: l, reason: "must be finite" });
+            return Err(ShellError::InvalidParameter {
+                name: "load factor",
+                value: l,
+                reason: "must be finite",
+            });
         }
     }
     let saved_alpha = sim.params.rotary_inertia_scaling;
@@ -141,7 +173,12 @@ pub fn solve(
     let saved_damping = sim.params.damping;
     let saved_factor = sim.load_factor;
     if params.balance_rotary_inertia {
-        let t_min = sim.geo.thickness.iter().cloned().fold(f64::INFINITY, f64::min);
+        let t_min = sim
+            .geo
+            .thickness
+            .iter()
+            .cloned()
+            .fold(f64::INFINITY, f64::min);
         let alpha = balanced_rotary_scaling(sim.geo.h, t_min).max(saved_alpha);
         sim.set_rotary_scaling(alpha)?;
     }
@@ -164,8 +201,20 @@ fn solve_levels(
     observer: &mut impl FnMut(&Simulation, &LoadPathPoint),
 ) -> Result<Vec<LoadPathPoint>> {
     let mut path = Vec::with_capacity(levels.len());
-    let dt_crit = sim.critical_time_step();
-    let dt0 = sim.params.time_step_safety * dt_crit;
+    let estimate = sim.critical_time_step();
+    let dt_crit = if params.measured_critical_step
+        && !matches!(params.relaxation, Relaxation::Viscous { .. })
+    {
+        let w = sim.estimate_max_frequency(60)?;
+        if w > 0.0 {
+            (2.0 / w).min(1.5 * estimate)
+        } else {
+            estimate
+        }
+    } else {
+        estimate
+    };
+    let dt0 = sim.params.time_step_safety * estimate;
     for &lambda in levels {
         let start = Instant::now();
         sim.set_load_factor(Some(lambda));
@@ -243,7 +292,12 @@ impl Fire {
     const F_ALPHA: f64 = 0.99;
 
     fn new(dt0: f64, dt_max: f64) -> Self {
-        Self { alpha: Self::ALPHA0, positive_steps: 0, dt_max, dt_min: 0.02 * dt0 }
+        Self {
+            alpha: Self::ALPHA0,
+            positive_steps: 0,
+            dt_max,
+            dt_min: 0.02 * dt0,
+        }
     }
 
     /// Mass-weighted FIRE velocity update after a step.
@@ -259,7 +313,8 @@ impl Fire {
                 continue;
             }
             power += f[i].dot(&s.v[i]) + t[i].dot(&s.omega[i]);
-            v2 += s.v[i].norm_squared() / sim.inv_mass[i] + s.omega[i].norm_squared() / sim.inv_inertia[i];
+            v2 += s.v[i].norm_squared() / sim.inv_mass[i]
+                + s.omega[i].norm_squared() / sim.inv_inertia[i];
             f2 += f[i].norm_squared() * sim.inv_mass[i] + t[i].norm_squared() * sim.inv_inertia[i];
         }
         if power > 0.0 {

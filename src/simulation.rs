@@ -13,7 +13,7 @@ use crate::kernel::KernelKind;
 use crate::kinematics::ReferenceGeometry;
 use crate::loads::NodalLoad;
 use crate::material::SaintVenantKirchhoff;
-use crate::parallel::{Parallelism, for_each};
+use crate::parallel::{Parallelism, for_each, for_each2};
 
 /// Numerical parameters of the solver, each with a documented, measured default
 /// (see docs/theory.md and docs/accuracy.md).
@@ -21,21 +21,21 @@ use crate::parallel::{Parallelism, for_each};
 pub struct SolverParams {
     /// Smoothing kernel. Default: Wendland C2.
     pub kernel: KernelKind,
-    /// Smoothing length over particle spacing, `h / dp` [-]. Default 1.3 (support 2.6 dp).
+    /// Smoothing length over particle spacing, `h / dp` \[-\]. Default 1.3 (support 2.6 dp).
     pub h_over_dp: f64,
     /// Gauss points through the thickness (1–5). Default 2.
     pub gauss_points: usize,
     /// Discretisation of the divergence. Default [`ForceForm::Symmetric`].
     pub force_form: ForceForm,
-    /// Rotary-inertia scale `α` [-] (≥ 1): rotary inertia is `α ρ t³/12`. Default 1
+    /// Rotary-inertia scale `α` \[-\] (≥ 1): rotary inertia is `α ρ t³/12`. Default 1
     /// (physical). Values > 1 lift the bending time-step bound at an accuracy cost in
     /// dynamics; statics are unaffected.
     pub rotary_inertia_scaling: f64,
-    /// Time step as a fraction of the critical estimate [-]. Default 0.5.
+    /// Time step as a fraction of the critical estimate \[-\]. Default 0.5.
     pub time_step_safety: f64,
     /// Largest accepted CSPM condition number. Default 1e3.
     pub max_condition: f64,
-    /// Mass-proportional damping coefficient `c` [1/s] on translations and rotations.
+    /// Mass-proportional damping coefficient `c` \[1/s\] on translations and rotations.
     /// Default 0 (off).
     pub damping: f64,
     /// How per-particle loops run. Default serial.
@@ -66,7 +66,13 @@ impl SolverParams {
 
     /// Check ranges.
     pub fn validate(&self) -> Result<()> {
-        let bad = |name, value, reason| Err(ShellError::InvalidParameter { name, value, reason });
+        let bad = |name, value, reason| {
+            Err(ShellError::InvalidParameter {
+                name,
+                value,
+                reason,
+            })
+        };
         if !(self.h_over_dp.is_finite() && self.h_over_dp >= 0.8 && self.h_over_dp <= 3.0) {
             return bad("h_over_dp", self.h_over_dp, "must lie in [0.8, 3]");
         }
@@ -74,13 +80,25 @@ impl SolverParams {
             return bad("gauss_points", self.gauss_points as f64, "must be 1..=5");
         }
         if !(self.rotary_inertia_scaling.is_finite() && self.rotary_inertia_scaling >= 1.0) {
-            return bad("rotary_inertia_scaling", self.rotary_inertia_scaling, "must be finite and >= 1");
+            return bad(
+                "rotary_inertia_scaling",
+                self.rotary_inertia_scaling,
+                "must be finite and >= 1",
+            );
         }
         if !(self.time_step_safety > 0.0 && self.time_step_safety <= 1.0) {
-            return bad("time_step_safety", self.time_step_safety, "must lie in (0, 1]");
+            return bad(
+                "time_step_safety",
+                self.time_step_safety,
+                "must lie in (0, 1]",
+            );
         }
         if !(self.max_condition.is_finite() && self.max_condition >= 1.0) {
-            return bad("max_condition", self.max_condition, "must be finite and >= 1");
+            return bad(
+                "max_condition",
+                self.max_condition,
+                "must be finite and >= 1",
+            );
         }
         if !(self.damping.is_finite() && self.damping >= 0.0) {
             return bad("damping", self.damping, "must be finite and >= 0");
@@ -92,19 +110,19 @@ impl SolverParams {
 /// The evolving state: one array per particle field.
 #[derive(Debug, Clone)]
 pub struct State {
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub time: f64,
     /// Steps taken.
     pub step: u64,
-    /// Positions `x` [m].
+    /// Positions `x` \[m\].
     pub x: Vec<Vector3<f64>>,
-    /// Velocities [m/s].
+    /// Velocities \[m/s\].
     pub v: Vec<Vector3<f64>>,
     /// Orientations `R` (unit quaternions), `d = R n0`.
     pub rotation: Vec<UnitQuaternion<f64>>,
     /// Directors `d` (unit).
     pub d: Vec<Vector3<f64>>,
-    /// Angular velocities `ω` [rad/s], perpendicular to `d`.
+    /// Angular velocities `ω` \[rad/s\], perpendicular to `d`.
     pub omega: Vec<Vector3<f64>>,
 }
 
@@ -163,7 +181,7 @@ impl Simulation {
     pub fn state(&self) -> &State {
         &self.state
     }
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub fn time(&self) -> f64 {
         self.state.time
     }
@@ -171,22 +189,33 @@ impl Simulation {
     pub fn steps(&self) -> u64 {
         self.state.step
     }
-    /// Time step in use [s].
+    /// Time step in use \[s\].
     pub fn time_step(&self) -> f64 {
         self.dt
     }
     /// Named particle sets carried over from the geometry.
     pub fn set(&self, name: &str) -> Result<&crate::geometry::ParticleSet> {
-        self.sets.get(name).ok_or_else(|| ShellError::NoSuchSet(name.to_string()))
+        self.sets
+            .get(name)
+            .ok_or_else(|| ShellError::NoSuchSet(name.to_string()))
     }
-    /// Thinnest particle [m].
+    /// Thinnest particle \[m\].
     fn min_thickness(&self) -> f64 {
-        self.geo.thickness.iter().cloned().fold(f64::INFINITY, f64::min)
+        self.geo
+            .thickness
+            .iter()
+            .cloned()
+            .fold(f64::INFINITY, f64::min)
     }
-    /// Critical time-step estimate `min(Δt_m, Δt_b)` [s] of METHOD.md §7 for the current
+    /// Critical time-step estimate `min(Δt_m, Δt_b)` \[s\] of METHOD.md §7 for the current
     /// rotary-inertia scaling; the stable limit a user step is checked against.
     pub fn critical_time_step(&self) -> f64 {
-        critical_time_step(self.geo.h, self.min_thickness(), &self.material, self.rotary_scaling())
+        critical_time_step(
+            self.geo.h,
+            self.min_thickness(),
+            &self.material,
+            self.rotary_scaling(),
+        )
     }
     /// The rotary-inertia scale `α` currently in force.
     pub fn rotary_scaling(&self) -> f64 {
@@ -194,22 +223,33 @@ impl Simulation {
         let phys = self.material.density * self.geo.thickness[i].powi(3) / 12.0 * self.geo.area[i];
         1.0 / (self.inv_inertia[i] * phys)
     }
-    /// Set the time step [s]; [`ShellError::TimeStepTooLarge`] above the critical estimate.
+    /// Set the time step \[s\]; [`ShellError::TimeStepTooLarge`] above the critical estimate.
     pub fn set_time_step(&mut self, dt: f64) -> Result<()> {
         let stable = self.critical_time_step();
         if !(dt.is_finite() && dt > 0.0) {
-            return Err(ShellError::InvalidParameter { name: "time_step", value: dt, reason: "must be finite and > 0" });
+            return Err(ShellError::InvalidParameter {
+                name: "time_step",
+                value: dt,
+                reason: "must be finite and > 0",
+            });
         }
         if dt > stable {
-            return Err(ShellError::TimeStepTooLarge { requested: dt, stable });
+            return Err(ShellError::TimeStepTooLarge {
+                requested: dt,
+                stable,
+            });
         }
         self.dt = dt;
         Ok(())
     }
-    /// Set the mass-proportional damping coefficient [1/s].
+    /// Set the mass-proportional damping coefficient \[1/s\].
     pub fn set_damping(&mut self, c: f64) -> Result<()> {
         if !(c.is_finite() && c >= 0.0) {
-            return Err(ShellError::InvalidParameter { name: "damping", value: c, reason: "must be finite and >= 0" });
+            return Err(ShellError::InvalidParameter {
+                name: "damping",
+                value: c,
+                reason: "must be finite and >= 0",
+            });
         }
         self.params.damping = c;
         Ok(())
@@ -239,11 +279,11 @@ impl Simulation {
         self.load_factor = factor;
         self.work.ready = false;
     }
-    /// Current positions [m].
+    /// Current positions \[m\].
     pub fn positions(&self) -> &[Vector3<f64>] {
         &self.state.x
     }
-    /// Current velocities [m/s].
+    /// Current velocities \[m/s\].
     pub fn velocities(&self) -> &[Vector3<f64>] {
         &self.state.v
     }
@@ -251,10 +291,14 @@ impl Simulation {
     pub fn directors(&self) -> &[Vector3<f64>] {
         &self.state.d
     }
-    /// Displacement `x - X` of particle `i` [m].
+    /// Displacement `x - X` of particle `i` \[m\].
     pub fn displacement(&self, i: usize) -> Result<Vector3<f64>> {
         if i >= self.len() {
-            return Err(ShellError::NoSuchParticle { what: "probe", particle: i, count: self.len() });
+            return Err(ShellError::NoSuchParticle {
+                what: "probe",
+                particle: i,
+                count: self.len(),
+            });
         }
         Ok(self.state.x[i] - self.geo.position[i])
     }
@@ -263,23 +307,26 @@ impl Simulation {
         &self.work.stress
     }
     /// Total generalised force (internal + external + effects) of the last evaluation:
-    /// forces [N] and torques [N·m].
+    /// forces \[N\] and torques \[N·m\].
     pub fn generalised_forces(&self) -> (&[Vector3<f64>], &[Vector3<f64>]) {
         (&self.work.force, &self.work.torque)
     }
-    /// Kinetic energy `Σ ½ m v² + ½ I ω²` [J].
+    /// Kinetic energy `Σ ½ m v² + ½ I ω²` \[J\].
     pub fn kinetic_energy(&self) -> f64 {
         let s = &self.state;
         (0..self.len())
-            .map(|i| 0.5 * (s.v[i].norm_squared() / self.inv_mass[i] + s.omega[i].norm_squared() / self.inv_inertia[i]))
+            .map(|i| {
+                0.5 * (s.v[i].norm_squared() / self.inv_mass[i]
+                    + s.omega[i].norm_squared() / self.inv_inertia[i])
+            })
             .sum()
     }
-    /// Stored strain energy `Σ V0 Ψ` [J] of the last force evaluation.
+    /// Stored strain energy `Σ V0 Ψ` \[J\] of the last force evaluation.
     pub fn strain_energy(&mut self) -> f64 {
         self.ensure_forces();
         self.work.stress.iter().map(|s| s.energy).sum()
     }
-    /// Work done by the external loads since the start [J] (trapezoidal in time).
+    /// Work done by the external loads since the start \[J\] (trapezoidal in time).
     pub fn external_work(&self) -> f64 {
         self.external_work
     }
@@ -309,8 +356,24 @@ impl Simulation {
     pub(crate) fn evaluate_forces(&mut self) {
         let par = self.params.parallelism;
         let s = &self.state;
-        stress_pass(&self.geo, &self.material, self.rule, &s.x, &s.d, &mut self.work.stress, par);
-        force_pass(&self.geo, self.params.force_form, &self.work.stress, &s.d, &mut self.work.force, &mut self.work.torque, par);
+        stress_pass(
+            &self.geo,
+            &self.material,
+            self.rule,
+            &s.x,
+            &s.d,
+            &mut self.work.stress,
+            par,
+        );
+        force_pass(
+            &self.geo,
+            self.params.force_form,
+            &self.work.stress,
+            &s.d,
+            &mut self.work.force,
+            &mut self.work.torque,
+            par,
+        );
         for l in &self.loads {
             let f = match self.load_factor {
                 Some(f) => f,
@@ -337,16 +400,205 @@ impl Simulation {
         self.work.ready = true;
     }
 
+    /// Re-evaluate all generalised forces (stress pass, force pass, loads, effects) at the
+    /// current state, without stepping. For benchmarks and diagnostics; the result is what
+    /// [`Self::generalised_forces`] returns.
+    #[doc(hidden)]
+    pub fn evaluate_forces_now(&mut self) {
+        self.evaluate_forces();
+    }
+
+    /// Only the stress pass (pass 1 of [`crate::forces`]) at the current state, into the
+    /// work arrays. For benchmarks; leaves the forces stale until the next evaluation.
+    #[doc(hidden)]
+    pub fn stress_pass_now(&mut self) {
+        let s = &self.state;
+        stress_pass(
+            &self.geo,
+            &self.material,
+            self.rule,
+            &s.x,
+            &s.d,
+            &mut self.work.stress,
+            self.params.parallelism,
+        );
+        self.work.ready = false;
+    }
+
+    /// Only the force pass (pass 2 of [`crate::forces`]) from the stored generalised
+    /// stresses, into the work arrays. For benchmarks.
+    #[doc(hidden)]
+    pub fn force_pass_now(&mut self) {
+        let s = &self.state;
+        force_pass(
+            &self.geo,
+            self.params.force_form,
+            &self.work.stress,
+            &s.d,
+            &mut self.work.force,
+            &mut self.work.torque,
+            self.params.parallelism,
+        );
+        self.work.ready = false;
+    }
+
+    /// Only the integrator: half kick, drift and half kick of one step of size
+    /// [`Self::time_step`] with the stored forces (no force evaluation, time not advanced).
+    /// For benchmarks.
+    #[doc(hidden)]
+    pub fn integrate_now(&mut self) {
+        self.ensure_forces();
+        let dt = self.dt;
+        self.kick(0.5 * dt);
+        self.drift(dt);
+        self.kick(0.5 * dt);
+    }
+
+    /// Project a velocity-like field `(u, w)` onto the free DOFs: the linear part of the
+    /// constraint map (prescribed motions removed).
+    fn project_free(&self, u: &mut [Vector3<f64>], w: &mut [Vector3<f64>]) {
+        let n = self.len();
+        let (mut zu, mut zw) = (vec![Vector3::zeros(); n], vec![Vector3::zeros(); n]);
+        let (t, d) = (self.state.time, &self.state.d);
+        self.constraints.apply(t, u, w, d);
+        self.constraints.apply(t, &mut zu, &mut zw, d);
+        for i in 0..n {
+            u[i] -= zu[i];
+            w[i] -= zw[i];
+            w[i] -= d[i] * d[i].dot(&w[i]);
+        }
+    }
+
+    /// Largest natural angular frequency `ω_max` \[rad/s\] of the constrained, discretised
+    /// model linearised about the current state, by power iteration on `M⁻¹K`:
+    ///
+    /// `K u ≈ -(f(q + ε u) - f(q)) / ε` (a directional difference of the total generalised
+    /// force: internal forces, loads and effects; velocities are held fixed), with `u` a
+    /// field of translations and rotation vectors, `M` the lumped translational masses and
+    /// (scaled) rotary inertias in force, projected onto the free DOFs after every product.
+    /// The estimate is the Rayleigh quotient `ω² = uᵀKu / uᵀMu` of the last iterate, a
+    /// lower bound of the true `ω_max²` that converges from below; `iterations` (≥ 1,
+    /// e.g. 60) products are taken. The state is restored afterwards. The explicit central
+    /// difference scheme is stable for `Δt < 2/ω_max` (undamped), so
+    /// `2 / estimate_max_frequency()` is a measured critical step to compare with
+    /// [`Self::critical_time_step`].
+    ///
+    /// Errors: [`ShellError::InvalidParameter`] for `iterations == 0`, and
+    /// [`ShellError::Diverged`] if a force evaluation turns non-finite.
+    pub fn estimate_max_frequency(&mut self, iterations: usize) -> Result<f64> {
+        if iterations == 0 {
+            return Err(ShellError::InvalidParameter {
+                name: "iterations",
+                value: 0.0,
+                reason: "must be >= 1",
+            });
+        }
+        let n = self.len();
+        self.ensure_forces();
+        let (f0, t0) = (self.work.force.clone(), self.work.torque.clone());
+        let (x0, q0, d0) = (
+            self.state.x.clone(),
+            self.state.rotation.clone(),
+            self.state.d.clone(),
+        );
+        // deterministic, well-mixed start vector (a hash of the index)
+        let hash = |i: usize, k: usize| {
+            let mut z = (i as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)
+                ^ (k as u64).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+            z = (z ^ (z >> 30)).wrapping_mul(0x94D0_49BB_1331_11EB);
+            ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let h = self.geo.h;
+        let mut u: Vec<Vector3<f64>> = (0..n)
+            .map(|i| Vector3::new(hash(i, 0), hash(i, 1), hash(i, 2)))
+            .collect();
+        let mut w: Vec<Vector3<f64>> = (0..n)
+            .map(|i| Vector3::new(hash(i, 3), hash(i, 4), hash(i, 5)) / h)
+            .collect();
+        self.project_free(&mut u, &mut w);
+        let mnorm = |s: &Self, u: &[Vector3<f64>], w: &[Vector3<f64>]| -> f64 {
+            (0..n)
+                .map(|i| {
+                    u[i].norm_squared() / s.inv_mass[i] + w[i].norm_squared() / s.inv_inertia[i]
+                })
+                .sum::<f64>()
+                .sqrt()
+        };
+        let mut omega2 = 0.0;
+        let mut result = Ok(());
+        for _ in 0..iterations {
+            let norm = mnorm(self, &u, &w);
+            if !(norm > 0.0 && norm.is_finite()) {
+                break;
+            }
+            u.iter_mut().for_each(|v| *v /= norm);
+            w.iter_mut().for_each(|v| *v /= norm);
+            // perturbation small against the smoothing length and against one radian
+            let umax = (0..n)
+                .map(|i| u[i].norm().max(w[i].norm() * h))
+                .fold(0.0, f64::max);
+            let eps = 1e-7 * h / umax;
+            for i in 0..n {
+                self.state.x[i] = x0[i] + u[i] * eps;
+                let q = UnitQuaternion::from_scaled_axis(w[i] * eps) * q0[i];
+                self.state.rotation[i] = q;
+                self.state.d[i] = q * self.geo.normal[i];
+            }
+            self.evaluate_forces();
+            let (f1, t1) = (&self.work.force, &self.work.torque);
+            // b = M⁻¹ K u
+            let mut bu: Vec<Vector3<f64>> = (0..n)
+                .map(|i| -(f1[i] - f0[i]) * (self.inv_mass[i] / eps))
+                .collect();
+            let mut bw: Vec<Vector3<f64>> = (0..n)
+                .map(|i| -(t1[i] - t0[i]) * (self.inv_inertia[i] / eps))
+                .collect();
+            if !bu
+                .iter()
+                .chain(bw.iter())
+                .all(|v| v.iter().all(|c| c.is_finite()))
+            {
+                result = Err(ShellError::Diverged {
+                    step: self.state.step,
+                    time: self.state.time,
+                    particle: 0,
+                });
+                break;
+            }
+            self.state.d.clone_from(&d0);
+            self.project_free(&mut bu, &mut bw);
+            // Rayleigh quotient uᵀ M b / uᵀ M u with |u|_M = 1
+            omega2 = (0..n)
+                .map(|i| {
+                    u[i].dot(&bu[i]) / self.inv_mass[i] + w[i].dot(&bw[i]) / self.inv_inertia[i]
+                })
+                .sum::<f64>();
+            u = bu;
+            w = bw;
+        }
+        self.state.x = x0;
+        self.state.rotation = q0;
+        self.state.d = d0;
+        self.work.ready = false;
+        result?;
+        Ok(omega2.max(0.0).sqrt())
+    }
+
     /// `v += h f/m`, `ω += h τ/I` with damping decay, drilling removed, constraints applied.
     fn kick(&mut self, h: f64) {
         let decay = (-self.params.damping * h).exp();
+        let par = self.params.parallelism;
         let s = &mut self.state;
         let w = &self.work;
-        for i in 0..s.v.len() {
-            s.v[i] = s.v[i] * decay + w.force[i] * (h * self.inv_mass[i]);
-            let om = s.omega[i] * decay + w.torque[i] * (h * self.inv_inertia[i]);
-            s.omega[i] = om - s.d[i] * s.d[i].dot(&om);
-        }
+        let (inv_m, inv_i) = (&self.inv_mass, &self.inv_inertia);
+        for_each(par, &mut s.v, |i, v| {
+            *v = *v * decay + w.force[i] * (h * inv_m[i])
+        });
+        let d = &s.d;
+        for_each(par, &mut s.omega, |i, o| {
+            let om = *o * decay + w.torque[i] * (h * inv_i[i]);
+            *o = om - d[i] * d[i].dot(&om);
+        });
         self.constraints.apply(s.time, &mut s.v, &mut s.omega, &s.d);
     }
 
@@ -356,13 +608,12 @@ impl Simulation {
         let s = &mut self.state;
         let v = &s.v;
         for_each(par, &mut s.x, |i, x| *x += v[i] * dt);
-        let om = &s.omega;
-        for_each(par, &mut s.rotation, |i, q| {
+        let (om, n0) = (&s.omega, &self.geo.normal);
+        for_each2(par, &mut s.rotation, &mut s.d, |i, q, d| {
             *q = UnitQuaternion::from_scaled_axis(om[i] * dt) * *q;
             q.renormalize_fast();
+            *d = *q * n0[i];
         });
-        let (rot, n0) = (&s.rotation, &self.geo.normal);
-        for_each(par, &mut s.d, |i, d| *d = rot[i] * n0[i]);
     }
 
     /// One explicit central-difference step of size [`Self::time_step`].
@@ -388,14 +639,21 @@ impl Simulation {
 
     fn check_finite(&self) -> Result<()> {
         let s = &self.state;
-        let sum: f64 = s.x.iter().map(|x| x.x + x.y + x.z).sum::<f64>() + s.omega.iter().map(|w| w.x + w.y + w.z).sum::<f64>();
+        let sum: f64 = s.x.iter().map(|x| x.x + x.y + x.z).sum::<f64>()
+            + s.omega.iter().map(|w| w.x + w.y + w.z).sum::<f64>();
         if sum.is_finite() {
             return Ok(());
         }
         let particle = (0..self.len())
-            .find(|&i| !(s.x[i].iter().all(|c| c.is_finite()) && s.omega[i].iter().all(|c| c.is_finite())))
+            .find(|&i| {
+                !(s.x[i].iter().all(|c| c.is_finite()) && s.omega[i].iter().all(|c| c.is_finite()))
+            })
             .unwrap_or(0);
-        Err(ShellError::Diverged { step: s.step, time: s.time, particle })
+        Err(ShellError::Diverged {
+            step: s.step,
+            time: s.time,
+            particle,
+        })
     }
 
     /// Take `n` steps.
@@ -406,10 +664,14 @@ impl Simulation {
         Ok(())
     }
 
-    /// Step until the time reaches `t_end` [s] (the last step is not shortened), calling
+    /// Step until the time reaches `t_end` \[s\] (the last step is not shortened), calling
     /// `observer` after every step; the observer may stop the run early with
     /// `ControlFlow::Break(())`.
-    pub fn run_until(&mut self, t_end: f64, mut observer: impl FnMut(&Simulation) -> ControlFlow<()>) -> Result<()> {
+    pub fn run_until(
+        &mut self,
+        t_end: f64,
+        mut observer: impl FnMut(&Simulation) -> ControlFlow<()>,
+    ) -> Result<()> {
         while self.state.time < t_end - 1e-12 * self.dt {
             self.step()?;
             if observer(self).is_break() {
@@ -419,47 +681,94 @@ impl Simulation {
         Ok(())
     }
 
-    /// Step for `duration` [s] of simulated time; see [`Self::run_until`].
-    pub fn run_for(&mut self, duration: f64, observer: impl FnMut(&Simulation) -> ControlFlow<()>) -> Result<()> {
+    /// Step for `duration` \[s\] of simulated time; see [`Self::run_until`].
+    pub fn run_for(
+        &mut self,
+        duration: f64,
+        observer: impl FnMut(&Simulation) -> ControlFlow<()>,
+    ) -> Result<()> {
         let t = self.state.time + duration;
         self.run_until(t, observer)
     }
 
-    /// Set the velocity of particle `i` [m/s] (initial conditions); constraints apply at the
+    /// Set the velocity of particle `i` \[m/s\] (initial conditions); constraints apply at the
     /// next step.
     pub fn set_velocity(&mut self, i: usize, v: Vector3<f64>) -> Result<()> {
         if i >= self.len() {
-            return Err(ShellError::NoSuchParticle { what: "velocity", particle: i, count: self.len() });
+            return Err(ShellError::NoSuchParticle {
+                what: "velocity",
+                particle: i,
+                count: self.len(),
+            });
         }
         if !v.iter().all(|c| c.is_finite()) {
-            return Err(ShellError::NonFinite { particle: i, field: "velocity" });
+            return Err(ShellError::NonFinite {
+                particle: i,
+                field: "velocity",
+            });
         }
         self.state.v[i] = v;
         self.work.ready = false;
         Ok(())
     }
 
-    /// Move particle `i` to `x` [m] (initial perturbations); forces are re-evaluated.
+    /// Set the angular velocity of particle `i`'s director \[rad/s\] (initial conditions);
+    /// the component along the director (drilling) is dropped.
+    pub fn set_angular_velocity(&mut self, i: usize, w: Vector3<f64>) -> Result<()> {
+        if i >= self.len() {
+            return Err(ShellError::NoSuchParticle {
+                what: "angular velocity",
+                particle: i,
+                count: self.len(),
+            });
+        }
+        if !w.iter().all(|c| c.is_finite()) {
+            return Err(ShellError::NonFinite {
+                particle: i,
+                field: "angular velocity",
+            });
+        }
+        let d = self.state.d[i];
+        self.state.omega[i] = w - d * d.dot(&w);
+        self.work.ready = false;
+        Ok(())
+    }
+
+    /// Move particle `i` to `x` \[m\] (initial perturbations); forces are re-evaluated.
     pub fn set_position(&mut self, i: usize, x: Vector3<f64>) -> Result<()> {
         if i >= self.len() {
-            return Err(ShellError::NoSuchParticle { what: "position", particle: i, count: self.len() });
+            return Err(ShellError::NoSuchParticle {
+                what: "position",
+                particle: i,
+                count: self.len(),
+            });
         }
         if !x.iter().all(|c| c.is_finite()) {
-            return Err(ShellError::NonFinite { particle: i, field: "position" });
+            return Err(ShellError::NonFinite {
+                particle: i,
+                field: "position",
+            });
         }
         self.state.x[i] = x;
         self.work.ready = false;
         Ok(())
     }
 
-    /// Rotate particle `i`'s orientation by the rotation vector `theta` [rad] (initial
+    /// Rotate particle `i`'s orientation by the rotation vector `theta` \[rad\] (initial
     /// perturbations); forces are re-evaluated.
     pub fn rotate_particle(&mut self, i: usize, theta: Vector3<f64>) -> Result<()> {
         if i >= self.len() {
-            return Err(ShellError::NoSuchParticle { what: "rotation", particle: i, count: self.len() });
+            return Err(ShellError::NoSuchParticle {
+                what: "rotation",
+                particle: i,
+                count: self.len(),
+            });
         }
         if !theta.iter().all(|c| c.is_finite()) {
-            return Err(ShellError::NonFinite { particle: i, field: "rotation" });
+            return Err(ShellError::NonFinite {
+                particle: i,
+                field: "rotation",
+            });
         }
         let q = UnitQuaternion::from_scaled_axis(theta) * self.state.rotation[i];
         self.state.rotation[i] = q;
@@ -471,7 +780,10 @@ impl Simulation {
     /// Zero all velocities and angular velocities.
     pub fn stop_motion(&mut self) {
         self.state.v.iter_mut().for_each(|v| *v = Vector3::zeros());
-        self.state.omega.iter_mut().for_each(|w| *w = Vector3::zeros());
+        self.state
+            .omega
+            .iter_mut()
+            .for_each(|w| *w = Vector3::zeros());
     }
 
     /// Relative residual of static equilibrium on the free DOFs:
@@ -483,14 +795,25 @@ impl Simulation {
         let h = self.geo.h;
         let mut f = self.work.force.clone();
         let mut t = self.work.torque.clone();
-        self.constraints.project_forces(&mut f, &mut t, &self.state.d);
-        let r2: f64 = f.iter().map(|v| v.norm_squared()).sum::<f64>() + t.iter().map(|v| v.norm_squared()).sum::<f64>() / (h * h);
-        let (mut fe, mut te) = (vec![Vector3::zeros(); self.len()], vec![Vector3::zeros(); self.len()]);
+        self.constraints
+            .project_forces(&mut f, &mut t, &self.state.d);
+        let r2: f64 = f.iter().map(|v| v.norm_squared()).sum::<f64>()
+            + t.iter().map(|v| v.norm_squared()).sum::<f64>() / (h * h);
+        let (mut fe, mut te) = (
+            vec![Vector3::zeros(); self.len()],
+            vec![Vector3::zeros(); self.len()],
+        );
         for l in &self.loads {
             l.accumulate(self.load_scale(l), &self.state.d, &mut fe, &mut te);
         }
-        self.constraints.project_forces(&mut fe, &mut te, &self.state.d);
-        let e2: f64 = fe.iter().map(|v| v.norm_squared()).sum::<f64>() + te.iter().map(|v| v.norm_squared()).sum::<f64>() / (h * h);
-        if e2 > 0.0 { (r2 / e2).sqrt() } else { r2.sqrt() }
+        self.constraints
+            .project_forces(&mut fe, &mut te, &self.state.d);
+        let e2: f64 = fe.iter().map(|v| v.norm_squared()).sum::<f64>()
+            + te.iter().map(|v| v.norm_squared()).sum::<f64>() / (h * h);
+        if e2 > 0.0 {
+            (r2 / e2).sqrt()
+        } else {
+            r2.sqrt()
+        }
     }
 }

@@ -1,0 +1,101 @@
+//! Cost of one explicit step on a clamped elastic plate (Wendland C2, h/dp = 1.3, two
+//! Gauss points, symmetric form), and of its parts: the stress pass, the force pass and the
+//! integrator. Sizes 10k, 40k, 160k and 1M particles; the 1M case is skipped in test mode
+//! (`cargo test --benches`, where cargo does not pass `--bench`) to keep that fast.
+//!
+//! Run: `cargo bench --features rayon --bench step` (serial and `Parallelism::Rayon`).
+
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use shellsph::prelude::*;
+
+/// A `side × side`-interval clamped square plate (`(side+1)²` particles) under a dead
+/// pressure, with the default solver and the given parallelism.
+fn plate(side: usize, par: Parallelism) -> Simulation {
+    let cloud = shellsph::geometry::rectangle(1.0, 1.0, side, side).expect("plate geometry");
+    let clamped = cloud.indices("edge_x0").expect("edge set").to_vec();
+    let params = SolverParams {
+        parallelism: par,
+        ..SolverParams::new()
+    };
+    let mut sim = SimulationBuilder::new()
+        .params(params)
+        .particles(cloud)
+        .thickness(0.01)
+        .material(SaintVenantKirchhoff::new(1.0e6, 0.3, 1.0).expect("material"))
+        .constraint(Constraint::clamped(clamped))
+        .load(Load::DeadPressure {
+            pressure: -1.0,
+            particles: None,
+            time_function: TimeFunction::Constant,
+        })
+        .build()
+        .expect("plate simulation");
+    // a few steps so that the state is deformed (non-trivial rotations and stresses)
+    sim.run_steps(5).expect("warm-up steps");
+    sim
+}
+
+fn test_mode() -> bool {
+    !std::env::args().any(|a| a == "--bench")
+}
+
+fn parallelisms() -> Vec<(&'static str, Parallelism)> {
+    #[allow(unused_mut)]
+    let mut v = vec![("serial", Parallelism::Serial)];
+    #[cfg(feature = "rayon")]
+    v.push(("rayon", Parallelism::Rayon));
+    v
+}
+
+fn sides() -> Vec<usize> {
+    // (side+1)² ≈ 10k, 40k, 160k, 1M particles
+    if test_mode() {
+        vec![99, 199]
+    } else {
+        vec![99, 199, 399, 999]
+    }
+}
+
+fn bench_step(c: &mut Criterion) {
+    let mut group = c.benchmark_group("step");
+    group.sample_size(10);
+    for side in sides() {
+        for (name, par) in parallelisms() {
+            let n = (side + 1) * (side + 1);
+            group.throughput(Throughput::Elements(n as u64));
+            // built inside the closure: only when the benchmark is selected
+            group.bench_function(BenchmarkId::new(name, n), |b| {
+                let mut sim = plate(side, par);
+                b.iter(|| sim.step().expect("step"))
+            });
+        }
+    }
+    group.finish();
+}
+
+fn bench_parts(c: &mut Criterion) {
+    let mut group = c.benchmark_group("parts_40k");
+    group.sample_size(10);
+    for (name, par) in parallelisms() {
+        let mut sim = plate(199, par);
+        group.throughput(Throughput::Elements(sim.len() as u64));
+        group.bench_function(BenchmarkId::new("stress_pass", name), |b| {
+            b.iter(|| sim.stress_pass_now())
+        });
+        sim.stress_pass_now();
+        group.bench_function(BenchmarkId::new("force_pass", name), |b| {
+            b.iter(|| sim.force_pass_now())
+        });
+        sim.evaluate_forces_now();
+        group.bench_function(BenchmarkId::new("all_forces", name), |b| {
+            b.iter(|| sim.evaluate_forces_now())
+        });
+        group.bench_function(BenchmarkId::new("integrator", name), |b| {
+            b.iter(|| sim.integrate_now())
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench_step, bench_parts);
+criterion_main!(benches);
