@@ -32,11 +32,20 @@ pub struct Dofs {
 
 impl Dofs {
     /// All five DOFs (clamped).
-    pub const CLAMPED: Dofs = Dofs { translation: [true; 3], rotation: [true; 3] };
+    pub const CLAMPED: Dofs = Dofs {
+        translation: [true; 3],
+        rotation: [true; 3],
+    };
     /// The three translations (pinned).
-    pub const PINNED: Dofs = Dofs { translation: [true; 3], rotation: [false; 3] };
+    pub const PINNED: Dofs = Dofs {
+        translation: [true; 3],
+        rotation: [false; 3],
+    };
     /// Nothing.
-    pub const FREE: Dofs = Dofs { translation: [false; 3], rotation: [false; 3] };
+    pub const FREE: Dofs = Dofs {
+        translation: [false; 3],
+        rotation: [false; 3],
+    };
 }
 
 /// The axes in which a constraint's DOFs are counted.
@@ -51,7 +60,7 @@ pub enum ConstraintFrame {
     /// Cylindrical about an axis through `origin` along `axis`: axes are
     /// (radial, circumferential, axial) at each particle's reference position.
     Cylindrical {
-        /// A point on the axis [m].
+        /// A point on the axis \[m\].
         origin: Vector3<f64>,
         /// Axis direction (normalised internally).
         axis: Vector3<f64>,
@@ -64,7 +73,7 @@ pub enum ConstraintFrame {
 pub struct PrescribedMotion {
     /// Global direction (normalised internally); must be one of the fixed directions.
     pub direction: Vector3<f64>,
-    /// Speed [m/s] (or angular speed [rad/s] when `rotational`) at factor 1.
+    /// Speed \[m/s\] (or angular speed \[rad/s\] when `rotational`) at factor 1.
     pub speed: f64,
     /// Whether this prescribes an angular velocity.
     pub rotational: bool,
@@ -88,7 +97,12 @@ pub struct Constraint {
 impl Constraint {
     /// A constraint in the global frame.
     pub fn new(particles: impl Into<Vec<usize>>, dofs: Dofs) -> Self {
-        Self { particles: particles.into(), frame: ConstraintFrame::Global, dofs, prescribed: None }
+        Self {
+            particles: particles.into(),
+            frame: ConstraintFrame::Global,
+            dofs,
+            prescribed: None,
+        }
     }
     /// All five DOFs fixed.
     pub fn clamped(particles: impl Into<Vec<usize>>) -> Self {
@@ -116,7 +130,10 @@ impl Constraint {
         Self {
             particles: particles.into(),
             frame: ConstraintFrame::Fixed(frame),
-            dofs: Dofs { translation: [fix_tangential[0], fix_tangential[1], true], rotation: [false, true, false] },
+            dofs: Dofs {
+                translation: [fix_tangential[0], fix_tangential[1], true],
+                rotation: [false, true, false],
+            },
             prescribed: None,
         }
     }
@@ -130,12 +147,69 @@ impl Constraint {
     ) -> Self {
         let m = plane_normal.normalize();
         let a = shell_normal.cross(&m);
-        let a = if a.norm() > 1e-12 { a.normalize() } else { crate::frame::tangent_basis(&m).0 };
+        let a = if a.norm() > 1e-12 {
+            a.normalize()
+        } else {
+            crate::frame::tangent_basis(&m).0
+        };
         let frame = Matrix3::from_columns(&[m, a, m.cross(&a)]);
         Self {
             particles: particles.into(),
             frame: ConstraintFrame::Fixed(frame),
-            dofs: Dofs { translation: [true, false, false], rotation: [false, true, false] },
+            dofs: Dofs {
+                translation: [true, false, false],
+                rotation: [false, true, false],
+            },
+            prescribed: None,
+        }
+    }
+    /// Rigid diaphragm (a shear diaphragm: rigid in its own plane, flexible out of it) in
+    /// the plane with unit normal `plane_normal`: both translations in the plane are fixed,
+    /// the translation along `plane_normal` and both director rotations are free. Frame
+    /// columns `(a, m × a, m)` with `a` any unit vector in the plane.
+    pub fn rigid_diaphragm(particles: impl Into<Vec<usize>>, plane_normal: Vector3<f64>) -> Self {
+        let m = plane_normal.normalize();
+        let (a, b) = crate::frame::tangent_basis(&m);
+        Self {
+            particles: particles.into(),
+            frame: ConstraintFrame::Fixed(Matrix3::from_columns(&[a, b, m])),
+            dofs: Dofs {
+                translation: [true, true, false],
+                rotation: [false; 3],
+            },
+            prescribed: None,
+        }
+    }
+    /// Symmetry on a curved edge: like [`Constraint::symmetry`] with plane normal
+    /// `plane_normal` but with each particle's own reference shell normal (same order as
+    /// `particles`), so the fixed rotation `shell_normal_k × plane_normal` follows the
+    /// curvature of the edge. Uses [`ConstraintFrame::PerParticle`].
+    pub fn symmetry_per_particle(
+        particles: impl Into<Vec<usize>>,
+        plane_normal: Vector3<f64>,
+        shell_normals: &[Vector3<f64>],
+    ) -> Self {
+        let particles = particles.into();
+        let m = plane_normal.normalize();
+        let frames = shell_normals
+            .iter()
+            .map(|n| {
+                let a = n.cross(&m);
+                let a = if a.norm() > 1e-12 {
+                    a.normalize()
+                } else {
+                    crate::frame::tangent_basis(&m).0
+                };
+                Matrix3::from_columns(&[m, a, m.cross(&a)])
+            })
+            .collect();
+        Self {
+            particles,
+            frame: ConstraintFrame::PerParticle(frames),
+            dofs: Dofs {
+                translation: [true, false, false],
+                rotation: [false, true, false],
+            },
             prescribed: None,
         }
     }
@@ -196,7 +270,7 @@ impl ResolvedConstraints {
         Self::resolve_with_links(constraints, &[], x0, &vec![1.0; x0.len()])
     }
 
-    /// Resolve constraints and linked translations; `mass` [kg] weights the common
+    /// Resolve constraints and linked translations; `mass` \[kg\] weights the common
     /// velocity of a linked set (momentum is kept).
     pub fn resolve_with_links(
         constraints: &[Constraint],
@@ -221,7 +295,11 @@ impl ResolvedConstraints {
             }
             for (k, &i) in c.particles.iter().enumerate() {
                 if i >= n {
-                    return Err(ShellError::NoSuchParticle { what: "constraint", particle: i, count: n });
+                    return Err(ShellError::NoSuchParticle {
+                        what: "constraint",
+                        particle: i,
+                        count: n,
+                    });
                 }
                 let q = match &c.frame {
                     ConstraintFrame::Global => Matrix3::identity(),
@@ -240,8 +318,12 @@ impl ResolvedConstraints {
                         Matrix3::from_columns(&[er, a.cross(&er), a])
                     }
                 };
-                if !q.iter().all(|v| v.is_finite()) || (q.transpose() * q - Matrix3::identity()).norm() > 1e-6 {
-                    return Err(ShellError::Geometry("a constraint frame is not orthonormal".into()));
+                if !q.iter().all(|v| v.is_finite())
+                    || (q.transpose() * q - Matrix3::identity()).norm() > 1e-6
+                {
+                    return Err(ShellError::Geometry(
+                        "a constraint frame is not orthonormal".into(),
+                    ));
                 }
                 touched[i] = true;
                 for a in 0..3 {
@@ -261,7 +343,13 @@ impl ResolvedConstraints {
                             reason: "direction and speed must be finite, direction non-zero",
                         });
                     }
-                    out.prescribed.push((i as u32, dir, m.speed, m.rotational, m.time_function.clone()));
+                    out.prescribed.push((
+                        i as u32,
+                        dir,
+                        m.speed,
+                        m.rotational,
+                        m.time_function.clone(),
+                    ));
                 }
             }
         }
@@ -277,7 +365,11 @@ impl ResolvedConstraints {
             let mut ids = Vec::with_capacity(l.particles.len());
             for &i in &l.particles {
                 if i >= n {
-                    return Err(ShellError::NoSuchParticle { what: "linked translation", particle: i, count: n });
+                    return Err(ShellError::NoSuchParticle {
+                        what: "linked translation",
+                        particle: i,
+                        count: n,
+                    });
                 }
                 ids.push(i as u32);
             }
@@ -295,7 +387,8 @@ impl ResolvedConstraints {
         for i in 0..n {
             if touched[i] {
                 let proj = |dirs: &[Vector3<f64>]| {
-                    dirs.iter().fold(Matrix3::identity(), |p, c| p - c * c.transpose())
+                    dirs.iter()
+                        .fold(Matrix3::identity(), |p, c| p - c * c.transpose())
                 };
                 out.particle.push(i as u32);
                 out.free_translation.push(proj(&trans[i]));
@@ -344,7 +437,13 @@ impl ResolvedConstraints {
 
     /// Project velocities and angular velocities onto the free DOFs, then add the
     /// prescribed motions at time `t`; `d` are the current directors.
-    pub fn apply(&self, t: f64, v: &mut [Vector3<f64>], omega: &mut [Vector3<f64>], d: &[Vector3<f64>]) {
+    pub fn apply(
+        &self,
+        t: f64,
+        v: &mut [Vector3<f64>],
+        omega: &mut [Vector3<f64>],
+        d: &[Vector3<f64>],
+    ) {
         for (k, &p) in self.particle.iter().enumerate() {
             let i = p as usize;
             v[i] = self.free_translation[k] * v[i];
@@ -352,7 +451,11 @@ impl ResolvedConstraints {
         }
         for (ids, dir, w) in &self.linked {
             // members share the momentum-weighted mean velocity along dir
-            let mean = ids.iter().zip(w).map(|(&i, w)| w * v[i as usize].dot(dir)).sum::<f64>();
+            let mean = ids
+                .iter()
+                .zip(w)
+                .map(|(&i, w)| w * v[i as usize].dot(dir))
+                .sum::<f64>();
             for &i in ids {
                 let vi = &mut v[i as usize];
                 *vi += dir * (mean - vi.dot(dir));
@@ -371,7 +474,12 @@ impl ResolvedConstraints {
 
     /// Project generalised forces onto the free DOFs (for residuals); `d` are the
     /// current directors.
-    pub fn project_forces(&self, f: &mut [Vector3<f64>], tq: &mut [Vector3<f64>], d: &[Vector3<f64>]) {
+    pub fn project_forces(
+        &self,
+        f: &mut [Vector3<f64>],
+        tq: &mut [Vector3<f64>],
+        d: &[Vector3<f64>],
+    ) {
         for (k, &p) in self.particle.iter().enumerate() {
             let i = p as usize;
             f[i] = self.free_translation[k] * f[i];
