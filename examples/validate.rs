@@ -43,7 +43,9 @@ fn main() {
     }
     if filters.is_empty() {
         let md = report(&rows, &failures);
-        if let Err(e) = std::fs::create_dir_all("docs").and_then(|_| std::fs::write("docs/validation.md", md)) {
+        if let Err(e) =
+            std::fs::create_dir_all("docs").and_then(|_| std::fs::write("docs/validation.md", md))
+        {
             eprintln!("could not write docs/validation.md: {e}");
             std::process::exit(1);
         }
@@ -62,10 +64,18 @@ fn report(rows: &[(f64, Measurement)], failures: &[String]) -> String {
          Refinement 1 is the resolution the tests check; 0.5 has twice the spacing (convergence row). \
          References are external (BENCHMARKS.md) and are only compared against.\n"
     );
-    let _ = writeln!(s, "| case | quantity | refinement | particles | reference | measured | error | steps | wall [s] |");
+    let _ = writeln!(
+        s,
+        "| case | quantity | refinement | particles | reference | measured | error | steps | wall [s] |"
+    );
     let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|");
     let mut sorted: Vec<&(f64, Measurement)> = rows.iter().collect();
-    sorted.sort_by(|a, b| a.1.case.cmp(&b.1.case).then(a.1.quantity.cmp(&b.1.quantity)).then(a.0.total_cmp(&b.0)));
+    sorted.sort_by(|a, b| {
+        a.1.case
+            .cmp(&b.1.case)
+            .then(a.1.quantity.cmp(&b.1.quantity))
+            .then(a.0.total_cmp(&b.0))
+    });
     for (r, m) in sorted {
         let _ = writeln!(
             s,

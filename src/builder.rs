@@ -70,8 +70,20 @@ impl SimulationBuilder {
     }
     /// Particles from plain arrays: positions \[m\], unit normals, areas \[m²\], and the
     /// nominal spacing `dp` \[m\] that sets `h = h_over_dp · dp`.
-    pub fn particle_arrays(self, positions: Vec<Vector3<f64>>, normals: Vec<Vector3<f64>>, areas: Vec<f64>, spacing: f64) -> Self {
-        self.particles(ParticleCloud { positions, normals, areas, spacing, sets: Default::default() })
+    pub fn particle_arrays(
+        self,
+        positions: Vec<Vector3<f64>>,
+        normals: Vec<Vector3<f64>>,
+        areas: Vec<f64>,
+        spacing: f64,
+    ) -> Self {
+        self.particles(ParticleCloud {
+            positions,
+            normals,
+            areas,
+            spacing,
+            sets: Default::default(),
+        })
     }
     /// Uniform thickness \[m\].
     pub fn thickness(mut self, t: f64) -> Self {
@@ -137,7 +149,11 @@ impl SimulationBuilder {
             return Err(ShellError::NoParticles);
         }
         if !(cloud.spacing.is_finite() && cloud.spacing > 0.0) {
-            return Err(ShellError::InvalidParameter { name: "spacing", value: cloud.spacing, reason: "must be finite and > 0" });
+            return Err(ShellError::InvalidParameter {
+                name: "spacing",
+                value: cloud.spacing,
+                reason: "must be finite and > 0",
+            });
         }
         let material = self.material.ok_or(ShellError::InvalidParameter {
             name: "material",
@@ -147,7 +163,11 @@ impl SimulationBuilder {
         material.validate()?;
         let thickness = match self.thickness {
             None => {
-                return Err(ShellError::InvalidParameter { name: "thickness", value: f64::NAN, reason: "a thickness must be given" });
+                return Err(ShellError::InvalidParameter {
+                    name: "thickness",
+                    value: f64::NAN,
+                    reason: "a thickness must be given",
+                });
             }
             Some(Thickness::Uniform(t)) => vec![t; n],
             Some(Thickness::PerParticle(t)) => t,
@@ -171,14 +191,25 @@ impl SimulationBuilder {
             filter,
         )?;
         let rho = material.density;
-        let mass: Vec<f64> = (0..n).map(|i| rho * geo.thickness[i] * geo.area[i]).collect();
-        let constraints = ResolvedConstraints::resolve_with_links(&self.constraints, &self.links, &geo.position, &mass)?;
+        let mass: Vec<f64> = (0..n)
+            .map(|i| rho * geo.thickness[i] * geo.area[i])
+            .collect();
+        let constraints = ResolvedConstraints::resolve_with_links(
+            &self.constraints,
+            &self.links,
+            &geo.position,
+            &mass,
+        )?;
         let mut loads = Vec::with_capacity(self.loads.len());
         for (name, l) in self.loads {
             loads.push(resolve_load(name, l, &geo, &material)?);
         }
         let mut effects = self.effects;
-        let ctx = SetupContext { geometry: &geo, material: &material, kernel: &kernel };
+        let ctx = SetupContext {
+            geometry: &geo,
+            material: &material,
+            kernel: &kernel,
+        };
         for e in effects.iter_mut() {
             e.init(&ctx)?;
         }
@@ -232,7 +263,11 @@ impl SimulationBuilder {
 
 fn check_particle(i: usize, n: usize) -> Result<u32> {
     if i >= n {
-        Err(ShellError::NoSuchParticle { what: "load", particle: i, count: n })
+        Err(ShellError::NoSuchParticle {
+            what: "load",
+            particle: i,
+            count: n,
+        })
     } else {
         Ok(i as u32)
     }
@@ -242,76 +277,177 @@ fn check_vec(v: &Vector3<f64>, name: &'static str) -> Result<()> {
     if v.iter().all(|c| c.is_finite()) {
         Ok(())
     } else {
-        Err(ShellError::InvalidParameter { name, value: f64::NAN, reason: "must be finite" })
+        Err(ShellError::InvalidParameter {
+            name,
+            value: f64::NAN,
+            reason: "must be finite",
+        })
     }
 }
 
 fn edge_weights(set: &ParticleSet) -> Result<&[f64]> {
-    let l = set.tributary_lengths.as_deref().ok_or(ShellError::InvalidParameter {
-        name: "line load set",
-        value: f64::NAN,
-        reason: "a line load needs an edge set with tributary lengths",
-    })?;
+    let l = set
+        .tributary_lengths
+        .as_deref()
+        .ok_or(ShellError::InvalidParameter {
+            name: "line load set",
+            value: f64::NAN,
+            reason: "a line load needs an edge set with tributary lengths",
+        })?;
     if l.len() != set.indices.len() {
-        return Err(ShellError::LengthMismatch { field: "tributary_lengths", found: l.len(), expected: set.indices.len() });
+        return Err(ShellError::LengthMismatch {
+            field: "tributary_lengths",
+            found: l.len(),
+            expected: set.indices.len(),
+        });
     }
     Ok(l)
 }
 
 fn check_tf(tf: &TimeFunction) -> Result<()> {
     match tf {
-        TimeFunction::Ramp { duration } | TimeFunction::SmoothRamp { duration } if !(duration.is_finite() && *duration > 0.0) => {
-            Err(ShellError::InvalidParameter { name: "ramp duration", value: *duration, reason: "must be finite and > 0" })
+        TimeFunction::Ramp { duration } | TimeFunction::SmoothRamp { duration }
+            if !(duration.is_finite() && *duration > 0.0) =>
+        {
+            Err(ShellError::InvalidParameter {
+                name: "ramp duration",
+                value: *duration,
+                reason: "must be finite and > 0",
+            })
         }
         _ => Ok(()),
     }
 }
 
-fn resolve_load(name: String, load: Load, geo: &ReferenceGeometry, mat: &SaintVenantKirchhoff) -> Result<NodalLoad> {
+fn resolve_load(
+    name: String,
+    load: Load,
+    geo: &ReferenceGeometry,
+    mat: &SaintVenantKirchhoff,
+) -> Result<NodalLoad> {
     let n = geo.len();
     let all = |p: Option<Vec<usize>>| p.unwrap_or_else(|| (0..n).collect());
-    let mk = |particles: Vec<u32>, force: Vec<Vector3<f64>>, torque: Vec<Vector3<f64>>, tf: TimeFunction| {
+    let mk = |particles: Vec<u32>,
+              force: Vec<Vector3<f64>>,
+              torque: Vec<Vector3<f64>>,
+              tf: TimeFunction| {
         check_tf(&tf)?;
-        Ok(NodalLoad { name: name.clone(), particles, force, torque, time_function: tf })
+        Ok(NodalLoad {
+            name: name.clone(),
+            particles,
+            force,
+            torque,
+            time_function: tf,
+        })
     };
     match load {
-        Load::PointForce { particle, force, time_function } => {
+        Load::PointForce {
+            particle,
+            force,
+            time_function,
+        } => {
             check_vec(&force, "force")?;
-            mk(vec![check_particle(particle, n)?], vec![force], vec![], time_function)
+            mk(
+                vec![check_particle(particle, n)?],
+                vec![force],
+                vec![],
+                time_function,
+            )
         }
-        Load::PointMoment { particle, moment, time_function } => {
+        Load::PointMoment {
+            particle,
+            moment,
+            time_function,
+        } => {
             check_vec(&moment, "moment")?;
-            mk(vec![check_particle(particle, n)?], vec![Vector3::zeros()], vec![moment], time_function)
+            mk(
+                vec![check_particle(particle, n)?],
+                vec![Vector3::zeros()],
+                vec![moment],
+                time_function,
+            )
         }
-        Load::LineForce { set, force_per_length, time_function } => {
+        Load::LineForce {
+            set,
+            force_per_length,
+            time_function,
+        } => {
             check_vec(&force_per_length, "force_per_length")?;
             let l = edge_weights(&set)?;
-            let p = set.indices.iter().map(|&i| check_particle(i, n)).collect::<Result<Vec<_>>>()?;
-            mk(p, l.iter().map(|w| force_per_length * *w).collect(), vec![], time_function)
+            let p = set
+                .indices
+                .iter()
+                .map(|&i| check_particle(i, n))
+                .collect::<Result<Vec<_>>>()?;
+            mk(
+                p,
+                l.iter().map(|w| force_per_length * *w).collect(),
+                vec![],
+                time_function,
+            )
         }
-        Load::LineMoment { set, moment_per_length, time_function } => {
+        Load::LineMoment {
+            set,
+            moment_per_length,
+            time_function,
+        } => {
             check_vec(&moment_per_length, "moment_per_length")?;
             let l = edge_weights(&set)?;
-            let p = set.indices.iter().map(|&i| check_particle(i, n)).collect::<Result<Vec<_>>>()?;
-            mk(p, vec![Vector3::zeros(); l.len()], l.iter().map(|w| moment_per_length * *w).collect(), time_function)
+            let p = set
+                .indices
+                .iter()
+                .map(|&i| check_particle(i, n))
+                .collect::<Result<Vec<_>>>()?;
+            mk(
+                p,
+                vec![Vector3::zeros(); l.len()],
+                l.iter().map(|w| moment_per_length * *w).collect(),
+                time_function,
+            )
         }
-        Load::DeadPressure { pressure, particles, time_function } => {
+        Load::DeadPressure {
+            pressure,
+            particles,
+            time_function,
+        } => {
             if !pressure.is_finite() {
-                return Err(ShellError::InvalidParameter { name: "pressure", value: pressure, reason: "must be finite" });
+                return Err(ShellError::InvalidParameter {
+                    name: "pressure",
+                    value: pressure,
+                    reason: "must be finite",
+                });
             }
-            let p = all(particles).into_iter().map(|i| check_particle(i, n)).collect::<Result<Vec<_>>>()?;
-            let f = p.iter().map(|&i| geo.normal[i as usize] * (pressure * geo.area[i as usize])).collect();
+            let p = all(particles)
+                .into_iter()
+                .map(|i| check_particle(i, n))
+                .collect::<Result<Vec<_>>>()?;
+            let f = p
+                .iter()
+                .map(|&i| geo.normal[i as usize] * (pressure * geo.area[i as usize]))
+                .collect();
             mk(p, f, vec![], time_function)
         }
-        Load::Gravity { acceleration, time_function } => {
+        Load::Gravity {
+            acceleration,
+            time_function,
+        } => {
             check_vec(&acceleration, "acceleration")?;
             let p: Vec<u32> = (0..n as u32).collect();
-            let f = (0..n).map(|i| acceleration * (mat.density * geo.thickness[i] * geo.area[i])).collect();
+            let f = (0..n)
+                .map(|i| acceleration * (mat.density * geo.thickness[i] * geo.area[i]))
+                .collect();
             mk(p, f, vec![], time_function)
         }
-        Load::SurfaceTraction { traction, particles, time_function } => {
+        Load::SurfaceTraction {
+            traction,
+            particles,
+            time_function,
+        } => {
             check_vec(&traction, "traction")?;
-            let p = all(particles).into_iter().map(|i| check_particle(i, n)).collect::<Result<Vec<_>>>()?;
+            let p = all(particles)
+                .into_iter()
+                .map(|i| check_particle(i, n))
+                .collect::<Result<Vec<_>>>()?;
             let f = p.iter().map(|&i| traction * geo.area[i as usize]).collect();
             mk(p, f, vec![], time_function)
         }

@@ -52,7 +52,11 @@ pub fn correction_matrix(
     #[allow(clippy::neg_cmp_op_on_partial_ord)]
     let rejected = !(condition <= max_condition);
     if rejected {
-        return Err(ShellError::IllConditioned { particle, neighbours: n, condition });
+        return Err(ShellError::IllConditioned {
+            particle,
+            neighbours: n,
+            condition,
+        });
     }
     // condition checked above, so the inverse exists
     let inv = a.try_inverse().ok_or(ShellError::IllConditioned {
@@ -81,6 +85,13 @@ mod tests {
             (xi, 1.0, -xi)
         });
         let e = correction_matrix(7, pairs, DEFAULT_MAX_CONDITION).unwrap_err();
-        assert!(matches!(e, ShellError::IllConditioned { particle: 7, neighbours: 3, .. }));
+        assert!(matches!(
+            e,
+            ShellError::IllConditioned {
+                particle: 7,
+                neighbours: 3,
+                ..
+            }
+        ));
     }
 }

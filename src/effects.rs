@@ -33,17 +33,17 @@ pub struct StepContext<'a> {
     pub geometry: &'a ReferenceGeometry,
     /// Material.
     pub material: &'a SaintVenantKirchhoff,
-    /// Current positions [m].
+    /// Current positions \[m\].
     pub x: &'a [Vector3<f64>],
-    /// Current velocities [m/s].
+    /// Current velocities \[m/s\].
     pub v: &'a [Vector3<f64>],
     /// Current directors.
     pub d: &'a [Vector3<f64>],
-    /// Current angular velocities [rad/s].
+    /// Current angular velocities \[rad/s\].
     pub omega: &'a [Vector3<f64>],
     /// Generalised stresses of this step (from the internal-force pass).
     pub stress: &'a [GeneralisedStress],
-    /// Time [s].
+    /// Time \[s\].
     pub time: f64,
     /// Parallelism for per-particle loops.
     pub parallelism: Parallelism,
@@ -57,8 +57,13 @@ pub trait Effect: Send + Sync + Debug {
     fn init(&mut self, _ctx: &SetupContext<'_>) -> Result<()> {
         Ok(())
     }
-    /// Add forces [N] and torques [N·m] (torques perpendicular to the director).
-    fn accumulate(&self, ctx: &StepContext<'_>, force: &mut [Vector3<f64>], torque: &mut [Vector3<f64>]);
+    /// Add forces \[N\] and torques \[N·m\] (torques perpendicular to the director).
+    fn accumulate(
+        &self,
+        ctx: &StepContext<'_>,
+        force: &mut [Vector3<f64>],
+        torque: &mut [Vector3<f64>],
+    );
 }
 
 /// Monaghan artificial viscosity in Total Lagrangian form.
@@ -69,9 +74,9 @@ pub trait Effect: Send + Sync + Debug {
 /// wave speed. Pairwise antisymmetric: conserves linear momentum.
 #[derive(Debug, Clone)]
 pub struct ArtificialViscosity {
-    /// Linear coefficient `α` [-].
+    /// Linear coefficient `α` \[-\].
     pub alpha: f64,
-    /// Quadratic coefficient `β` [-].
+    /// Quadratic coefficient `β` \[-\].
     pub beta: f64,
     coef: Vec<f64>,
     h: f64,
@@ -83,10 +88,20 @@ impl ArtificialViscosity {
     pub fn new(alpha: f64, beta: f64) -> Result<Self> {
         for (name, v) in [("alpha", alpha), ("beta", beta)] {
             if !(v.is_finite() && v >= 0.0) {
-                return Err(ShellError::InvalidParameter { name, value: v, reason: "must be finite and >= 0" });
+                return Err(ShellError::InvalidParameter {
+                    name,
+                    value: v,
+                    reason: "must be finite and >= 0",
+                });
             }
         }
-        Ok(Self { alpha, beta, coef: Vec::new(), h: 0.0, c: 0.0 })
+        Ok(Self {
+            alpha,
+            beta,
+            coef: Vec::new(),
+            h: 0.0,
+            c: 0.0,
+        })
     }
 }
 
@@ -110,7 +125,12 @@ impl Effect for ArtificialViscosity {
             .collect();
         Ok(())
     }
-    fn accumulate(&self, ctx: &StepContext<'_>, force: &mut [Vector3<f64>], _torque: &mut [Vector3<f64>]) {
+    fn accumulate(
+        &self,
+        ctx: &StepContext<'_>,
+        force: &mut [Vector3<f64>],
+        _torque: &mut [Vector3<f64>],
+    ) {
         let nb = &ctx.geometry.neighbours;
         let (h, c, a, b) = (self.h, self.c, self.alpha, self.beta);
         for_each(ctx.parallelism, force, |i, f| {
@@ -151,7 +171,7 @@ impl Effect for ArtificialViscosity {
 /// Pairwise antisymmetric (momentum conserving) and zero for rigid motions.
 #[derive(Debug, Clone)]
 pub struct HourglassControl {
-    /// Dimensionless coefficient `c_hg` [-].
+    /// Dimensionless coefficient `c_hg` \[-\].
     pub coefficient: f64,
     coef: Vec<[f64; 2]>,
 }
@@ -166,7 +186,10 @@ impl HourglassControl {
                 reason: "must be finite and >= 0",
             });
         }
-        Ok(Self { coefficient, coef: Vec::new() })
+        Ok(Self {
+            coefficient,
+            coef: Vec::new(),
+        })
     }
 }
 
@@ -191,7 +214,12 @@ impl Effect for HourglassControl {
             .collect();
         Ok(())
     }
-    fn accumulate(&self, ctx: &StepContext<'_>, force: &mut [Vector3<f64>], _torque: &mut [Vector3<f64>]) {
+    fn accumulate(
+        &self,
+        ctx: &StepContext<'_>,
+        force: &mut [Vector3<f64>],
+        _torque: &mut [Vector3<f64>],
+    ) {
         let g = ctx.geometry;
         let nb = &g.neighbours;
         for_each(ctx.parallelism, force, |i, f| {
@@ -207,6 +235,206 @@ impl Effect for HourglassControl {
                 acc -= (delta - dn) * kt + dn * kn;
             }
             *f += acc;
+        });
+    }
+}
+
+/// Per-particle conjugates of the Kelvin–Voigt dissipation function (scratch of
+/// [`KelvinVoigtDamping`]).
+#[derive(Debug, Clone, Copy, Default)]
+struct RateStress {
+    /// `∂r/∂Ȧ` \[N/m\].
+    pa: nalgebra::Matrix3x2<f64>,
+    /// `∂r/∂Ḋ` \[N\].
+    pd: nalgebra::Matrix3x2<f64>,
+    /// `∂r/∂ḋ` \[N/m\].
+    s: Vector3<f64>,
+}
+
+/// Kelvin–Voigt numerical damping: a viscous stress proportional to the rate of the
+/// generalised (objective) strains, applied in the symmetric (variational) form as the
+/// derivative of a Rayleigh dissipation function, so it is exactly dissipative and
+/// vanishes at rest (a static answer is unchanged).
+///
+/// Rates at particle `i` with the corrected gradients of [`crate::kinematics`]:
+/// `Ȧ_i = Σ_j V0_j (v_j - v_i) ⊗ g_ij`, `ḋ_i = ω_i × d_i`,
+/// `Ḋ_i = Σ_j V0_j (ḋ_j - ḋ_i) ⊗ g_ij`, hence
+/// `Ḟ̂_m = [Ȧ | ḋ] H`, `Ḟ̂_b = [Ḋ - [Ȧ | ḋ] K | 0] H`. The objective strain rates are
+///
+/// * membrane + transverse shear `Ė = sym(F̂_mᵀ Ḟ̂_m)` \[1/s\],
+/// * bending `κ̇ = sym(F̂_mᵀ Ḟ̂_b + Ḟ̂_mᵀ F̂_b)` \[1/(m s)\],
+///
+/// both zero for any rigid motion (`Ḟ̂ = W F̂`, `W` skew). The dissipation function is
+/// `ℛ = Σ_i V0_i ½ η E t_i (|Ė_i|² + t_i²/12 |κ̇_i|²)` \[W\] with the retardation time
+/// `η` \[s\]. With `S_m = η E t Ė`, `S_b = η E t³/12 κ̇`, `Ñ = (F̂_m S_m + F̂_b S_b) Hᵀ` and
+/// `M̃ = F̂_m S_b Hᵀ`, the conjugates are `P_A = Ñ₁₂ - M̃₁₂ K₁₂ᵀ`, `P_D = M̃₁₂`,
+/// `s = ñ₃ - M̃₁₂ k₃ᵀ` (the same structure as [`crate::forces`]), and the generalised
+/// forces are `f = -∂ℛ/∂v`, `G = -∂ℛ/∂ḋ`, `τ = d × G`:
+/// `f_i = V0_i (P_A,i σ_i - Σ_j V0_j P_A,j g_ji)`,
+/// `G_i = V0_i (P_D,i σ_i - Σ_j V0_j P_D,j g_ji - s_i)` (the internal-force pass of
+/// [`crate::forces`] with the rate conjugates in place of the stresses).
+/// Their power is `Σ f·v + τ·ω = -2ℛ ≤ 0`.
+///
+/// A mode of circular frequency `ω` gets a damping ratio of about `ζ = η ω / 2`, so high
+/// (grid-scale) modes are damped most. The term is explicit: with `Δt_c` the critical
+/// step, it reduces the stable step by a factor of about `√(1 + ζ²) - ζ` at
+/// `ζ ≈ η/Δt_c`; keep `η` below about `0.1 Δt_c` ([`crate::simulation::Simulation::critical_time_step`]).
+#[derive(Debug)]
+pub struct KelvinVoigtDamping {
+    /// Retardation time `η` \[s\].
+    pub retardation_time: f64,
+    /// `η E t` per particle \[N·s/m\].
+    coef: Vec<f64>,
+    scratch: std::sync::Mutex<Vec<RateStress>>,
+}
+
+impl KelvinVoigtDamping {
+    /// Damping with retardation time `η` \[s\] (finite, ≥ 0).
+    pub fn new(retardation_time: f64) -> Result<Self> {
+        if !(retardation_time.is_finite() && retardation_time >= 0.0) {
+            return Err(ShellError::InvalidParameter {
+                name: "retardation_time",
+                value: retardation_time,
+                reason: "must be finite and >= 0",
+            });
+        }
+        Ok(Self {
+            retardation_time,
+            coef: Vec::new(),
+            scratch: std::sync::Mutex::new(Vec::new()),
+        })
+    }
+
+    /// The dissipation rate `2ℛ = -(Σ f·v + τ·ω)` \[W\] of the current state.
+    pub fn dissipation(&self, ctx: &StepContext<'_>) -> f64 {
+        let g = ctx.geometry;
+        (0..g.len())
+            .map(|i| {
+                let (e, k) = self.rates(ctx, i);
+                let t = g.thickness[i];
+                g.area[i] * self.coef[i] * (e.norm_squared() + t * t / 12.0 * k.norm_squared())
+            })
+            .sum()
+    }
+
+    /// `ḋ_i = ω_i × d_i`.
+    #[inline]
+    fn ddot(ctx: &StepContext<'_>, i: usize) -> Vector3<f64> {
+        ctx.omega[i].cross(&ctx.d[i])
+    }
+
+    /// `(Ḟ̂_m, Ḟ̂_b)` of particle `i`.
+    fn rate_gradients(
+        ctx: &StepContext<'_>,
+        i: usize,
+    ) -> (nalgebra::Matrix3<f64>, nalgebra::Matrix3<f64>) {
+        use nalgebra::{Matrix3, Matrix3x2};
+        let g = ctx.geometry;
+        let nb = &g.neighbours;
+        let (vi, di) = (ctx.v[i], Self::ddot(ctx, i));
+        let mut a = Matrix3x2::zeros();
+        let mut dd = Matrix3x2::zeros();
+        for p in nb.range(i) {
+            let j = nb.index[p] as usize;
+            let gr = nb.grad[p];
+            let dv = ctx.v[j] - vi;
+            let dn = Self::ddot(ctx, j) - di;
+            for r in 0..3 {
+                a[(r, 0)] += dv[r] * gr[0];
+                a[(r, 1)] += dv[r] * gr[1];
+                dd[(r, 0)] += dn[r] * gr[0];
+                dd[(r, 1)] += dn[r] * gr[1];
+            }
+        }
+        let h = &g.metric[i];
+        let ad = Matrix3::from_columns(&[a.column(0).into(), a.column(1).into(), di]);
+        let bend = if g.flat { dd } else { dd - ad * g.curvature[i] };
+        let b3 = Matrix3::from_columns(&[
+            bend.column(0).into(),
+            bend.column(1).into(),
+            Vector3::zeros(),
+        ]);
+        (ad * h, b3 * h)
+    }
+
+    /// Objective strain rates `(Ė, κ̇)` of particle `i`, plus the gradients used.
+    fn rates(
+        &self,
+        ctx: &StepContext<'_>,
+        i: usize,
+    ) -> (nalgebra::Matrix3<f64>, nalgebra::Matrix3<f64>) {
+        let (fm, fb) = ctx.geometry.deformation_gradient(i, ctx.x, ctx.d);
+        let (rm, rb) = Self::rate_gradients(ctx, i);
+        let sym = |m: nalgebra::Matrix3<f64>| (m + m.transpose()) * 0.5;
+        (
+            sym(fm.transpose() * rm),
+            sym(fm.transpose() * rb + rm.transpose() * fb),
+        )
+    }
+}
+
+impl Effect for KelvinVoigtDamping {
+    fn name(&self) -> &str {
+        "kelvin_voigt"
+    }
+    fn init(&mut self, ctx: &SetupContext<'_>) -> Result<()> {
+        let e = ctx.material.youngs_modulus;
+        self.coef = ctx
+            .geometry
+            .thickness
+            .iter()
+            .map(|t| self.retardation_time * e * t)
+            .collect();
+        Ok(())
+    }
+    fn accumulate(
+        &self,
+        ctx: &StepContext<'_>,
+        force: &mut [Vector3<f64>],
+        torque: &mut [Vector3<f64>],
+    ) {
+        use nalgebra::Matrix3x2;
+        let g = ctx.geometry;
+        let n = g.len();
+        // a poisoned lock only means another step panicked; the scratch is rebuilt anyway
+        let mut scratch = self.scratch.lock().unwrap_or_else(|e| e.into_inner());
+        scratch.resize(n, RateStress::default());
+        for_each(ctx.parallelism, &mut scratch, |i, o| {
+            let (fm, fb) = g.deformation_gradient(i, ctx.x, ctx.d);
+            let (rm, rb) = Self::rate_gradients(ctx, i);
+            let sym = |m: nalgebra::Matrix3<f64>| (m + m.transpose()) * 0.5;
+            let t = g.thickness[i];
+            let sm = sym(fm.transpose() * rm) * self.coef[i];
+            let sb = sym(fm.transpose() * rb + rm.transpose() * fb) * (self.coef[i] * t * t / 12.0);
+            let ht = g.metric[i].transpose();
+            let nt = (fm * sm + fb * sb) * ht;
+            let mt = fm * sb * ht;
+            let m12: Matrix3x2<f64> = mt.fixed_columns::<2>(0).into();
+            let mut pa: Matrix3x2<f64> = nt.fixed_columns::<2>(0).into();
+            let mut s: Vector3<f64> = nt.column(2).into();
+            if !g.flat {
+                let k = &g.curvature[i];
+                pa -= m12 * k.fixed_rows::<2>(0).transpose();
+                s -= m12 * k.row(2).transpose();
+            }
+            *o = RateStress { pa, pd: m12, s };
+        });
+        let st: &[RateStress] = &scratch;
+        let nb = &g.neighbours;
+        crate::parallel::for_each2(ctx.parallelism, force, torque, |i, f, tq| {
+            let si = &st[i];
+            let sig = g.grad_sum[i];
+            let mut fa = si.pa * sig;
+            let mut gd = si.pd * sig - si.s;
+            for p in nb.range(i) {
+                let j = nb.index[p] as usize;
+                let r = nalgebra::Vector2::new(nb.grad_rev[p][0], nb.grad_rev[p][1]);
+                fa -= st[j].pa * r;
+                gd -= st[j].pd * r;
+            }
+            let v = g.area[i];
+            *f += fa * v;
+            *tq += ctx.d[i].cross(&(gd * v));
         });
     }
 }

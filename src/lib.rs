@@ -3,33 +3,40 @@
 #![warn(missing_docs)]
 
 // Layers, lowest first; each module imports only from those above it in this list.
-pub mod error;
-pub mod frame;
-pub mod kernel;
-pub mod correction;
-pub mod neighbours;
-pub mod geometry;
-pub mod kinematics;
-pub mod material;
-pub mod parallel;
-pub mod forces;
-pub mod effects;
-pub mod loads;
-pub mod constraints;
-pub mod integrator;
-pub mod simulation;
 pub mod builder;
-pub mod quasistatic;
 pub mod cases;
+pub mod constraints;
+pub mod correction;
+pub mod cut;
+pub mod effects;
+pub mod error;
+pub mod forces;
+pub mod frame;
+pub mod geometry;
+pub mod integrator;
 pub mod io;
+pub mod kernel;
+pub mod kinematics;
+pub mod loads;
+pub mod material;
+pub mod neighbours;
+pub mod parallel;
+pub mod pressure;
+pub mod probes;
+pub mod quasistatic;
+#[cfg(feature = "serde")]
+pub mod scene;
+pub mod simulation;
 
 pub use error::{Result, ShellError};
 
 /// The names most programs need.
 pub mod prelude {
     pub use crate::builder::SimulationBuilder;
-    pub use crate::constraints::{Constraint, ConstraintFrame, Dofs, LinkedTranslation, PrescribedMotion};
-    pub use crate::effects::{ArtificialViscosity, Effect, HourglassControl};
+    pub use crate::constraints::{
+        Constraint, ConstraintFrame, Dofs, LinkedTranslation, PrescribedMotion,
+    };
+    pub use crate::effects::{ArtificialViscosity, Effect, HourglassControl, KelvinVoigtDamping};
     pub use crate::error::{Result, ShellError};
     pub use crate::forces::ForceForm;
     pub use crate::geometry::{ParticleCloud, ParticleSet};
@@ -37,6 +44,7 @@ pub mod prelude {
     pub use crate::loads::{Load, TimeFunction};
     pub use crate::material::SaintVenantKirchhoff;
     pub use crate::parallel::Parallelism;
+    pub use crate::pressure::FollowerPressure;
     pub use crate::simulation::{Simulation, SolverParams};
     pub use nalgebra::Vector3;
 }

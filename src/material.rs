@@ -30,16 +30,31 @@ pub struct SaintVenantKirchhoff {
 impl SaintVenantKirchhoff {
     /// A material with `k = 5/6`; checks every parameter.
     pub fn new(youngs_modulus: f64, poisson_ratio: f64, density: f64) -> Result<Self> {
-        let m = Self { youngs_modulus, poisson_ratio, density, shear_factor: 5.0 / 6.0 };
+        let m = Self {
+            youngs_modulus,
+            poisson_ratio,
+            density,
+            shear_factor: 5.0 / 6.0,
+        };
         m.validate()?;
         Ok(m)
     }
 
     /// Check `E > 0`, `-1 < ν < 0.5`, `ρ > 0`, `k > 0`, all finite.
     pub fn validate(&self) -> Result<()> {
-        let bad = |name, value, reason| Err(ShellError::InvalidParameter { name, value, reason });
+        let bad = |name, value, reason| {
+            Err(ShellError::InvalidParameter {
+                name,
+                value,
+                reason,
+            })
+        };
         if !(self.youngs_modulus.is_finite() && self.youngs_modulus > 0.0) {
-            return bad("youngs_modulus", self.youngs_modulus, "must be finite and > 0");
+            return bad(
+                "youngs_modulus",
+                self.youngs_modulus,
+                "must be finite and > 0",
+            );
         }
         if !(self.poisson_ratio > -1.0 && self.poisson_ratio < 0.5) {
             return bad("poisson_ratio", self.poisson_ratio, "must lie in (-1, 0.5)");
@@ -91,7 +106,10 @@ impl SaintVenantKirchhoff {
         let psi = 0.5 * lam * tr * tr
             + mu * (e[(0, 0)] * e[(0, 0)] + e[(1, 1)] * e[(1, 1)] + 2.0 * e[(0, 1)] * e[(0, 1)])
             + ks * (e[(0, 2)] * e[(0, 2)] + e[(1, 2)] * e[(1, 2)]);
-        (Matrix3::new(s11, s12, s13, s12, s22, s23, s13, s23, 0.0), psi)
+        (
+            Matrix3::new(s11, s12, s13, s12, s22, s23, s13, s23, 0.0),
+            psi,
+        )
     }
 
     /// First Piola–Kirchhoff stress `P = F S` and energy density `ψ` from the deformation
@@ -109,7 +127,10 @@ impl SaintVenantKirchhoff {
 /// Returns [`ShellError::InvalidParameter`] for other `n`.
 pub fn gauss_legendre(n: usize) -> Result<&'static [(f64, f64)]> {
     const G1: [(f64, f64); 1] = [(0.0, 2.0)];
-    const G2: [(f64, f64); 2] = [(-0.577_350_269_189_625_7, 1.0), (0.577_350_269_189_625_7, 1.0)];
+    const G2: [(f64, f64); 2] = [
+        (-0.577_350_269_189_625_7, 1.0),
+        (0.577_350_269_189_625_7, 1.0),
+    ];
     const G3: [(f64, f64); 3] = [
         (-0.774_596_669_241_483_4, 0.555_555_555_555_555_5),
         (0.0, 0.888_888_888_888_888_8),
@@ -247,7 +268,11 @@ mod tests {
         let r = resultants(&m, &fm, &fb, t, gauss_legendre(2).unwrap());
         let d = m.bending_stiffness(t);
         assert_relative_eq!(r.m[(0, 0)], d * kappa, max_relative = 1e-6);
-        assert_relative_eq!(r.m[(1, 1)], m.poisson_ratio * d * kappa, max_relative = 1e-6);
+        assert_relative_eq!(
+            r.m[(1, 1)],
+            m.poisson_ratio * d * kappa,
+            max_relative = 1e-6
+        );
     }
 
     #[test]
@@ -266,7 +291,11 @@ mod tests {
             let rule = gauss_legendre(n).unwrap();
             for deg in 0..(2 * n) {
                 let q: f64 = rule.iter().map(|&(x, w)| w * x.powi(deg as i32)).sum();
-                let exact = if deg % 2 == 1 { 0.0 } else { 2.0 / (deg as f64 + 1.0) };
+                let exact = if deg % 2 == 1 {
+                    0.0
+                } else {
+                    2.0 / (deg as f64 + 1.0)
+                };
                 assert_relative_eq!(q, exact, epsilon = 1e-14);
             }
         }

@@ -72,33 +72,63 @@ impl Probe {
     pub fn validate(&self, sim: &Simulation) -> Result<()> {
         let n = sim.len();
         let (p, c) = match *self {
-            Probe::Displacement { particle, component }
-            | Probe::Director { particle, component }
-            | Probe::Velocity { particle, component } => (Some(particle), component),
+            Probe::Displacement {
+                particle,
+                component,
+            }
+            | Probe::Director {
+                particle,
+                component,
+            }
+            | Probe::Velocity {
+                particle,
+                component,
+            } => (Some(particle), component),
             Probe::DisplacementNorm { particle } => (Some(particle), 0),
             _ => (None, 0),
         };
         if let Some(p) = p {
             if p >= n {
-                return Err(ShellError::NoSuchParticle { what: "probe", particle: p, count: n });
+                return Err(ShellError::NoSuchParticle {
+                    what: "probe",
+                    particle: p,
+                    count: n,
+                });
             }
         }
         if c > 2 {
-            return Err(ShellError::InvalidParameter { name: "probe component", value: c as f64, reason: "must be 0, 1 or 2" });
+            return Err(ShellError::InvalidParameter {
+                name: "probe component",
+                value: c as f64,
+                reason: "must be 0, 1 or 2",
+            });
         }
         Ok(())
     }
 
     /// The probe's current value (call [`Probe::validate`] first; an invalid probe reads NaN).
     pub fn read(&self, sim: &Simulation) -> f64 {
-        let get = |p: usize, c: usize, v: &[nalgebra::Vector3<f64>]| v.get(p).map_or(f64::NAN, |x| x[c.min(2)]);
+        let get = |p: usize, c: usize, v: &[nalgebra::Vector3<f64>]| {
+            v.get(p).map_or(f64::NAN, |x| x[c.min(2)])
+        };
         match *self {
-            Probe::Displacement { particle, component } => {
-                sim.displacement(particle).map_or(f64::NAN, |u| u[component.min(2)])
+            Probe::Displacement {
+                particle,
+                component,
+            } => sim
+                .displacement(particle)
+                .map_or(f64::NAN, |u| u[component.min(2)]),
+            Probe::DisplacementNorm { particle } => {
+                sim.displacement(particle).map_or(f64::NAN, |u| u.norm())
             }
-            Probe::DisplacementNorm { particle } => sim.displacement(particle).map_or(f64::NAN, |u| u.norm()),
-            Probe::Director { particle, component } => get(particle, component, sim.directors()),
-            Probe::Velocity { particle, component } => get(particle, component, sim.velocities()),
+            Probe::Director {
+                particle,
+                component,
+            } => get(particle, component, sim.directors()),
+            Probe::Velocity {
+                particle,
+                component,
+            } => get(particle, component, sim.velocities()),
             Probe::KineticEnergy => sim.kinetic_energy(),
             Probe::StrainEnergy => sim.stresses().iter().map(|s| s.energy).sum(),
             Probe::ExternalWork => sim.external_work(),
@@ -121,7 +151,13 @@ pub struct ProbeRecorder {
 impl ProbeRecorder {
     /// Record every `every` steps (at least 1).
     pub fn new(every: u64) -> Self {
-        Self { every: every.max(1), names: Vec::new(), probes: Vec::new(), times: Vec::new(), values: Vec::new() }
+        Self {
+            every: every.max(1),
+            names: Vec::new(),
+            probes: Vec::new(),
+            times: Vec::new(),
+            values: Vec::new(),
+        }
     }
     /// Add a probe (checked against `sim`).
     pub fn add(&mut self, name: impl Into<String>, probe: Probe, sim: &Simulation) -> Result<()> {
@@ -141,7 +177,8 @@ impl ProbeRecorder {
     /// Record now, regardless of the interval.
     pub fn record(&mut self, sim: &Simulation) {
         self.times.push(sim.time());
-        self.values.push(self.probes.iter().map(|p| p.read(sim)).collect());
+        self.values
+            .push(self.probes.iter().map(|p| p.read(sim)).collect());
     }
     /// The observer: records when the step count is a multiple of the interval.
     pub fn observe(&mut self, sim: &Simulation) -> ControlFlow<()> {

@@ -23,61 +23,126 @@ fn err(b: SimulationBuilder) -> ShellError {
 #[test]
 fn no_particles() {
     assert_eq!(err(SimulationBuilder::new()), ShellError::NoParticles);
-    assert_eq!(err(builder(ParticleCloud { spacing: 0.1, ..Default::default() })), ShellError::NoParticles);
+    assert_eq!(
+        err(builder(ParticleCloud {
+            spacing: 0.1,
+            ..Default::default()
+        })),
+        ShellError::NoParticles
+    );
 }
 
 #[test]
 fn non_finite_coordinates_name_the_particle() {
     let mut c = plate();
     c.positions[7].y = f64::NAN;
-    assert!(matches!(err(builder(c)), ShellError::NonFinite { particle: 7, field: "position" }));
+    assert!(matches!(
+        err(builder(c)),
+        ShellError::NonFinite {
+            particle: 7,
+            field: "position"
+        }
+    ));
     let mut c = plate();
     c.positions[3].x = f64::INFINITY;
-    assert!(matches!(err(builder(c)), ShellError::NonFinite { particle: 3, .. }));
+    assert!(matches!(
+        err(builder(c)),
+        ShellError::NonFinite { particle: 3, .. }
+    ));
 }
 
 #[test]
 fn zero_or_non_unit_normals() {
     let mut c = plate();
     c.normals[5] = Vector3::zeros();
-    assert!(matches!(err(builder(c)), ShellError::BadNormal { particle: 5, .. }));
+    assert!(matches!(
+        err(builder(c)),
+        ShellError::BadNormal { particle: 5, .. }
+    ));
     let mut c = plate();
     c.normals[9] = Vector3::new(0.0, 0.0, 1.1);
-    assert!(matches!(err(builder(c)), ShellError::BadNormal { particle: 9, .. }));
+    assert!(matches!(
+        err(builder(c)),
+        ShellError::BadNormal { particle: 9, .. }
+    ));
     let mut c = plate();
     c.normals[2].x = f64::NAN;
-    assert!(matches!(err(builder(c)), ShellError::NonFinite { particle: 2, field: "normal" }));
+    assert!(matches!(
+        err(builder(c)),
+        ShellError::NonFinite {
+            particle: 2,
+            field: "normal"
+        }
+    ));
 }
 
 #[test]
 fn non_positive_thickness_or_area() {
     let mut c = plate();
     c.areas[4] = 0.0;
-    assert!(matches!(err(builder(c)), ShellError::NonPositive { particle: 4, field: "area", .. }));
+    assert!(matches!(
+        err(builder(c)),
+        ShellError::NonPositive {
+            particle: 4,
+            field: "area",
+            ..
+        }
+    ));
     let n = plate().len();
     let mut t = vec![0.01; n];
     t[11] = -0.01;
-    assert!(matches!(err(builder(plate()).thicknesses(t)), ShellError::NonPositive { particle: 11, field: "thickness", .. }));
-    assert!(matches!(err(builder(plate()).thicknesses(vec![0.01; 3])), ShellError::LengthMismatch { .. }));
+    assert!(matches!(
+        err(builder(plate()).thicknesses(t)),
+        ShellError::NonPositive {
+            particle: 11,
+            field: "thickness",
+            ..
+        }
+    ));
+    assert!(matches!(
+        err(builder(plate()).thicknesses(vec![0.01; 3])),
+        ShellError::LengthMismatch { .. }
+    ));
 }
 
 #[test]
 fn bad_material_parameters() {
-    for (e, nu, rho, name) in [(0.0, 0.3, 1.0, "youngs_modulus"), (-1.0, 0.3, 1.0, "youngs_modulus"), (1.0, 0.5, 1.0, "poisson_ratio"), (1.0, -1.0, 1.0, "poisson_ratio"), (1.0, 0.3, 0.0, "density"), (1.0, 0.3, f64::NAN, "density")] {
+    for (e, nu, rho, name) in [
+        (0.0, 0.3, 1.0, "youngs_modulus"),
+        (-1.0, 0.3, 1.0, "youngs_modulus"),
+        (1.0, 0.5, 1.0, "poisson_ratio"),
+        (1.0, -1.0, 1.0, "poisson_ratio"),
+        (1.0, 0.3, 0.0, "density"),
+        (1.0, 0.3, f64::NAN, "density"),
+    ] {
         match SaintVenantKirchhoff::new(e, nu, rho) {
             Err(ShellError::InvalidParameter { name: n, .. }) => assert_eq!(n, name),
             other => panic!("expected InvalidParameter({name}), got {other:?}"),
         }
     }
-    let bad = SaintVenantKirchhoff { youngs_modulus: -5.0, poisson_ratio: 0.3, density: 1.0, shear_factor: 5.0 / 6.0 };
-    assert!(matches!(err(builder(plate()).material(bad)), ShellError::InvalidParameter { name: "youngs_modulus", .. }));
+    let bad = SaintVenantKirchhoff {
+        youngs_modulus: -5.0,
+        poisson_ratio: 0.3,
+        density: 1.0,
+        shear_factor: 5.0 / 6.0,
+    };
+    assert!(matches!(
+        err(builder(plate()).material(bad)),
+        ShellError::InvalidParameter {
+            name: "youngs_modulus",
+            ..
+        }
+    ));
 }
 
 #[test]
 fn duplicate_particles() {
     let mut c = plate();
     c.positions[10] = c.positions[11];
-    assert!(matches!(err(builder(c)), ShellError::DuplicateParticles { a: 10, b: 11, .. }));
+    assert!(matches!(
+        err(builder(c)),
+        ShellError::DuplicateParticles { a: 10, b: 11, .. }
+    ));
 }
 
 #[test]
@@ -89,7 +154,10 @@ fn too_few_neighbours_is_ill_conditioned_and_names_the_particle() {
     one_row.normals.truncate(11);
     one_row.areas.truncate(11);
     one_row.sets.clear();
-    assert!(matches!(err(builder(one_row)), ShellError::IllConditioned { particle: 0, .. }));
+    assert!(matches!(
+        err(builder(one_row)),
+        ShellError::IllConditioned { particle: 0, .. }
+    ));
     // an isolated particle far away from a plate
     let mut c = plate();
     c.positions.push(Vector3::new(50.0, 0.0, 0.0));
@@ -97,7 +165,11 @@ fn too_few_neighbours_is_ill_conditioned_and_names_the_particle() {
     c.areas.push(0.01);
     let n = c.len() - 1;
     match err(builder(c)) {
-        ShellError::IllConditioned { particle, neighbours, .. } => {
+        ShellError::IllConditioned {
+            particle,
+            neighbours,
+            ..
+        } => {
             assert_eq!(particle, n);
             assert_eq!(neighbours, 0);
         }
@@ -108,18 +180,63 @@ fn too_few_neighbours_is_ill_conditioned_and_names_the_particle() {
 #[test]
 fn constraints_and_loads_on_missing_particles() {
     let n = plate().len();
-    assert!(matches!(err(builder(plate()).constraint(Constraint::clamped(vec![n + 3]))), ShellError::NoSuchParticle { what: "constraint", .. }));
-    let l = Load::PointForce { particle: n, force: Vector3::z(), time_function: TimeFunction::Constant };
-    assert!(matches!(err(builder(plate()).load(l)), ShellError::NoSuchParticle { what: "load", .. }));
-    let l = Load::PointForce { particle: 0, force: Vector3::new(f64::NAN, 0.0, 0.0), time_function: TimeFunction::Constant };
-    assert!(matches!(err(builder(plate()).load(l)), ShellError::InvalidParameter { .. }));
-    let l = Load::LineForce { set: ParticleSet::points(vec![0, 1]), force_per_length: Vector3::z(), time_function: TimeFunction::Constant };
-    assert!(matches!(err(builder(plate()).load(l)), ShellError::InvalidParameter { .. }), "line load on a set without lengths");
-    let l = Load::Gravity { acceleration: Vector3::z(), time_function: TimeFunction::Ramp { duration: 0.0 } };
-    assert!(matches!(err(builder(plate()).load(l)), ShellError::InvalidParameter { name: "ramp duration", .. }));
+    assert!(matches!(
+        err(builder(plate()).constraint(Constraint::clamped(vec![n + 3]))),
+        ShellError::NoSuchParticle {
+            what: "constraint",
+            ..
+        }
+    ));
+    let l = Load::PointForce {
+        particle: n,
+        force: Vector3::z(),
+        time_function: TimeFunction::Constant,
+    };
+    assert!(matches!(
+        err(builder(plate()).load(l)),
+        ShellError::NoSuchParticle { what: "load", .. }
+    ));
+    let l = Load::PointForce {
+        particle: 0,
+        force: Vector3::new(f64::NAN, 0.0, 0.0),
+        time_function: TimeFunction::Constant,
+    };
+    assert!(matches!(
+        err(builder(plate()).load(l)),
+        ShellError::InvalidParameter { .. }
+    ));
+    let l = Load::LineForce {
+        set: ParticleSet::points(vec![0, 1]),
+        force_per_length: Vector3::z(),
+        time_function: TimeFunction::Constant,
+    };
+    assert!(
+        matches!(
+            err(builder(plate()).load(l)),
+            ShellError::InvalidParameter { .. }
+        ),
+        "line load on a set without lengths"
+    );
+    let l = Load::Gravity {
+        acceleration: Vector3::z(),
+        time_function: TimeFunction::Ramp { duration: 0.0 },
+    };
+    assert!(matches!(
+        err(builder(plate()).load(l)),
+        ShellError::InvalidParameter {
+            name: "ramp duration",
+            ..
+        }
+    ));
     let sim = builder(plate()).build().unwrap();
-    assert!(matches!(sim.displacement(n), Err(ShellError::NoSuchParticle { .. })));
-    assert!(matches!(sim.set("no such set"), Err(ShellError::NoSuchSet(_))));
+    assert!(matches!(
+        sim.displacement(n),
+        Err(ShellError::NoSuchParticle { .. })
+    ));
+    assert!(matches!(
+        sim.set("no such set"),
+        Err(ShellError::NoSuchSet(_))
+    ));
 }
 
 #[test]
@@ -127,7 +244,10 @@ fn time_step_above_the_stable_limit() {
     let sim = builder(plate()).build().unwrap();
     let stable = sim.critical_time_step();
     match err(builder(plate()).time_step(1.5 * stable)) {
-        ShellError::TimeStepTooLarge { requested, stable: s } => {
+        ShellError::TimeStepTooLarge {
+            requested,
+            stable: s,
+        } => {
             assert!(requested > s);
             assert_eq!(s, stable);
         }
@@ -135,19 +255,52 @@ fn time_step_above_the_stable_limit() {
     }
     let mut sim = builder(plate()).build().unwrap();
     assert!(sim.set_time_step(0.5 * stable).is_ok());
-    assert!(matches!(sim.set_time_step(-1.0), Err(ShellError::InvalidParameter { .. })));
-    assert!(matches!(sim.set_time_step(f64::NAN), Err(ShellError::InvalidParameter { .. })));
-    assert!(matches!(sim.set_time_step(2.0 * stable), Err(ShellError::TimeStepTooLarge { .. })));
+    assert!(matches!(
+        sim.set_time_step(-1.0),
+        Err(ShellError::InvalidParameter { .. })
+    ));
+    assert!(matches!(
+        sim.set_time_step(f64::NAN),
+        Err(ShellError::InvalidParameter { .. })
+    ));
+    assert!(matches!(
+        sim.set_time_step(2.0 * stable),
+        Err(ShellError::TimeStepTooLarge { .. })
+    ));
 }
 
 #[test]
 fn bad_solver_parameters() {
-    let p = SolverParams { gauss_points: 7, ..SolverParams::new() };
-    assert!(matches!(err(builder(plate()).params(p)), ShellError::InvalidParameter { name: "gauss_points", .. }));
-    let p = SolverParams { h_over_dp: f64::NAN, ..SolverParams::new() };
-    assert!(matches!(err(builder(plate()).params(p)), ShellError::InvalidParameter { name: "h_over_dp", .. }));
-    let p = SolverParams { rotary_inertia_scaling: 0.5, ..SolverParams::new() };
-    assert!(matches!(err(builder(plate()).params(p)), ShellError::InvalidParameter { .. }));
+    let p = SolverParams {
+        gauss_points: 7,
+        ..SolverParams::new()
+    };
+    assert!(matches!(
+        err(builder(plate()).params(p)),
+        ShellError::InvalidParameter {
+            name: "gauss_points",
+            ..
+        }
+    ));
+    let p = SolverParams {
+        h_over_dp: f64::NAN,
+        ..SolverParams::new()
+    };
+    assert!(matches!(
+        err(builder(plate()).params(p)),
+        ShellError::InvalidParameter {
+            name: "h_over_dp",
+            ..
+        }
+    ));
+    let p = SolverParams {
+        rotary_inertia_scaling: 0.5,
+        ..SolverParams::new()
+    };
+    assert!(matches!(
+        err(builder(plate()).params(p)),
+        ShellError::InvalidParameter { .. }
+    ));
 }
 
 proptest! {

@@ -13,11 +13,22 @@ fn recorder_follows_a_falling_free_plate_and_writes_csv() {
         .particles(plate)
         .thickness(0.02)
         .material(SaintVenantKirchhoff::new(1e6, 0.3, 1.0).unwrap())
-        .load(Load::Gravity { acceleration: Vector3::new(0.0, 0.0, -10.0), time_function: TimeFunction::Constant })
+        .load(Load::Gravity {
+            acceleration: Vector3::new(0.0, 0.0, -10.0),
+            time_function: TimeFunction::Constant,
+        })
         .build()
         .unwrap();
     let mut rec = ProbeRecorder::new(5);
-    rec.add("w", Probe::Displacement { particle: c, component: 2 }, &sim).unwrap();
+    rec.add(
+        "w",
+        Probe::Displacement {
+            particle: c,
+            component: 2,
+        },
+        &sim,
+    )
+    .unwrap();
     rec.add("ke", Probe::KineticEnergy, &sim).unwrap();
     rec.add("work", Probe::ExternalWork, &sim).unwrap();
     sim.run_steps(0).unwrap();
@@ -30,7 +41,12 @@ fn recorder_follows_a_falling_free_plate_and_writes_csv() {
     assert!((w[w.len() - 1] + 5.0 * t * t).abs() < 1e-9 * (5.0 * t * t) + 1e-15);
     let (ke, work) = (rec.series("ke").unwrap(), rec.series("work").unwrap());
     let k = ke.len() - 1;
-    assert!((ke[k] - work[k]).abs() <= 1e-9 * work[k], "{} vs {}", ke[k], work[k]);
+    assert!(
+        (ke[k] - work[k]).abs() <= 1e-9 * work[k],
+        "{} vs {}",
+        ke[k],
+        work[k]
+    );
     let path = std::env::temp_dir().join(format!("shellsph-probes-{}.csv", std::process::id()));
     rec.write_csv(&path).unwrap();
     let (header, rows) = read_csv_file(&path).unwrap();
@@ -51,6 +67,26 @@ fn bad_probes_are_errors() {
         .build()
         .unwrap();
     let mut rec = ProbeRecorder::new(1);
-    assert!(matches!(rec.add("x", Probe::Displacement { particle: n, component: 0 }, &sim), Err(ShellError::NoSuchParticle { .. })));
-    assert!(matches!(rec.add("x", Probe::Director { particle: 0, component: 3 }, &sim), Err(ShellError::InvalidParameter { .. })));
+    assert!(matches!(
+        rec.add(
+            "x",
+            Probe::Displacement {
+                particle: n,
+                component: 0
+            },
+            &sim
+        ),
+        Err(ShellError::NoSuchParticle { .. })
+    ));
+    assert!(matches!(
+        rec.add(
+            "x",
+            Probe::Director {
+                particle: 0,
+                component: 3
+            },
+            &sim
+        ),
+        Err(ShellError::InvalidParameter { .. })
+    ));
 }

@@ -26,7 +26,11 @@ fn very_thin_cantilever_converges_to_beam_theory() {
         .material(SaintVenantKirchhoff::new(e, 0.0, 1.0).unwrap())
         .constraint(Constraint::clamped(root))
         .effect(HourglassControl::new(0.03).unwrap())
-        .load(Load::LineForce { set: tip, force_per_length: Vector3::new(0.0, 0.0, p / b), time_function: TimeFunction::Constant })
+        .load(Load::LineForce {
+            set: tip,
+            force_per_length: Vector3::new(0.0, 0.0, p / b),
+            time_function: TimeFunction::Constant,
+        })
         .build()
         .unwrap();
     let path = solve(&mut sim, &[1.0], &QuasiStaticParams::new(), |_, _| {}).unwrap();
@@ -54,7 +58,11 @@ fn irregular_particles_sze_end_shear() {
         .material(SaintVenantKirchhoff::new(e, 0.0, 1.0).unwrap())
         .constraint(Constraint::clamped(root))
         .effect(HourglassControl::new(0.03).unwrap())
-        .load(Load::LineForce { set: tip, force_per_length: Vector3::new(0.0, 0.0, 4.0), time_function: TimeFunction::Constant })
+        .load(Load::LineForce {
+            set: tip,
+            force_per_length: Vector3::new(0.0, 0.0, 4.0),
+            time_function: TimeFunction::Constant,
+        })
         .build()
         .unwrap();
     solve(&mut sim, &[0.5, 1.0], &QuasiStaticParams::new(), |_, _| {}).unwrap();
@@ -98,11 +106,25 @@ fn huge_rigid_rotation_of_a_free_plate() {
     let ke = sim.kinetic_energy();
     let total0 = ke0;
     let total = ke + sim.strain_energy();
-    let back = (0..sim.len()).map(|i| (sim.positions()[i] - x0[i]).norm()).fold(0.0, f64::max);
-    println!("rigid spin: KE0 {ke0:e}, KE {ke:e}, strain {max_strain:e}, max distance from start {back:e}");
-    assert!(sim.positions().iter().all(|x| x.iter().all(|v| v.is_finite())));
-    assert!((total - total0).abs() / total0 < 0.02, "energy {total0} -> {total}");
-    assert!(max_strain < 0.02 * ke0, "strain energy {max_strain} vs kinetic {ke0}");
+    let back = (0..sim.len())
+        .map(|i| (sim.positions()[i] - x0[i]).norm())
+        .fold(0.0, f64::max);
+    println!(
+        "rigid spin: KE0 {ke0:e}, KE {ke:e}, strain {max_strain:e}, max distance from start {back:e}"
+    );
+    assert!(
+        sim.positions()
+            .iter()
+            .all(|x| x.iter().all(|v| v.is_finite()))
+    );
+    assert!(
+        (total - total0).abs() / total0 < 0.02,
+        "energy {total0} -> {total}"
+    );
+    assert!(
+        max_strain < 0.02 * ke0,
+        "strain energy {max_strain} vs kinetic {ke0}"
+    );
     assert!(back < 0.05, "plate did not come back: {back}");
 }
 
@@ -123,7 +145,8 @@ fn long_run_energy_stays_bounded() {
         .unwrap();
     for i in 0..sim.len() {
         let x = sim.reference().position[i];
-        sim.set_velocity(i, Vector3::new(0.0, 0.0, 0.05 * x.x * x.x)).unwrap();
+        sim.set_velocity(i, Vector3::new(0.0, 0.0, 0.05 * x.x * x.x))
+            .unwrap();
     }
     let e0 = sim.kinetic_energy() + sim.strain_energy();
     let mut emax: f64 = e0;
@@ -134,8 +157,14 @@ fn long_run_energy_stays_bounded() {
         emax = emax.max(e);
         emin = emin.min(e);
     }
-    println!("long run: E0 {e0:e}, min {emin:e}, max {emax:e}, centre w {}", sim.displacement(centre).unwrap().z);
-    assert!(emax < 1.05 * e0 && emin > 0.9 * e0, "energy drifted: {e0} -> [{emin}, {emax}]");
+    println!(
+        "long run: E0 {e0:e}, min {emin:e}, max {emax:e}, centre w {}",
+        sim.displacement(centre).unwrap().z
+    );
+    assert!(
+        emax < 1.05 * e0 && emin > 0.9 * e0,
+        "energy drifted: {e0} -> [{emin}, {emax}]"
+    );
 }
 
 /// The paper's collocation form on the cantilever is known to be unstable at free
@@ -150,7 +179,13 @@ fn unstable_setups_are_reported_not_hidden() {
         Ok(ms) => assert!(ms.iter().all(|m| m.measured.is_finite())),
         Err(e) => {
             println!("collocation: {e}");
-            assert!(matches!(e, ShellError::Diverged { .. } | ShellError::NotConverged { .. }), "{e:?}");
+            assert!(
+                matches!(
+                    e,
+                    ShellError::Diverged { .. } | ShellError::NotConverged { .. }
+                ),
+                "{e:?}"
+            );
         }
     }
 }

@@ -9,7 +9,12 @@ fn check(ms: &[Measurement], tol: f64) {
     assert!(!ms.is_empty());
     for m in ms {
         println!("{}", m.to_json());
-        assert!(m.measured.is_finite(), "{} {}: not finite", m.case, m.quantity);
+        assert!(
+            m.measured.is_finite(),
+            "{} {}: not finite",
+            m.case,
+            m.quantity
+        );
         assert!(
             m.rel_error().abs() <= tol,
             "{} {}: measured {} vs reference {} ({:+.2} %, tolerance {} %)",
@@ -25,7 +30,10 @@ fn check(ms: &[Measurement], tol: f64) {
 
 #[test]
 fn cantilever_small_load_matches_timoshenko_within_2_percent() {
-    check(&strips::cantilever_small_load(&CaseOptions::new()).unwrap(), 0.02);
+    check(
+        &strips::cantilever_small_load(&CaseOptions::new()).unwrap(),
+        0.02,
+    );
 }
 
 #[test]
@@ -45,7 +53,10 @@ fn sze_3_2_roll_up_within_3_percent_and_closes_the_circle() {
 
 #[test]
 fn cantilever_first_frequency_within_2_percent() {
-    check(&strips::cantilever_frequency(&CaseOptions::new()).unwrap(), 0.02);
+    check(
+        &strips::cantilever_frequency(&CaseOptions::new()).unwrap(),
+        0.02,
+    );
 }
 
 #[test]
@@ -60,15 +71,25 @@ fn cccc_plate_uniform_load_within_3_percent() {
 
 #[test]
 fn large_deflection_plate_within_5_percent() {
-    check(&plates::large_deflection(&CaseOptions::new()).unwrap(), 0.05);
+    check(
+        &plates::large_deflection(&CaseOptions::new()).unwrap(),
+        0.05,
+    );
 }
 
 /// A result at one resolution proves little: the SSSS plate error must shrink under
 /// refinement (METHOD.md §8 shows a solver that stiffens instead).
 #[test]
 fn ssss_plate_converges_under_refinement() {
-    let coarse = plates::ssss_uniform(&CaseOptions::new().refined(0.5)).unwrap()[0].rel_error().abs();
-    let fine = plates::ssss_uniform(&CaseOptions::new()).unwrap()[0].rel_error().abs();
+    let coarse = plates::ssss_uniform(&CaseOptions::new().refined(0.5)).unwrap()[0]
+        .rel_error()
+        .abs();
+    let fine = plates::ssss_uniform(&CaseOptions::new()).unwrap()[0]
+        .rel_error()
+        .abs();
     println!("SSSS error: 20x20 {coarse:.4}, 40x40 {fine:.4}");
-    assert!(fine < 0.5 * coarse, "error {coarse} -> {fine} does not converge");
+    assert!(
+        fine < 0.5 * coarse,
+        "error {coarse} -> {fine} does not converge"
+    );
 }

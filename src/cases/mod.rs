@@ -12,8 +12,9 @@ use crate::error::Result;
 use crate::quasistatic::QuasiStaticParams;
 use crate::simulation::SolverParams;
 
-pub mod strips;
+pub mod curved;
 pub mod plates;
+pub mod strips;
 
 /// Options shared by all cases: resolution and numerical choices.
 #[derive(Debug, Clone, PartialEq)]
@@ -22,7 +23,7 @@ pub struct CaseOptions {
     pub refinement: f64,
     /// Solver parameters (kernel, h/dp, Gauss points, force form, ...).
     pub params: SolverParams,
-    /// Hourglass-control coefficient `c_hg` [-] (0 = off); see
+    /// Hourglass-control coefficient `c_hg` \[-\] (0 = off); see
     /// [`crate::effects::HourglassControl`].
     pub hourglass: f64,
     /// Quasi-static solver parameters.
@@ -38,11 +39,19 @@ impl Default for CaseOptions {
 impl CaseOptions {
     /// Validated defaults: refinement 1, default solver, `c_hg = 0.03`.
     pub fn new() -> Self {
-        Self { refinement: 1.0, params: SolverParams::new(), hourglass: 0.03, quasi_static: QuasiStaticParams::new() }
+        Self {
+            refinement: 1.0,
+            params: SolverParams::new(),
+            hourglass: 0.03,
+            quasi_static: QuasiStaticParams::new(),
+        }
     }
     /// The same options at another refinement.
     pub fn refined(&self, refinement: f64) -> Self {
-        Self { refinement, ..self.clone() }
+        Self {
+            refinement,
+            ..self.clone()
+        }
     }
 }
 
@@ -61,7 +70,7 @@ pub struct Measurement {
     pub particles: usize,
     /// Steps taken for this quantity (the load level or the dynamic run).
     pub steps: u64,
-    /// Wall time [s] for this quantity (set-up included for the first level).
+    /// Wall time \[s\] for this quantity (set-up included for the first level).
     pub wall_s: f64,
     /// Where the reference comes from.
     pub source: &'static str,
@@ -108,13 +117,66 @@ impl std::fmt::Debug for Case {
 /// Every case of this module, in the order of BENCHMARKS.md.
 pub fn all() -> Vec<Case> {
     vec![
-        Case { name: "cantilever_small_load", description: "1.1 strip, small end shear vs Timoshenko beam", run: strips::cantilever_small_load },
-        Case { name: "sze_3_1_end_shear", description: "Sze 3.1 cantilever under end shear, large deflection", run: strips::sze_end_shear },
-        Case { name: "sze_3_2_roll_up", description: "Sze 3.2 cantilever rolled up by an end moment", run: strips::sze_roll_up },
-        Case { name: "cantilever_frequency", description: "1.6 cantilever strip, first bending frequency", run: strips::cantilever_frequency },
-        Case { name: "plate_ssss_uniform", description: "1.3 SSSS square plate, uniform load", run: plates::ssss_uniform },
-        Case { name: "plate_cccc_uniform", description: "1.3 CCCC square plate, uniform load", run: plates::cccc_uniform },
-        Case { name: "plate_large_deflection", description: "1.4 SS square plate, large deflection", run: plates::large_deflection },
+        Case {
+            name: "cantilever_small_load",
+            description: "1.1 strip, small end shear vs Timoshenko beam",
+            run: strips::cantilever_small_load,
+        },
+        Case {
+            name: "sze_3_1_end_shear",
+            description: "Sze 3.1 cantilever under end shear, large deflection",
+            run: strips::sze_end_shear,
+        },
+        Case {
+            name: "sze_3_2_roll_up",
+            description: "Sze 3.2 cantilever rolled up by an end moment",
+            run: strips::sze_roll_up,
+        },
+        Case {
+            name: "cantilever_frequency",
+            description: "1.6 cantilever strip, first bending frequency",
+            run: strips::cantilever_frequency,
+        },
+        Case {
+            name: "plate_ssss_uniform",
+            description: "1.3 SSSS square plate, uniform load",
+            run: plates::ssss_uniform,
+        },
+        Case {
+            name: "plate_cccc_uniform",
+            description: "1.3 CCCC square plate, uniform load",
+            run: plates::cccc_uniform,
+        },
+        Case {
+            name: "plate_large_deflection",
+            description: "1.4 SS square plate, large deflection",
+            run: plates::large_deflection,
+        },
+        Case {
+            name: "scordelis_lo",
+            description: "2.1 Scordelis-Lo roof, quarter model, self-weight",
+            run: curved::scordelis_lo,
+        },
+        Case {
+            name: "pinched_cylinder",
+            description: "2.2 pinched cylinder with end diaphragms, octant",
+            run: curved::pinched_cylinder,
+        },
+        Case {
+            name: "twisted_beam",
+            description: "2.3 MacNeal-Harder twisted beam, t = 0.32, both loads",
+            run: curved::twisted_beam,
+        },
+        Case {
+            name: "macneal_harder_straight",
+            description: "2.4 MacNeal-Harder straight cantilever, three tip loads",
+            run: curved::macneal_harder_straight,
+        },
+        Case {
+            name: "sze_3_7_pinched_semicylinder",
+            description: "2.5 Sze 3.7 pinched semi-cylinder, large deflection",
+            run: curved::sze_pinched_semicylinder,
+        },
     ]
 }
 

@@ -53,10 +53,23 @@ fn run_plate(p: &Plate, opts: &CaseOptions, levels: &[f64]) -> Result<(PlatePath
         let ids = cloud.indices(name)?.to_vec();
         b = match p.support {
             Support::Clamped => b.constraint(Constraint::clamped(ids)),
-            Support::Simple => b.constraint(Constraint::simply_supported(ids, dir, Vector3::z(), [false, false])),
+            Support::Simple => b.constraint(Constraint::simply_supported(
+                ids,
+                dir,
+                Vector3::z(),
+                [false, false],
+            )),
             Support::SimpleStraight => b
-                .constraint(Constraint::simply_supported(ids.clone(), dir, Vector3::z(), [false, false]))
-                .linked_translation(LinkedTranslation { particles: ids, direction: Vector3::z().cross(&dir) }),
+                .constraint(Constraint::simply_supported(
+                    ids.clone(),
+                    dir,
+                    Vector3::z(),
+                    [false, false],
+                ))
+                .linked_translation(LinkedTranslation {
+                    particles: ids,
+                    direction: Vector3::z().cross(&dir),
+                }),
         };
     }
     if opts.hourglass > 0.0 {
@@ -64,7 +77,11 @@ fn run_plate(p: &Plate, opts: &CaseOptions, levels: &[f64]) -> Result<(PlatePath
     }
     let start = std::time::Instant::now();
     let mut sim = b
-        .load(Load::DeadPressure { pressure: -p.pressure, particles: None, time_function: TimeFunction::Constant })
+        .load(Load::DeadPressure {
+            pressure: -p.pressure,
+            particles: None,
+            time_function: TimeFunction::Constant,
+        })
         .build()?;
     let mut out = Vec::new();
     let mut setup = start.elapsed().as_secs_f64();
@@ -76,11 +93,26 @@ fn run_plate(p: &Plate, opts: &CaseOptions, levels: &[f64]) -> Result<(PlatePath
     Ok((out, sim.len()))
 }
 
-fn linear_case(name: &str, support: Support, t: f64, reference: f64, source: &'static str, opts: &CaseOptions) -> Result<Vec<Measurement>> {
+fn linear_case(
+    name: &str,
+    support: Support,
+    t: f64,
+    reference: f64,
+    source: &'static str,
+    opts: &CaseOptions,
+) -> Result<Vec<Measurement>> {
     let (a, e, nu) = (1.0, 1.0e6, 0.3);
     // small load: w/t ~ 1e-4, the linear regime
     let q = 1.0e-4;
-    let plate = Plate { a, t, nu, e, intervals: 40, support, pressure: q };
+    let plate = Plate {
+        a,
+        t,
+        nu,
+        e,
+        intervals: 40,
+        support,
+        pressure: q,
+    };
     let ((res, n), _) = timed(|| run_plate(&plate, opts, &[1.0]))?;
     let d = e * t.powi(3) / (12.0 * (1.0 - nu * nu));
     let (_, w, steps, wall) = res[0];
@@ -104,13 +136,27 @@ pub fn ssss_uniform(opts: &CaseOptions) -> Result<Vec<Measurement>> {
     let (nu, k) = (0.3, 5.0 / 6.0);
     // shear addition: M_c/(kGt) / (q a^4/D), with G = E/(2(1+nu)) and D = E t^3/(12(1-nu^2))
     let shear = 0.073_671_3 * 2.0 * (1.0 + nu) * t * t / (12.0 * (1.0 - nu * nu) * k);
-    linear_case("plate_ssss_uniform", Support::Simple, t, 0.004_062_35 + shear, "Navier series + Mindlin shear term", opts)
+    linear_case(
+        "plate_ssss_uniform",
+        Support::Simple,
+        t,
+        0.004_062_35 + shear,
+        "Navier series + Mindlin shear term",
+        opts,
+    )
 }
 
 /// CCCC plate, uniform load, `t/a = 0.01`: `w D/(q a⁴)` against 0.00126532 (the shear
 /// addition at this thickness, about 0.05 %, is within the series' own digits).
 pub fn cccc_uniform(opts: &CaseOptions) -> Result<Vec<Measurement>> {
-    linear_case("plate_cccc_uniform", Support::Clamped, 0.01, 0.001_265_32, "Taylor & Govindjee series", opts)
+    linear_case(
+        "plate_cccc_uniform",
+        Support::Clamped,
+        0.01,
+        0.001_265_32,
+        "Taylor & Govindjee series",
+        opts,
+    )
 }
 
 /// 1.4: `a = 10, t = 1, ν = 0.3`, uniform load with `P = q a⁴/(E t⁴)` up to 100, simply
@@ -119,10 +165,20 @@ pub fn cccc_uniform(opts: &CaseOptions) -> Result<Vec<Measurement>> {
 pub fn large_deflection(opts: &CaseOptions) -> Result<Vec<Measurement>> {
     let (a, t, e, nu): (f64, f64, f64, f64) = (10.0, 1.0, 1.0e6, 0.3);
     let q = 100.0 * e * t.powi(4) / a.powi(4);
-    let plate = Plate { a, t, nu, e, intervals: 40, support: Support::SimpleStraight, pressure: q };
+    let plate = Plate {
+        a,
+        t,
+        nu,
+        e,
+        intervals: 40,
+        support: Support::SimpleStraight,
+        pressure: q,
+    };
     let levels = [0.25, 0.5, 0.75, 1.0];
     let (res, n) = run_plate(&plate, opts, &levels)?;
-    let (steps, wall) = res.iter().fold((0, 0.0), |acc, r| (acc.0 + r.2, acc.1 + r.3));
+    let (steps, wall) = res
+        .iter()
+        .fold((0, 0.0), |acc, r| (acc.0 + r.2, acc.1 + r.3));
     let (_, w, _, _) = res[res.len() - 1];
     Ok(vec![Measurement {
         case: "plate_large_deflection".into(),

@@ -47,7 +47,11 @@ fn end_shear_model(opts: &CaseOptions, p: f64) -> Result<(Simulation, usize)> {
     let (cloud, mid) = strip(10.0, opts)?;
     let tip = cloud.set("edge_x1")?.clone();
     let sim = builder(cloud, opts, 1.0)?
-        .load(Load::LineForce { set: tip, force_per_length: Vector3::new(0.0, 0.0, p / B), time_function: TimeFunction::Constant })
+        .load(Load::LineForce {
+            set: tip,
+            force_per_length: Vector3::new(0.0, 0.0, p / B),
+            time_function: TimeFunction::Constant,
+        })
         .build()?;
     Ok((sim, mid))
 }
@@ -91,7 +95,10 @@ pub fn sze_end_shear(opts: &CaseOptions) -> Result<Vec<Measurement>> {
         let u = s.displacement(mid).unwrap_or_default();
         let wall = last + p.wall_s;
         last = 0.0;
-        for (q, r, m) in [("-U_tip", reference[k].0, -u.x), ("W_tip", reference[k].1, u.z)] {
+        for (q, r, m) in [
+            ("-U_tip", reference[k].0, -u.x),
+            ("W_tip", reference[k].1, u.z),
+        ] {
             out.push(Measurement {
                 case: "sze_3_1_end_shear".into(),
                 quantity: format!("{q}@P/Pmax={}", p.load_factor),
@@ -144,13 +151,28 @@ pub fn sze_roll_up(opts: &CaseOptions) -> Result<Vec<Measurement>> {
         };
         let th = 2.0 * PI * p.load_factor;
         if p.load_factor < 1.0 {
-            push(format!("-U_tip@M/Mmax={}", p.load_factor), l * (1.0 - th.sin() / th), -u.x, "exact (elastica)");
-            push(format!("W_tip@M/Mmax={}", p.load_factor), l * (1.0 - th.cos()) / th, u.z, "exact (elastica)");
+            push(
+                format!("-U_tip@M/Mmax={}", p.load_factor),
+                l * (1.0 - th.sin() / th),
+                -u.x,
+                "exact (elastica)",
+            );
+            push(
+                format!("W_tip@M/Mmax={}", p.load_factor),
+                l * (1.0 - th.cos()) / th,
+                u.z,
+                "exact (elastica)",
+            );
         } else {
             let x = s.positions()[mid];
             let root = Vector3::new(0.0, x.y, 0.0);
             // reference 1.0 = the root itself: measured = 1 + distance/L, error = distance/L
-            push("1+|x_tip-x_root|/L@M/Mmax=1".into(), 1.0, 1.0 + (x - root).norm() / l, "exact: full circle");
+            push(
+                "1+|x_tip-x_root|/L@M/Mmax=1".into(),
+                1.0,
+                1.0 + (x - root).norm() / l,
+                "exact: full circle",
+            );
         }
     })?;
     Ok(out)
@@ -188,7 +210,11 @@ pub fn cantilever_frequency(opts: &CaseOptions) -> Result<Vec<Measurement>> {
                 crossings.push(s.time() - dt * w / (w - prev));
             }
             prev = w;
-            if crossings.len() >= 2 { ControlFlow::Break(()) } else { ControlFlow::Continue(()) }
+            if crossings.len() >= 2 {
+                ControlFlow::Break(())
+            } else {
+                ControlFlow::Continue(())
+            }
         })?;
         let f = if crossings.len() >= 2 {
             0.5 / (crossings[1] - crossings[0])

@@ -25,9 +25,9 @@ pub mod twisted;
 
 pub use annulus::{annulus, annulus_uniform};
 pub use cylinder::{cylinder, cylindrical_panel, cylindrical_panel_with_spacing};
+pub use mesh::from_triangles;
 #[cfg(feature = "obj")]
 pub use mesh::read_obj;
-pub use mesh::from_triangles;
 pub use sphere::{spherical_sector_uniform, spherical_zone, spherical_zone_uniform};
 pub use twisted::{twisted_strip, twisted_strip_with_spacing};
 
@@ -44,11 +44,17 @@ pub struct ParticleSet {
 impl ParticleSet {
     /// A point set without tributary lengths.
     pub fn points(indices: Vec<usize>) -> Self {
-        Self { indices, tributary_lengths: None }
+        Self {
+            indices,
+            tributary_lengths: None,
+        }
     }
     /// An edge set with tributary lengths \[m\].
     pub fn edge(indices: Vec<usize>, lengths: Vec<f64>) -> Self {
-        Self { indices, tributary_lengths: Some(lengths) }
+        Self {
+            indices,
+            tributary_lengths: Some(lengths),
+        }
     }
     /// Number of particles in the set.
     pub fn len(&self) -> usize {
@@ -86,7 +92,9 @@ impl ParticleCloud {
     }
     /// The named set, or [`ShellError::NoSuchSet`].
     pub fn set(&self, name: &str) -> Result<&ParticleSet> {
-        self.sets.get(name).ok_or_else(|| ShellError::NoSuchSet(name.to_string()))
+        self.sets
+            .get(name)
+            .ok_or_else(|| ShellError::NoSuchSet(name.to_string()))
     }
     /// Indices of the named set, or [`ShellError::NoSuchSet`].
     pub fn indices(&self, name: &str) -> Result<&[usize]> {
@@ -101,7 +109,11 @@ impl ParticleCloud {
         self.positions
             .iter()
             .enumerate()
-            .min_by(|a, b| (a.1 - p).norm_squared().total_cmp(&(b.1 - p).norm_squared()))
+            .min_by(|a, b| {
+                (a.1 - p)
+                    .norm_squared()
+                    .total_cmp(&(b.1 - p).norm_squared())
+            })
             .map(|(i, _)| i)
     }
     /// Add (or replace) a named set.
@@ -149,26 +161,36 @@ impl ParticleCloud {
 /// the plate centre).
 pub fn rectangle(lx: f64, ly: f64, nx: usize, ny: usize) -> Result<ParticleCloud> {
     if !(lx.is_finite() && lx > 0.0 && ly.is_finite() && ly > 0.0) {
-        return Err(ShellError::Geometry(format!("plate sides must be > 0, got {lx} × {ly}")));
+        return Err(ShellError::Geometry(format!(
+            "plate sides must be > 0, got {lx} × {ly}"
+        )));
     }
     if nx == 0 || ny == 0 {
-        return Err(ShellError::Geometry("a plate needs at least one interval each way".into()));
+        return Err(ShellError::Geometry(
+            "a plate needs at least one interval each way".into(),
+        ));
     }
     let (dx, dy) = (lx / nx as f64, ly / ny as f64);
     let idx = |i: usize, j: usize| j * (nx + 1) + i;
-    let mut c = ParticleCloud { spacing: dx.min(dy), ..Default::default() };
+    let mut c = ParticleCloud {
+        spacing: dx.min(dy),
+        ..Default::default()
+    };
     for j in 0..=ny {
         for i in 0..=nx {
             let wx = if i == 0 || i == nx { 0.5 } else { 1.0 };
             let wy = if j == 0 || j == ny { 0.5 } else { 1.0 };
-            c.positions.push(Vector3::new(i as f64 * dx, j as f64 * dy, 0.0));
+            c.positions
+                .push(Vector3::new(i as f64 * dx, j as f64 * dy, 0.0));
             c.normals.push(Vector3::z());
             c.areas.push(wx * wy * dx * dy);
         }
     }
     let edge = |ids: Vec<usize>, d: f64| {
         let n = ids.len();
-        let l = (0..n).map(|k| if k == 0 || k + 1 == n { 0.5 * d } else { d }).collect();
+        let l = (0..n)
+            .map(|k| if k == 0 || k + 1 == n { 0.5 * d } else { d })
+            .collect();
         ParticleSet::edge(ids, l)
     };
     c.insert_set("edge_x0", edge((0..=ny).map(|j| idx(0, j)).collect(), dy));
@@ -187,7 +209,9 @@ pub fn rectangle(lx: f64, ly: f64, nx: usize, ny: usize) -> Result<ParticleCloud
         "corners",
         ParticleSet::points(vec![idx(0, 0), idx(nx, 0), idx(0, ny), idx(nx, ny)]),
     );
-    let centre = c.nearest(Vector3::new(0.5 * lx, 0.5 * ly, 0.0)).unwrap_or(0);
+    let centre = c
+        .nearest(Vector3::new(0.5 * lx, 0.5 * ly, 0.0))
+        .unwrap_or(0);
     c.insert_set("centre", ParticleSet::points(vec![centre]));
     Ok(c)
 }
@@ -196,7 +220,9 @@ pub fn rectangle(lx: f64, ly: f64, nx: usize, ny: usize) -> Result<ParticleCloud
 /// interval each way); see [`rectangle`].
 pub fn rectangle_with_spacing(lx: f64, ly: f64, dp: f64) -> Result<ParticleCloud> {
     if !(dp.is_finite() && dp > 0.0) {
-        return Err(ShellError::Geometry(format!("spacing must be > 0, got {dp}")));
+        return Err(ShellError::Geometry(format!(
+            "spacing must be > 0, got {dp}"
+        )));
     }
     let nx = ((lx / dp).round() as usize).max(1);
     let ny = ((ly / dp).round() as usize).max(1);
