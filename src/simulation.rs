@@ -691,22 +691,33 @@ impl Simulation {
         self.run_until(t, observer)
     }
 
-    /// Set the velocity of particle `i` \[m/s\] (initial conditions); constraints apply at the
-    /// next step.
-    pub fn set_velocity(&mut self, i: usize, v: Vector3<f64>) -> Result<()> {
+    /// Check that particle `i` exists and that the vector given for it is finite.
+    fn check_particle_input(
+        &self,
+        i: usize,
+        value: &Vector3<f64>,
+        what: &'static str,
+    ) -> Result<()> {
         if i >= self.len() {
             return Err(ShellError::NoSuchParticle {
-                what: "velocity",
+                what,
                 particle: i,
                 count: self.len(),
             });
         }
-        if !v.iter().all(|c| c.is_finite()) {
+        if !value.iter().all(|c| c.is_finite()) {
             return Err(ShellError::NonFinite {
                 particle: i,
-                field: "velocity",
+                field: what,
             });
         }
+        Ok(())
+    }
+
+    /// Set the velocity of particle `i` \[m/s\] (initial conditions); constraints apply at the
+    /// next step.
+    pub fn set_velocity(&mut self, i: usize, v: Vector3<f64>) -> Result<()> {
+        self.check_particle_input(i, &v, "velocity")?;
         self.state.v[i] = v;
         self.work.ready = false;
         Ok(())
@@ -715,19 +726,7 @@ impl Simulation {
     /// Set the angular velocity of particle `i`'s director \[rad/s\] (initial conditions);
     /// the component along the director (drilling) is dropped.
     pub fn set_angular_velocity(&mut self, i: usize, w: Vector3<f64>) -> Result<()> {
-        if i >= self.len() {
-            return Err(ShellError::NoSuchParticle {
-                what: "angular velocity",
-                particle: i,
-                count: self.len(),
-            });
-        }
-        if !w.iter().all(|c| c.is_finite()) {
-            return Err(ShellError::NonFinite {
-                particle: i,
-                field: "angular velocity",
-            });
-        }
+        self.check_particle_input(i, &w, "angular velocity")?;
         let d = self.state.d[i];
         self.state.omega[i] = w - d * d.dot(&w);
         self.work.ready = false;
@@ -736,19 +735,7 @@ impl Simulation {
 
     /// Move particle `i` to `x` \[m\] (initial perturbations); forces are re-evaluated.
     pub fn set_position(&mut self, i: usize, x: Vector3<f64>) -> Result<()> {
-        if i >= self.len() {
-            return Err(ShellError::NoSuchParticle {
-                what: "position",
-                particle: i,
-                count: self.len(),
-            });
-        }
-        if !x.iter().all(|c| c.is_finite()) {
-            return Err(ShellError::NonFinite {
-                particle: i,
-                field: "position",
-            });
-        }
+        self.check_particle_input(i, &x, "position")?;
         self.state.x[i] = x;
         self.work.ready = false;
         Ok(())
@@ -757,19 +744,7 @@ impl Simulation {
     /// Rotate particle `i`'s orientation by the rotation vector `theta` \[rad\] (initial
     /// perturbations); forces are re-evaluated.
     pub fn rotate_particle(&mut self, i: usize, theta: Vector3<f64>) -> Result<()> {
-        if i >= self.len() {
-            return Err(ShellError::NoSuchParticle {
-                what: "rotation",
-                particle: i,
-                count: self.len(),
-            });
-        }
-        if !theta.iter().all(|c| c.is_finite()) {
-            return Err(ShellError::NonFinite {
-                particle: i,
-                field: "rotation",
-            });
-        }
+        self.check_particle_input(i, &theta, "rotation")?;
         let q = UnitQuaternion::from_scaled_axis(theta) * self.state.rotation[i];
         self.state.rotation[i] = q;
         self.state.d[i] = q * self.geo.normal[i];
