@@ -261,6 +261,11 @@ impl SimulationBuilder {
     }
 }
 
+/// Check every index of a load against the particle count.
+fn check_particles(ids: &[usize], n: usize) -> Result<Vec<u32>> {
+    ids.iter().map(|&i| check_particle(i, n)).collect()
+}
+
 fn check_particle(i: usize, n: usize) -> Result<u32> {
     if i >= n {
         Err(ShellError::NoSuchParticle {
@@ -374,11 +379,7 @@ fn resolve_load(
         } => {
             check_vec(&force_per_length, "force_per_length")?;
             let l = edge_weights(&set)?;
-            let p = set
-                .indices
-                .iter()
-                .map(|&i| check_particle(i, n))
-                .collect::<Result<Vec<_>>>()?;
+            let p = check_particles(&set.indices, n)?;
             mk(
                 p,
                 l.iter().map(|w| force_per_length * *w).collect(),
@@ -393,11 +394,7 @@ fn resolve_load(
         } => {
             check_vec(&moment_per_length, "moment_per_length")?;
             let l = edge_weights(&set)?;
-            let p = set
-                .indices
-                .iter()
-                .map(|&i| check_particle(i, n))
-                .collect::<Result<Vec<_>>>()?;
+            let p = check_particles(&set.indices, n)?;
             mk(
                 p,
                 vec![Vector3::zeros(); l.len()],
@@ -417,10 +414,7 @@ fn resolve_load(
                     reason: "must be finite",
                 });
             }
-            let p = all(particles)
-                .into_iter()
-                .map(|i| check_particle(i, n))
-                .collect::<Result<Vec<_>>>()?;
+            let p = check_particles(&all(particles), n)?;
             let f = p
                 .iter()
                 .map(|&i| geo.normal[i as usize] * (pressure * geo.area[i as usize]))
@@ -444,10 +438,7 @@ fn resolve_load(
             time_function,
         } => {
             check_vec(&traction, "traction")?;
-            let p = all(particles)
-                .into_iter()
-                .map(|i| check_particle(i, n))
-                .collect::<Result<Vec<_>>>()?;
+            let p = check_particles(&all(particles), n)?;
             let f = p.iter().map(|&i| traction * geo.area[i as usize]).collect();
             mk(p, f, vec![], time_function)
         }

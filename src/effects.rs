@@ -66,6 +66,19 @@ pub trait Effect: Send + Sync + Debug {
     );
 }
 
+/// `Ok(())` for a finite coefficient `>= 0`, else [`ShellError::InvalidParameter`].
+fn non_negative(name: &'static str, value: f64) -> Result<()> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(())
+    } else {
+        Err(ShellError::InvalidParameter {
+            name,
+            value,
+            reason: "must be finite and >= 0",
+        })
+    }
+}
+
 /// Monaghan artificial viscosity in Total Lagrangian form.
 ///
 /// For an approaching pair (`v_ij · x_ij < 0`, `x_ij = x_i - x_j`):
@@ -86,15 +99,8 @@ pub struct ArtificialViscosity {
 impl ArtificialViscosity {
     /// Coefficients `α`, `β` (both ≥ 0, finite).
     pub fn new(alpha: f64, beta: f64) -> Result<Self> {
-        for (name, v) in [("alpha", alpha), ("beta", beta)] {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(ShellError::InvalidParameter {
-                    name,
-                    value: v,
-                    reason: "must be finite and >= 0",
-                });
-            }
-        }
+        non_negative("alpha", alpha)?;
+        non_negative("beta", beta)?;
         Ok(Self {
             alpha,
             beta,
@@ -179,13 +185,7 @@ pub struct HourglassControl {
 impl HourglassControl {
     /// A penalty of strength `c_hg` (finite, ≥ 0; see docs/theory.md for the measured choice).
     pub fn new(coefficient: f64) -> Result<Self> {
-        if !(coefficient.is_finite() && coefficient >= 0.0) {
-            return Err(ShellError::InvalidParameter {
-                name: "hourglass coefficient",
-                value: coefficient,
-                reason: "must be finite and >= 0",
-            });
-        }
+        non_negative("hourglass coefficient", coefficient)?;
         Ok(Self {
             coefficient,
             coef: Vec::new(),
@@ -291,13 +291,7 @@ pub struct KelvinVoigtDamping {
 impl KelvinVoigtDamping {
     /// Damping with retardation time `η` \[s\] (finite, ≥ 0).
     pub fn new(retardation_time: f64) -> Result<Self> {
-        if !(retardation_time.is_finite() && retardation_time >= 0.0) {
-            return Err(ShellError::InvalidParameter {
-                name: "retardation_time",
-                value: retardation_time,
-                reason: "must be finite and >= 0",
-            });
-        }
+        non_negative("retardation_time", retardation_time)?;
         Ok(Self {
             retardation_time,
             coef: Vec::new(),
