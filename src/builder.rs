@@ -186,6 +186,7 @@ impl SimulationBuilder {
                 thickness: &thickness,
                 h,
                 max_condition: self.params.max_condition,
+                gradient: self.params.gradient,
             },
             &kernel,
             filter,

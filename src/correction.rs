@@ -10,9 +10,40 @@
 //! too. For a single sheet the 3-D moment matrix is singular along the normal, which is why
 //! only the tangential 2 × 2 block is inverted.
 
-use nalgebra::{Matrix2, Vector2};
+use nalgebra::{Matrix2, SMatrix, SVector, Vector2};
 
 use crate::error::{Result, ShellError};
+
+/// How the kernel gradient is corrected on the reference configuration.
+///
+/// Both choices fill the same per-pair weights `V0_j g_ij` and both reproduce every linear
+/// field exactly; they differ in what they do with curvature of the field.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash)]
+pub enum GradientCorrection {
+    /// First-order CSPM (Chen & Beraun 1999), the default: `g_ij = A_i^{-T} ∇W_ij`. Exact for linear
+    /// fields; near a free edge the gradient of a *quadratic* field is off by `O(h)`
+    /// (the one-sided neighbourhood), which is what makes in-plane bending of a narrow
+    /// strip too flexible: the extreme fibres, which carry most of the bending energy,
+    /// see too little strain.
+    #[default]
+    Cspm,
+    /// Second-order CSPM: the CSPM weights plus the smallest correction that makes the
+    /// gradient exact for every *quadratic* field too. With the scaled basis
+    /// `p = (ξ1, ξ2, ξ1², ξ1ξ2, ξ2²)/h^{1,1,2,2,2}`, the weights `w_j = V0_j W_ij`, the
+    /// moments `M_i = Σ_j w_j p_j p_jᵀ` (5 × 5) and the CSPM weights `γ_j = V0_j g⁰_ij`,
+    /// `V0_j g_ij = γ_j + w_j R_i M_i⁻¹ p_j`, `R_i = [I/h | 0] − Σ_j γ_j p_jᵀ` (2 × 5),
+    /// which minimises `Σ_j |g_ij − g⁰_ij|² V0_j² / w_j` subject to exactness for
+    /// quadratics. Where the neighbourhood is point-symmetric (the interior of a regular
+    /// grid) CSPM is already exact for quadratics, `R_i = 0` and nothing changes, so the
+    /// interior keeps the kernel-gradient operator and its short-wave behaviour; at edges
+    /// and on irregular sets the `O(h)` error is removed. Same run-time cost as
+    /// [`GradientCorrection::Cspm`] (only the set-up differs). Measured (docs/validation.md):
+    /// in-plane bending of a strip 4 intervals wide +35.6 % → −10.7 %, the SSSS plate
+    /// −2.2 % → +0.1 %; but on the point-loaded pinched cylinder it reads +8 % where CSPM
+    /// reads +0.8 %, and dynamic relaxation converges 3× slower there (not at all at 1.5×
+    /// the resolution within 370k steps), which is why it is not the default.
+    Quadratic,
+}
 
 /// The largest condition number of `A_i` accepted by default.
 pub const DEFAULT_MAX_CONDITION: f64 = 1.0e3;
@@ -67,6 +98,69 @@ pub fn correction_matrix(
     Ok(inv.transpose())
 }
 
+/// The largest condition number of the scaled quadratic moment matrix `M_i` accepted by
+/// [`quadratic_weights`]: it is the square of the linear bound's scale, because `M_i`
+/// holds second moments of the offsets.
+pub fn quadratic_max_condition(max_condition: f64) -> f64 {
+    max_condition * max_condition
+}
+
+/// Second-order correction of one particle's CSPM weights (see
+/// [`GradientCorrection::Quadratic`]).
+///
+/// `pairs` yields `(ξ_j, w_j)`: tangential offset \[m\] and weight `V0_j W_ij` \[m²\];
+/// `grad` holds the CSPM weights `V0_j g⁰_ij` \[m\] per pair (same order) on entry and the
+/// second-order weights on return; `h` \[m\] scales the basis so that `M_i` is
+/// dimensionless. Errors with [`ShellError::IllConditioned`] when `M_i` is singular or its
+/// condition number exceeds `max_condition` (too few neighbours, or all of them on one
+/// line or conic).
+pub fn quadratic_weights(
+    particle: usize,
+    pairs: &[(Vector2<f64>, f64)],
+    h: f64,
+    max_condition: f64,
+    grad: &mut [[f64; 2]],
+) -> Result<()> {
+    type M5 = SMatrix<f64, 5, 5>;
+    type V5 = SVector<f64, 5>;
+    let basis = |xi: &Vector2<f64>| {
+        let (a, b) = (xi.x / h, xi.y / h);
+        V5::new(a, b, a * a, a * b, b * b)
+    };
+    let mut m = M5::zeros();
+    // R = [I/h | 0] − Σ_j γ_j p_jᵀ
+    let mut r = SMatrix::<f64, 2, 5>::zeros();
+    r[(0, 0)] = 1.0 / h;
+    r[(1, 1)] = 1.0 / h;
+    for ((xi, w), g) in pairs.iter().zip(grad.iter()) {
+        let p = basis(xi);
+        m += p * p.transpose() * *w;
+        r -= Vector2::new(g[0], g[1]) * p.transpose();
+    }
+    let ill = |condition| ShellError::IllConditioned {
+        particle,
+        neighbours: pairs.len(),
+        condition,
+    };
+    let eig = m.symmetric_eigenvalues();
+    let (lo, hi) = (eig.min(), eig.max());
+    let condition = if lo > 0.0 { hi / lo } else { f64::INFINITY };
+    // written so that a NaN condition number is rejected too
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
+    if !(condition <= max_condition) {
+        return Err(ill(condition));
+    }
+    let chol = m.cholesky().ok_or(ill(f64::INFINITY))?;
+    // Λ = R M⁻¹ (M symmetric): Λᵀ = M⁻¹ Rᵀ
+    let lambda = chol.solve(&r.transpose()).transpose();
+    for ((xi, w), g) in pairs.iter().zip(grad.iter_mut()) {
+        let d = lambda * basis(xi) * *w;
+        g[0] += d.x;
+        g[1] += d.y;
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -76,6 +170,49 @@ mod tests {
         let a = Matrix2::new(4.0, 0.0, 0.0, 1.0);
         assert!((condition_number(&a) - 4.0).abs() < 1e-12);
         assert!(condition_number(&Matrix2::new(1.0, 2.0, 2.0, 4.0)).is_infinite());
+    }
+
+    /// The quadratic weights reproduce the gradient of every quadratic field exactly on a
+    /// one-sided (edge) neighbourhood, where first-order CSPM does not.
+    #[test]
+    fn quadratic_weights_are_exact_for_quadratics_at_an_edge() {
+        let h = 1.3;
+        let mut pairs = Vec::new();
+        for a in -3i32..=3 {
+            for b in -3i32..=0 {
+                let xi = Vector2::new(a as f64, b as f64);
+                let r = xi.norm();
+                if r > 0.0 && r < 2.0 * h {
+                    let q = r / (2.0 * h);
+                    pairs.push((xi, (1.0 - q).powi(4) * (1.0 + 4.0 * q)));
+                }
+            }
+        }
+        // start from plain (uncorrected) kernel-gradient-like weights: the correction only
+        // needs the result to be exact, whatever the starting weights
+        let mut w: Vec<[f64; 2]> = pairs
+            .iter()
+            .map(|(xi, wj)| [-xi.x * wj, -xi.y * wj])
+            .collect();
+        quadratic_weights(0, &pairs, h, 1e6, &mut w).unwrap();
+        let f = |x: &Vector2<f64>| {
+            0.3 + 2.0 * x.x - x.y + 0.7 * x.x * x.x - 1.1 * x.x * x.y + 0.4 * x.y * x.y
+        };
+        let grad = pairs
+            .iter()
+            .zip(&w)
+            .fold(Vector2::zeros(), |s, ((xi, _), g)| {
+                s + Vector2::new(g[0], g[1]) * (f(xi) - f(&Vector2::zeros()))
+            });
+        assert!((grad - Vector2::new(2.0, -1.0)).norm() < 1e-12, "{grad}");
+    }
+
+    #[test]
+    fn quadratic_weights_reject_collinear_neighbours() {
+        let pairs: Vec<_> = (1..6).map(|k| (Vector2::new(k as f64, 0.0), 1.0)).collect();
+        let mut w = vec![[0.0; 2]; pairs.len()];
+        let e = quadratic_weights(3, &pairs, 1.0, 1e6, &mut w).unwrap_err();
+        assert!(matches!(e, ShellError::IllConditioned { particle: 3, .. }));
     }
 
     #[test]

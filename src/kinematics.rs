@@ -68,6 +68,8 @@ pub struct ReferenceInput<'a> {
     pub h: f64,
     /// Largest accepted CSPM condition number.
     pub max_condition: f64,
+    /// How the kernel gradient is corrected.
+    pub gradient: crate::correction::GradientCorrection,
 }
 
 impl ReferenceGeometry {
@@ -144,6 +146,7 @@ impl ReferenceGeometry {
             areas: inp.areas,
             h: inp.h,
             max_condition: inp.max_condition,
+            gradient: inp.gradient,
             duplicate_tolerance: 1e-9 * inp.h,
         };
         let neighbours = Neighbours::build(&search, kernel, filter)?;

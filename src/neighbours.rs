@@ -16,7 +16,9 @@
 use kiddo::{ImmutableKdTree, SquaredEuclidean};
 use nalgebra::{Matrix2, Vector2, Vector3};
 
-use crate::correction::correction_matrix;
+use crate::correction::{
+    GradientCorrection, correction_matrix, quadratic_max_condition, quadratic_weights,
+};
 use crate::error::{Result, ShellError};
 use crate::kernel::Kernel;
 
@@ -59,8 +61,11 @@ pub struct SearchInput<'a> {
     pub areas: &'a [f64],
     /// Smoothing length `h` \[m\] (support radius is `kernel.support() * h`).
     pub h: f64,
-    /// Largest accepted condition number of the CSPM moment matrix.
+    /// Largest accepted condition number of the CSPM moment matrix (the quadratic
+    /// correction accepts its square, see [`quadratic_max_condition`]).
     pub max_condition: f64,
+    /// How the kernel gradient is corrected.
+    pub gradient: GradientCorrection,
     /// Distance \[m\] below which two particles count as duplicates.
     pub duplicate_tolerance: f64,
 }
@@ -174,7 +179,7 @@ impl Neighbours {
             offsets.push(index.len());
         }
 
-        // CSPM correction per particle and corrected gradients g_ij = B_i ∇W_ij (local frame)
+        // corrected gradients V0_j g_ij per pair (local frame), and the CSPM B_i per particle
         let mut correction = Vec::with_capacity(n);
         let mut g = vec![[0.0; 2]; index.len()];
         let tangential = |i: usize, j: usize| {
@@ -185,6 +190,7 @@ impl Neighbours {
             // ∇_i W(|X_i - X_j|) = W'(r) (X_i - X_j)/r, projected on i's tangent plane
             -kernel.dw_dr(r, input.h) / r * tangential(i, j)
         };
+        let mut fit: Vec<(Vector2<f64>, f64)> = Vec::new();
         for i in 0..n {
             let rg = offsets[i]..offsets[i + 1];
             let pairs = rg.clone().map(|p| {
@@ -192,10 +198,25 @@ impl Neighbours {
                 (tangential(i, j), input.areas[j], grad_w(i, j, distance[p]))
             });
             let b = correction_matrix(i, pairs, input.max_condition)?;
-            for p in rg {
+            for p in rg.clone() {
                 let j = index[p] as usize;
                 let gij = b * grad_w(i, j, distance[p]) * input.areas[j];
                 g[p] = [gij.x, gij.y];
+            }
+            if input.gradient == GradientCorrection::Quadratic {
+                fit.clear();
+                fit.extend(rg.clone().map(|p| {
+                    let j = index[p] as usize;
+                    let w = input.areas[j] * kernel.w(distance[p], input.h);
+                    (tangential(i, j), w)
+                }));
+                quadratic_weights(
+                    i,
+                    &fit,
+                    input.h,
+                    quadratic_max_condition(input.max_condition),
+                    &mut g[rg],
+                )?;
             }
             correction.push(b);
         }

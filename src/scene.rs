@@ -41,6 +41,7 @@ use serde::Deserialize;
 
 use crate::builder::SimulationBuilder;
 use crate::constraints::{Constraint, ConstraintFrame, Dofs, LinkedTranslation, PrescribedMotion};
+use crate::correction::GradientCorrection;
 use crate::effects::{ArtificialViscosity, HourglassControl, KelvinVoigtDamping};
 use crate::error::{Result, ShellError};
 use crate::forces::ForceForm;
@@ -249,6 +250,8 @@ pub struct SolverSpec {
     pub gauss_points: Option<usize>,
     /// `"symmetric"` (default) or `"collocation"`.
     pub force_form: Option<String>,
+    /// Kernel-gradient correction: `"quadratic"` (default) or `"cspm"`.
+    pub gradient: Option<String>,
     /// Rotary-inertia scale `α ≥ 1`, default 1.
     pub rotary_inertia_scaling: Option<f64>,
     /// Time step / critical estimate, default 0.5.
@@ -971,6 +974,13 @@ impl Scene {
                 "symmetric" => ForceForm::Symmetric,
                 "collocation" => ForceForm::Collocation,
                 _ => return Err(word("force_form (symmetric | collocation)")),
+            };
+        }
+        if let Some(g) = &s.gradient {
+            p.gradient = match g.as_str() {
+                "quadratic" => GradientCorrection::Quadratic,
+                "cspm" => GradientCorrection::Cspm,
+                _ => return Err(word("gradient (quadratic | cspm)")),
             };
         }
         if let Some(v) = s.h_over_dp {

@@ -5,6 +5,7 @@ use std::ops::ControlFlow;
 use nalgebra::{UnitQuaternion, Vector3};
 
 use crate::constraints::ResolvedConstraints;
+use crate::correction::GradientCorrection;
 use crate::effects::{Effect, StepContext};
 use crate::error::{Result, ShellError};
 use crate::forces::{ForceForm, GeneralisedStress, force_pass, stress_pass};
@@ -35,6 +36,8 @@ pub struct SolverParams {
     pub time_step_safety: f64,
     /// Largest accepted CSPM condition number. Default 1e3.
     pub max_condition: f64,
+    /// Kernel-gradient correction. Default [`GradientCorrection::Cspm`].
+    pub gradient: GradientCorrection,
     /// Mass-proportional damping coefficient `c` \[1/s\] on translations and rotations.
     /// Default 0 (off).
     pub damping: f64,
@@ -59,6 +62,7 @@ impl SolverParams {
             rotary_inertia_scaling: 1.0,
             time_step_safety: 0.5,
             max_condition: crate::correction::DEFAULT_MAX_CONDITION,
+            gradient: GradientCorrection::Cspm,
             damping: 0.0,
             parallelism: Parallelism::Serial,
         }

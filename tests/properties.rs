@@ -3,6 +3,7 @@
 
 use nalgebra::{Rotation3, Vector2, Vector3};
 use proptest::prelude::*;
+use shellsph::correction::GradientCorrection;
 use shellsph::geometry::rectangle;
 use shellsph::kernel::{Kernel, KernelKind};
 use shellsph::kinematics::{ReferenceGeometry, ReferenceInput};
@@ -13,7 +14,19 @@ fn kernel_strategy() -> impl Strategy<Value = KernelKind> {
     prop_oneof![Just(KernelKind::WendlandC2), Just(KernelKind::CubicSpline)]
 }
 
-fn geometry(cloud: &ParticleCloud, h_over_dp: f64, kernel: KernelKind) -> ReferenceGeometry {
+fn gradient_strategy() -> impl Strategy<Value = GradientCorrection> {
+    prop_oneof![
+        Just(GradientCorrection::Cspm),
+        Just(GradientCorrection::Quadratic)
+    ]
+}
+
+fn geometry(
+    cloud: &ParticleCloud,
+    h_over_dp: f64,
+    kernel: KernelKind,
+    gradient: GradientCorrection,
+) -> ReferenceGeometry {
     let t = vec![0.01; cloud.len()];
     ReferenceGeometry::new(
         &ReferenceInput {
@@ -23,6 +36,7 @@ fn geometry(cloud: &ParticleCloud, h_over_dp: f64, kernel: KernelKind) -> Refere
             thickness: &t,
             h: h_over_dp * cloud.spacing,
             max_condition: 1e4,
+            gradient,
         },
         &kernel,
         &AllPairs,
@@ -64,11 +78,12 @@ proptest! {
         prop_assert!(kernel.w(r, h) >= kernel.w(r + 0.01 * h, h));
     }
 
-    /// The corrected gradient reproduces every linear field to round-off, on regular,
+    /// Both corrected gradients reproduce every linear field to round-off, on regular,
     /// jittered and edge-truncated (every particle of a small plate, corners included) sets.
     #[test]
-    fn cspm_reproduces_linear_fields(
+    fn corrected_gradients_reproduce_linear_fields(
         kernel in kernel_strategy(),
+        gradient in gradient_strategy(),
         hdp in 1.1f64..2.0,
         jitter in 0.0f64..0.3,
         seed in 0u64..1000,
@@ -77,7 +92,7 @@ proptest! {
     ) {
         let mut cloud = rectangle(1.0, 0.7, 10, 7).unwrap();
         cloud.jitter(jitter, seed);
-        let geo = geometry(&cloud, hdp, kernel);
+        let geo = geometry(&cloud, hdp, kernel, gradient);
         let a = Vector3::from(a);
         let f = |x: &Vector3<f64>| a.dot(x) + c;
         let nb = &geo.neighbours;
@@ -89,6 +104,36 @@ proptest! {
             }
             let exact = Vector2::new(a.dot(&geo.e1[i]), a.dot(&geo.e2[i]));
             prop_assert!((g - exact).norm() <= 1e-9 * (1.0 + a.norm()), "particle {}: {} vs {}", i, g, exact);
+        }
+    }
+
+    /// The quadratic correction reproduces the gradient of every quadratic field of a flat
+    /// sheet, at every particle (edges and corners included), also on jittered sets; this
+    /// is what keeps in-plane bending of a narrow strip from reading too soft.
+    #[test]
+    fn quadratic_correction_reproduces_quadratic_fields(
+        kernel in kernel_strategy(),
+        hdp in 1.2f64..2.0,
+        jitter in 0.0f64..0.3,
+        seed in 0u64..1000,
+        q in prop::array::uniform3(-5.0f64..5.0),
+        a in prop::array::uniform2(-5.0f64..5.0),
+    ) {
+        let mut cloud = rectangle(1.0, 0.7, 10, 7).unwrap();
+        cloud.jitter(jitter, seed);
+        let geo = geometry(&cloud, hdp, kernel, GradientCorrection::Quadratic);
+        let f = |x: &Vector3<f64>| a[0] * x.x + a[1] * x.y + q[0] * x.x * x.x + q[1] * x.x * x.y + q[2] * x.y * x.y;
+        let nb = &geo.neighbours;
+        for i in 0..geo.len() {
+            let mut g = Vector2::zeros();
+            for p in nb.range(i) {
+                let j = nb.index[p] as usize;
+                g += (f(&geo.position[j]) - f(&geo.position[i])) * Vector2::new(nb.grad[p][0], nb.grad[p][1]);
+            }
+            let x = geo.position[i];
+            let grad = Vector3::new(a[0] + 2.0 * q[0] * x.x + q[1] * x.y, a[1] + q[1] * x.x + 2.0 * q[2] * x.y, 0.0);
+            let exact = Vector2::new(grad.dot(&geo.e1[i]), grad.dot(&geo.e2[i]));
+            prop_assert!((g - exact).norm() <= 1e-8 * (1.0 + grad.norm()), "particle {}: {} vs {}", i, g, exact);
         }
     }
 
