@@ -163,6 +163,160 @@ pub fn gauss_legendre(n: usize) -> Result<&'static [(f64, f64)]> {
     }
 }
 
+/// How the resultants are integrated through the thickness `z ∈ [-t/2, t/2]`.
+///
+/// Selected by [`crate::simulation::SolverParams::gauss_points`]: `0` is
+/// [`Integration::Exact`], `1..=5` is [`Integration::Gauss`] with that many points.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Integration {
+    /// Closed form, exact for Saint Venant–Kirchhoff (see [`resultants_exact`]): the same
+    /// resultants as 3 (or more) Gauss points to round-off.
+    Exact,
+    /// Gauss–Legendre rule, points and weights on `[-1, 1]` (see [`gauss_legendre`]).
+    Gauss(&'static [(f64, f64)]),
+}
+
+impl Integration {
+    /// `0` → [`Integration::Exact`], `1..=5` → that Gauss rule; other values are
+    /// [`ShellError::InvalidParameter`].
+    pub fn from_points(n: usize) -> Result<Self> {
+        if n == 0 {
+            Ok(Self::Exact)
+        } else {
+            gauss_legendre(n).map(Self::Gauss)
+        }
+    }
+
+    /// The resultants of `P(F_m + z F_b)` over the thickness `t` \[m\] with this rule.
+    #[inline]
+    pub fn resultants(
+        &self,
+        mat: &SaintVenantKirchhoff,
+        fm: &Matrix3<f64>,
+        fb: &Matrix3<f64>,
+        t: f64,
+    ) -> Resultants {
+        match self {
+            Self::Exact => resultants_exact(mat, fm, fb, t),
+            Self::Gauss(rule) => resultants(mat, fm, fb, t, rule),
+        }
+    }
+}
+
+/// Columns of a 3 × 3 matrix (nalgebra stores column-major).
+type Cols = [[f64; 3]; 3];
+
+#[inline(always)]
+fn dot3(a: &[f64; 3], b: &[f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// The five strain components the plane-stress law uses, `[E11, E22, E12, E13, E23]`,
+/// of the symmetric part of `XᵀY` (`E33` never enters: `S33 = 0`).
+#[inline(always)]
+fn sym_product(x: &Cols, y: &Cols) -> [f64; 5] {
+    [
+        dot3(&x[0], &y[0]),
+        dot3(&x[1], &y[1]),
+        0.5 * (dot3(&x[0], &y[1]) + dot3(&x[1], &y[0])),
+        0.5 * (dot3(&x[0], &y[2]) + dot3(&x[2], &y[0])),
+        0.5 * (dot3(&x[1], &y[2]) + dot3(&x[2], &y[1])),
+    ]
+}
+
+/// `F S + G T` for symmetric `S`, `T` with zero `33` entry, given as
+/// `[S11, S22, S12, S13, S23]`.
+#[inline(always)]
+fn times_stress2(f: &Cols, s: &[f64; 5], g: &Cols, t: &[f64; 5]) -> Matrix3<f64> {
+    let mut c = [[0.0f64; 3]; 3];
+    for r in 0..3 {
+        c[0][r] = f[0][r] * s[0]
+            + f[1][r] * s[2]
+            + f[2][r] * s[3]
+            + (g[0][r] * t[0] + g[1][r] * t[2] + g[2][r] * t[3]);
+        c[1][r] = f[0][r] * s[2]
+            + f[1][r] * s[1]
+            + f[2][r] * s[4]
+            + (g[0][r] * t[2] + g[1][r] * t[1] + g[2][r] * t[4]);
+        c[2][r] = f[0][r] * s[3] + f[1][r] * s[4] + (g[0][r] * t[3] + g[1][r] * t[4]);
+    }
+    Matrix3::from_data(nalgebra::ArrayStorage(c))
+}
+
+/// Shell resultants in closed form, exact for plane-stress Saint Venant–Kirchhoff.
+///
+/// With `F(z) = F_m + z F_b` the Green–Lagrange strain is quadratic in `z`,
+/// `E(z) = E0 + z E1 + z² E2` with `E0 = (F_mᵀF_m - I)/2`, `E1 = sym(F_mᵀF_b)`,
+/// `E2 = F_bᵀF_b/2`; the law is linear, so `S(z) = S0 + z S1 + z² S2` (`S_k = C:E_k`,
+/// the plane-stress and transverse-shear law of [`SaintVenantKirchhoff::second_piola`])
+/// and `P = F S` is cubic. With the thickness moments `∫dz = t`, `∫z²dz = t³/12`,
+/// `∫z⁴dz = t⁵/80` (odd moments vanish):
+///
+/// * `N = F_m (t S0 + t³/12 S2) + F_b (t³/12 S1)` \[N/m\],
+/// * `M = F_m (t³/12 S1) + F_b (t³/12 S0 + t⁵/80 S2)` \[N\],
+/// * `Ψ = t ψ(E0) + t³/12 (½ E1:S1 + E0:S2) + t⁵/80 ψ(E2)` \[J/m²\], with `ψ(E) = ½ E:S(E)`.
+///
+/// Every integrand is a polynomial of degree ≤ 4 in `z`, so this equals the 3-point (and
+/// 5-point) Gauss–Legendre result to round-off; 2 points integrate `z⁴` as `t⁵/144`.
+#[inline]
+pub fn resultants_exact(
+    mat: &SaintVenantKirchhoff,
+    fm: &Matrix3<f64>,
+    fb: &Matrix3<f64>,
+    t: f64,
+) -> Resultants {
+    let mu = mat.mu();
+    let lam = mat.lambda_plane_stress();
+    let ks = 2.0 * mat.shear_factor * mu;
+    let (f, g) = (&fm.data.0, &fb.data.0);
+    let mut e0 = sym_product(f, f);
+    e0[0] = 0.5 * (e0[0] - 1.0);
+    e0[1] = 0.5 * (e0[1] - 1.0);
+    for c in &mut e0[2..] {
+        *c *= 0.5;
+    }
+    let e1 = sym_product(f, g);
+    let mut e2 = sym_product(g, g);
+    for c in &mut e2 {
+        *c *= 0.5;
+    }
+    // S = C:E as [S11, S22, S12, S13, S23]
+    let law = |e: &[f64; 5]| {
+        let tr = lam * (e[0] + e[1]);
+        [
+            tr + 2.0 * mu * e[0],
+            tr + 2.0 * mu * e[1],
+            2.0 * mu * e[2],
+            ks * e[3],
+            ks * e[4],
+        ]
+    };
+    // E:S with the off-diagonal entries counted twice
+    let dot = |e: &[f64; 5], s: &[f64; 5]| {
+        e[0] * s[0] + e[1] * s[1] + 2.0 * (e[2] * s[2] + e[3] * s[3] + e[4] * s[4])
+    };
+    let (s0, s1, s2) = (law(&e0), law(&e1), law(&e2));
+    let (m0, m2, m4) = (t, t * t * t / 12.0, t * t * t * t * t / 80.0);
+    let comb = |a: f64, x: &[f64; 5], b: f64, y: &[f64; 5]| {
+        [
+            a * x[0] + b * y[0],
+            a * x[1] + b * y[1],
+            a * x[2] + b * y[2],
+            a * x[3] + b * y[3],
+            a * x[4] + b * y[4],
+        ]
+    };
+    let sa = comb(m0, &s0, m2, &s2);
+    let sb = s1.map(|c| m2 * c);
+    let sc = comb(m2, &s0, m4, &s2);
+    let n = times_stress2(f, &sa, g, &sb);
+    let m = times_stress2(f, &sb, g, &sc);
+    let energy = 0.5 * m0 * dot(&e0, &s0)
+        + m2 * (0.5 * dot(&e1, &s1) + dot(&e0, &s2))
+        + 0.5 * m4 * dot(&e2, &s2);
+    Resultants { n, m, energy }
+}
+
 /// Shell resultants of one particle, all per unit reference area, in the current global
 /// basis (rows) against the local reference axes (columns):
 /// `N = ∫ P dz` \[N/m\], `M = ∫ z P dz` \[N\], and the stored energy `Ψ = ∫ ψ dz` \[J/m²\].
@@ -273,6 +427,64 @@ mod tests {
             m.poisson_ratio * d * kappa,
             max_relative = 1e-6
         );
+    }
+
+    /// The closed form equals 3- and 5-point Gauss to round-off, for a general
+    /// (non-symmetric, large) deformation and a thick section; 2 points differ.
+    #[test]
+    fn exact_integration_matches_gauss_three() {
+        let m = mat();
+        let fm = Matrix3::new(1.1, 0.2, -0.05, -0.1, 0.93, 0.07, 0.15, -0.08, 1.02);
+        let fb = Matrix3::new(0.9, -0.4, 0.3, 0.25, 1.3, -0.6, -0.7, 0.45, 0.2);
+        let t = 0.3;
+        let ex = resultants_exact(&m, &fm, &fb, t);
+        for g in [3, 5] {
+            let r = resultants(&m, &fm, &fb, t, gauss_legendre(g).unwrap());
+            let scale_n = r.n.norm();
+            let scale_m = r.m.norm();
+            assert!((ex.n - r.n).norm() <= 1e-13 * scale_n, "N vs Gauss {g}");
+            assert!((ex.m - r.m).norm() <= 1e-13 * scale_m, "M vs Gauss {g}");
+            assert_relative_eq!(ex.energy, r.energy, max_relative = 1e-13);
+        }
+        let r2 = resultants(&m, &fm, &fb, t, gauss_legendre(2).unwrap());
+        // N is cubic in z: exact with 2 points too; M and Ψ are not
+        assert!((ex.n - r2.n).norm() <= 1e-13 * r2.n.norm());
+        assert!((ex.m - r2.m).norm() > 1e-6 * r2.m.norm());
+        let via = Integration::from_points(0)
+            .unwrap()
+            .resultants(&m, &fm, &fb, t);
+        assert_eq!(via, ex);
+        assert!(Integration::from_points(6).is_err());
+    }
+
+    /// The closed-form resultants are the derivatives of the closed-form energy:
+    /// `N = ∂Ψ/∂F_m`, `M = ∂Ψ/∂F_b` (finite differences).
+    #[test]
+    fn exact_resultants_are_energy_derivatives() {
+        let m = mat();
+        let fm = Matrix3::new(1.1, 0.2, -0.05, -0.1, 0.93, 0.07, 0.15, -0.08, 1.02);
+        let fb = Matrix3::new(0.9, -0.4, 0.3, 0.25, 1.3, -0.6, -0.7, 0.45, 0.2);
+        let t = 0.3;
+        let r = resultants_exact(&m, &fm, &fb, t);
+        let h = 1e-6;
+        for row in 0..3 {
+            for c in 0..3 {
+                let (mut a, mut b) = (fm, fm);
+                a[(row, c)] += h;
+                b[(row, c)] -= h;
+                let fd = (resultants_exact(&m, &a, &fb, t).energy
+                    - resultants_exact(&m, &b, &fb, t).energy)
+                    / (2.0 * h);
+                assert_relative_eq!(fd, r.n[(row, c)], max_relative = 1e-6, epsilon = 1e-3);
+                let (mut a, mut b) = (fb, fb);
+                a[(row, c)] += h;
+                b[(row, c)] -= h;
+                let fd = (resultants_exact(&m, &fm, &a, t).energy
+                    - resultants_exact(&m, &fm, &b, t).energy)
+                    / (2.0 * h);
+                assert_relative_eq!(fd, r.m[(row, c)], max_relative = 1e-6, epsilon = 1e-3);
+            }
+        }
     }
 
     #[test]
