@@ -5,11 +5,10 @@ use nalgebra::{UnitQuaternion, Vector3};
 use crate::constraints::{Constraint, LinkedTranslation, ResolvedConstraints};
 use crate::effects::{Effect, SetupContext};
 use crate::error::{Result, ShellError};
-use crate::forces::GeneralisedStress;
 use crate::geometry::{ParticleCloud, ParticleSet};
 use crate::kinematics::{ReferenceGeometry, ReferenceInput};
 use crate::loads::{Load, NodalLoad, TimeFunction};
-use crate::material::{SaintVenantKirchhoff, gauss_legendre};
+use crate::material::{Integration, SaintVenantKirchhoff};
 use crate::neighbours::{AllPairs, PairFilter};
 use crate::simulation::{Simulation, SolverParams, State, Work};
 
@@ -227,18 +226,13 @@ impl SimulationBuilder {
             d: geo.normal.clone(),
             omega: vec![Vector3::zeros(); n],
         };
-        let work = Work {
-            stress: vec![GeneralisedStress::default(); n],
-            force: vec![Vector3::zeros(); n],
-            torque: vec![Vector3::zeros(); n],
-            ready: false,
-        };
-        let rule = gauss_legendre(self.params.gauss_points)?;
+        let work = Work::new(n);
+        let integration = Integration::from_points(self.params.gauss_points)?;
         let mut sim = Simulation {
             geo,
             material,
             params: self.params,
-            rule,
+            integration,
             state,
             work,
             loads,

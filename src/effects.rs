@@ -126,7 +126,8 @@ impl Effect for ArtificialViscosity {
             .map(|(i, p)| {
                 let j = nb.index[p] as usize;
                 let t = 0.5 * (g.thickness[i] + g.thickness[j]);
-                g.area[i] * g.area[j] * rho * t * ctx.kernel.dw_dr(nb.distance[p], g.h).abs()
+                let r = g.pair_distance(i, p);
+                g.area[i] * g.area[j] * rho * t * ctx.kernel.dw_dr(r, g.h).abs()
             })
             .collect();
         Ok(())
@@ -207,7 +208,7 @@ impl Effect for HourglassControl {
             .map(|(i, p)| {
                 let j = nb.index[p] as usize;
                 let t = 0.5 * (g.thickness[i] + g.thickness[j]);
-                let r = nb.distance[p];
+                let r = g.pair_distance(i, p);
                 let k = c * e * t * g.area[i] * g.area[j] * ctx.kernel.w(r, g.h) / (r * r);
                 [k, k * (t / g.h) * (t / g.h)]
             })
@@ -239,15 +240,15 @@ impl Effect for HourglassControl {
     }
 }
 
-/// Per-particle conjugates of the Kelvin–Voigt dissipation function (scratch of
-/// [`KelvinVoigtDamping`]).
+/// Per-particle conjugates of the Kelvin–Voigt dissipation function, scaled by the
+/// particle area `V0` like [`crate::forces::Conjugates`] (scratch of [`KelvinVoigtDamping`]).
 #[derive(Debug, Clone, Copy, Default)]
 struct RateStress {
-    /// `∂r/∂Ȧ` \[N/m\].
+    /// `V0 ∂r/∂Ȧ` \[N·m\].
     pa: nalgebra::Matrix3x2<f64>,
-    /// `∂r/∂Ḋ` \[N\].
+    /// `V0 ∂r/∂Ḋ` \[N·m²\].
     pd: nalgebra::Matrix3x2<f64>,
-    /// `∂r/∂ḋ` \[N/m\].
+    /// `V0 ∂r/∂ḋ` \[N·m\].
     s: Vector3<f64>,
 }
 
@@ -411,7 +412,12 @@ impl Effect for KelvinVoigtDamping {
                 pa -= m12 * k.fixed_rows::<2>(0).transpose();
                 s -= m12 * k.row(2).transpose();
             }
-            *o = RateStress { pa, pd: m12, s };
+            let v = g.area[i];
+            *o = RateStress {
+                pa: pa * v,
+                pd: m12 * v,
+                s: s * v,
+            };
         });
         let st: &[RateStress] = &scratch;
         let nb = &g.neighbours;
@@ -422,13 +428,13 @@ impl Effect for KelvinVoigtDamping {
             let mut gd = si.pd * sig - si.s;
             for p in nb.range(i) {
                 let j = nb.index[p] as usize;
-                let r = nalgebra::Vector2::new(nb.grad_rev[p][0], nb.grad_rev[p][1]);
+                let gr = nb.grad[nb.reverse[p] as usize];
+                let r = nalgebra::Vector2::new(gr[0], gr[1]);
                 fa -= st[j].pa * r;
                 gd -= st[j].pd * r;
             }
-            let v = g.area[i];
-            *f += fa * v;
-            *tq += ctx.d[i].cross(&(gd * v));
+            *f += fa;
+            *tq += ctx.d[i].cross(&gd);
         });
     }
 }

@@ -200,6 +200,13 @@ impl ReferenceGeometry {
         self.position.is_empty()
     }
 
+    /// Reference distance `|X_j - X_i|` \[m\] of pair `p` of particle `i` (`j` its
+    /// neighbour `neighbours.index[p]`).
+    #[inline]
+    pub fn pair_distance(&self, i: usize, p: usize) -> f64 {
+        (self.position[self.neighbours.index[p] as usize] - self.position[i]).norm()
+    }
+
     /// Membrane and bending parts `(F̂_m, F̂_b)` of the deformation gradient of particle
     /// `i` for current positions `x` and directors `d` (see the module docs).
     #[inline]
@@ -211,33 +218,56 @@ impl ReferenceGeometry {
     ) -> (Matrix3<f64>, Matrix3<f64>) {
         let nb = &self.neighbours;
         let (xi, di) = (x[i], d[i]);
-        let mut a = Matrix3x2::zeros();
-        let mut dd = Matrix3x2::zeros();
-        for p in nb.range(i) {
-            let j = nb.index[p] as usize;
-            let g = nb.grad[p];
-            let dx = x[j] - xi;
-            let ddir = d[j] - di;
-            for r in 0..3 {
-                a[(r, 0)] += dx[r] * g[0];
-                a[(r, 1)] += dx[r] * g[1];
-                dd[(r, 0)] += ddir[r] * g[0];
-                dd[(r, 1)] += ddir[r] * g[1];
+        // acc[k] = [A[:, k]; D[:, k]]: one 6-vector per local axis k
+        let mut acc = [[0.0f64; 6]; 2];
+        let rg = nb.range(i);
+        for (&j, g) in nb.index[rg.clone()].iter().zip(&nb.grad[rg]) {
+            let j = j as usize;
+            let (xj, dj) = (x[j], d[j]);
+            let u = [
+                xj.x - xi.x,
+                xj.y - xi.y,
+                xj.z - xi.z,
+                dj.x - di.x,
+                dj.y - di.y,
+                dj.z - di.z,
+            ];
+            for c in 0..6 {
+                acc[0][c] += u[c] * g[0];
+                acc[1][c] += u[c] * g[1];
             }
         }
         let h = &self.metric[i];
-        let ad = Matrix3::from_columns(&[a.column(0).into(), a.column(1).into(), di]);
-        let fm = ad * h;
-        let bend = if self.flat {
-            dd
-        } else {
-            dd - ad * self.curvature[i]
-        };
-        let b3 = Matrix3::from_columns(&[
-            bend.column(0).into(),
-            bend.column(1).into(),
-            Vector3::zeros(),
-        ]);
-        (fm, b3 * h)
+        let ad = [
+            [acc[0][0], acc[0][1], acc[0][2]],
+            [acc[1][0], acc[1][1], acc[1][2]],
+            [di.x, di.y, di.z],
+        ];
+        let mut bend = [
+            [acc[0][3], acc[0][4], acc[0][5]],
+            [acc[1][3], acc[1][4], acc[1][5]],
+        ];
+        if !self.flat {
+            let k = &self.curvature[i];
+            for (c, b) in bend.iter_mut().enumerate() {
+                for (r, v) in b.iter_mut().enumerate() {
+                    *v -= ad[0][r] * k[(0, c)] + ad[1][r] * k[(1, c)] + ad[2][r] * k[(2, c)];
+                }
+            }
+        }
+        // F̂_m = [A | d] H, F̂_b = [bend | 0] H (column c = Σ_k column_k H_kc)
+        let mut fm = [[0.0f64; 3]; 3];
+        let mut fb = [[0.0f64; 3]; 3];
+        for c in 0..3 {
+            let (h0, h1, h2) = (h[(0, c)], h[(1, c)], h[(2, c)]);
+            for r in 0..3 {
+                fm[c][r] = ad[0][r] * h0 + ad[1][r] * h1 + ad[2][r] * h2;
+                fb[c][r] = bend[0][r] * h0 + bend[1][r] * h1;
+            }
+        }
+        (
+            Matrix3::from_data(nalgebra::ArrayStorage(fm)),
+            Matrix3::from_data(nalgebra::ArrayStorage(fb)),
+        )
     }
 }

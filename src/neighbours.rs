@@ -4,13 +4,11 @@
 //! once, with a kiddo 6 [`ImmutableKdTree`] (which, unlike the mutable tree, copes with
 //! flat point sets such as a plate). Pairs are stored in compressed-sparse-row form:
 //! particle `i`'s neighbours are `index[offsets[i]..offsets[i+1]]`, sorted, self excluded.
-//! Per pair the list keeps the *volume-weighted corrected kernel gradients* in both
-//! directions,
-//!
-//! `grad[p] = V0_j g_ij` (in `i`'s tangent frame) and `grad_rev[p] = V0_j g_ji`
-//! (in `j`'s tangent frame),
-//!
-//! which is all the force passes need: nothing about neighbours is recomputed at run time.
+//! Per pair the list keeps the *volume-weighted corrected kernel gradient*
+//! `grad[p] = V0_j g_ij` (in `i`'s tangent frame) and the position `reverse[p]` of the
+//! reverse pair `(j, i)` in `j`'s row, so that `grad[reverse[p]] = V0_i g_ji`. That is all
+//! the force passes need: nothing about neighbours is recomputed at run time. (Reference
+//! pair distances, needed only when effects are set up, are `|X_j - X_i|`.)
 //! A [`PairFilter`] removes pairs, e.g. across a slit or crack.
 
 use kiddo::{ImmutableKdTree, SquaredEuclidean};
@@ -74,10 +72,9 @@ pub struct Neighbours {
     pub index: Vec<u32>,
     /// `V0_j g_ij` [1/m · m² = m] in the tangent frame of the row particle `i`.
     pub grad: Vec<[f64; 2]>,
-    /// `V0_j g_ji` in the tangent frame of the neighbour `j` (the reverse pair).
-    pub grad_rev: Vec<[f64; 2]>,
-    /// Reference pair distance `|X_j - X_i|` \[m\].
-    pub distance: Vec<f64>,
+    /// For pair `p = (i, j)`, the position of the reverse pair `(j, i)` in `j`'s row:
+    /// `grad[reverse[p]] = V0_i g_ji` (in `j`'s tangent frame).
+    pub reverse: Vec<u32>,
     /// Per particle, the CSPM correction `B_i` (2 × 2).
     pub correction: Vec<Matrix2<f64>>,
 }
@@ -106,7 +103,7 @@ impl Neighbours {
     /// Bytes held by the list.
     pub fn memory_bytes(&self) -> usize {
         self.offsets.len() * 8
-            + self.index.len() * (4 + 16 + 16 + 8)
+            + self.index.len() * (4 + 16 + 4)
             + self.correction.len() * std::mem::size_of::<Matrix2<f64>>()
     }
 
@@ -199,8 +196,13 @@ impl Neighbours {
             }
             correction.push(b);
         }
-        // reverse pairs: V0_j g_ji = (V0_i g_ji) * V0_j / V0_i; look up j's row entry for i
-        let mut grad_rev = vec![[0.0; 2]; index.len()];
+        // reverse pairs: look up j's row entry for i
+        if index.len() > u32::MAX as usize {
+            return Err(ShellError::Geometry(
+                "more than 2^32 neighbour pairs".into(),
+            ));
+        }
+        let mut reverse = vec![0u32; index.len()];
         for i in 0..n {
             for p in offsets[i]..offsets[i + 1] {
                 let j = index[p] as usize;
@@ -209,16 +211,14 @@ impl Neighbours {
                     + row_j
                         .binary_search(&(i as u32))
                         .map_err(|_| ShellError::Geometry("pair filter is not symmetric".into()))?;
-                let s = input.areas[j] / input.areas[i];
-                grad_rev[p] = [g[q][0] * s, g[q][1] * s];
+                reverse[p] = q as u32;
             }
         }
         Ok(Self {
             offsets,
             index,
             grad: g,
-            grad_rev,
-            distance,
+            reverse,
             correction,
         })
     }

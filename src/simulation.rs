@@ -7,12 +7,14 @@ use nalgebra::{UnitQuaternion, Vector3};
 use crate::constraints::ResolvedConstraints;
 use crate::effects::{Effect, StepContext};
 use crate::error::{Result, ShellError};
-use crate::forces::{ForceForm, GeneralisedStress, force_pass, stress_pass};
+use crate::forces::{
+    Conjugates, ForceForm, GeneralisedStress, force_pass, particle_resultants, stress_pass,
+};
 use crate::integrator::critical_time_step;
 use crate::kernel::KernelKind;
 use crate::kinematics::ReferenceGeometry;
 use crate::loads::NodalLoad;
-use crate::material::SaintVenantKirchhoff;
+use crate::material::{Integration, Resultants, SaintVenantKirchhoff};
 use crate::parallel::{Parallelism, for_each, for_each2};
 
 /// Numerical parameters of the solver, each with a documented, measured default
@@ -23,7 +25,9 @@ pub struct SolverParams {
     pub kernel: KernelKind,
     /// Smoothing length over particle spacing, `h / dp` \[-\]. Default 1.3 (support 2.6 dp).
     pub h_over_dp: f64,
-    /// Gauss points through the thickness (1–5). Default 2.
+    /// Through-thickness integration of the resultants: `0` = the exact closed form of
+    /// [`crate::material::resultants_exact`] (the result of 3 Gauss points, to round-off),
+    /// `1..=5` = that many Gauss–Legendre points. Default 2.
     pub gauss_points: usize,
     /// Discretisation of the divergence. Default [`ForceForm::Symmetric`].
     pub force_form: ForceForm,
@@ -76,8 +80,12 @@ impl SolverParams {
         if !(self.h_over_dp.is_finite() && self.h_over_dp >= 0.8 && self.h_over_dp <= 3.0) {
             return bad("h_over_dp", self.h_over_dp, "must lie in [0.8, 3]");
         }
-        if !(1..=5).contains(&self.gauss_points) {
-            return bad("gauss_points", self.gauss_points as f64, "must be 1..=5");
+        if self.gauss_points > 5 {
+            return bad(
+                "gauss_points",
+                self.gauss_points as f64,
+                "must be 0 (exact) or 1..=5",
+            );
         }
         if !(self.rotary_inertia_scaling.is_finite() && self.rotary_inertia_scaling >= 1.0) {
             return bad(
@@ -129,10 +137,24 @@ pub struct State {
 /// Scratch arrays rebuilt every step.
 #[derive(Debug, Clone)]
 pub(crate) struct Work {
+    pub conj: Vec<Conjugates>,
     pub stress: Vec<GeneralisedStress>,
     pub force: Vec<Vector3<f64>>,
     pub torque: Vec<Vector3<f64>>,
     pub ready: bool,
+}
+
+impl Work {
+    /// Work arrays for `n` particles.
+    pub(crate) fn new(n: usize) -> Self {
+        Self {
+            conj: vec![Conjugates::default(); n],
+            stress: vec![GeneralisedStress::default(); n],
+            force: vec![Vector3::zeros(); n],
+            torque: vec![Vector3::zeros(); n],
+            ready: false,
+        }
+    }
 }
 
 /// A shell simulation built by [`crate::builder::SimulationBuilder`].
@@ -141,7 +163,7 @@ pub struct Simulation {
     pub(crate) geo: ReferenceGeometry,
     pub(crate) material: SaintVenantKirchhoff,
     pub(crate) params: SolverParams,
-    pub(crate) rule: &'static [(f64, f64)],
+    pub(crate) integration: Integration,
     pub(crate) state: State,
     pub(crate) work: Work,
     pub(crate) loads: Vec<NodalLoad>,
@@ -302,9 +324,28 @@ impl Simulation {
         }
         Ok(self.state.x[i] - self.geo.position[i])
     }
-    /// Generalised stresses of the last force evaluation.
+    /// Generalised stresses of the last force evaluation (`s`, energy, `F_m`).
     pub fn stresses(&self) -> &[GeneralisedStress] {
         &self.work.stress
+    }
+    /// Area-scaled stress conjugates `V0 Pa`, `V0 Pd` of the last force evaluation.
+    pub fn conjugates(&self) -> &[Conjugates] {
+        &self.work.conj
+    }
+    /// Resultants `N̂` \[N/m\], `M̂` \[N\] and energy `Ψ` \[J/m²\] of every particle at
+    /// the current state (see [`crate::material::Resultants`]), computed on demand (the
+    /// step does not store them).
+    pub fn resultants(&self) -> Vec<Resultants> {
+        let s = &self.state;
+        (0..self.len())
+            .map(|i| {
+                particle_resultants(&self.geo, &self.material, &self.integration, &s.x, &s.d, i)
+            })
+            .collect()
+    }
+    /// The through-thickness integration in force.
+    pub fn integration(&self) -> &Integration {
+        &self.integration
     }
     /// Total generalised force (internal + external + effects) of the last evaluation:
     /// forces \[N\] and torques \[N·m\].
@@ -359,15 +400,17 @@ impl Simulation {
         stress_pass(
             &self.geo,
             &self.material,
-            self.rule,
+            &self.integration,
             &s.x,
             &s.d,
+            &mut self.work.conj,
             &mut self.work.stress,
             par,
         );
         force_pass(
             &self.geo,
             self.params.force_form,
+            &self.work.conj,
             &self.work.stress,
             &s.d,
             &mut self.work.force,
@@ -416,9 +459,10 @@ impl Simulation {
         stress_pass(
             &self.geo,
             &self.material,
-            self.rule,
+            &self.integration,
             &s.x,
             &s.d,
+            &mut self.work.conj,
             &mut self.work.stress,
             self.params.parallelism,
         );
@@ -433,6 +477,7 @@ impl Simulation {
         force_pass(
             &self.geo,
             self.params.force_form,
+            &self.work.conj,
             &self.work.stress,
             &s.d,
             &mut self.work.force,

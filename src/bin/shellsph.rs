@@ -117,7 +117,7 @@ fn fields(sim: &Simulation) -> Fields {
         vm_top: Vec::with_capacity(n),
         vm_bot: Vec::with_capacity(n),
     };
-    let stress = sim.stresses();
+    let stress = sim.resultants();
     for i in 0..n {
         let u = st.x[i] - g.position[i];
         f.disp.push([u.x, u.y, u.z]);
