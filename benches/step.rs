@@ -1,5 +1,5 @@
-//! Cost of one explicit step on a clamped elastic plate (Wendland C2, h/dp = 1.3, two
-//! Gauss points, symmetric form), and of its parts: the stress pass, the force pass and the
+//! Cost of one explicit step on a clamped elastic plate (Wendland C2, h/dp = 1.3, exact
+//! through-thickness integration, symmetric form: the defaults), and of its parts: the stress pass, the force pass and the
 //! integrator. Sizes 10k, 40k, 160k and 1M particles; the 1M case is skipped in test mode
 //! (`cargo test --benches`, where cargo does not pass `--bench`) to keep that fast.
 //!
@@ -11,12 +11,19 @@ use shellsph::prelude::*;
 /// A `side × side`-interval clamped square plate (`(side+1)²` particles) under a dead
 /// pressure, with the default solver and the given parallelism.
 fn plate(side: usize, par: Parallelism) -> Simulation {
+    plate_with(
+        side,
+        SolverParams {
+            parallelism: par,
+            ..SolverParams::new()
+        },
+    )
+}
+
+/// The plate of [`plate`] with the given solver parameters.
+fn plate_with(side: usize, params: SolverParams) -> Simulation {
     let cloud = shellsph::geometry::rectangle(1.0, 1.0, side, side).expect("plate geometry");
     let clamped = cloud.indices("edge_x0").expect("edge set").to_vec();
-    let params = SolverParams {
-        parallelism: par,
-        ..SolverParams::new()
-    };
     let mut sim = SimulationBuilder::new()
         .params(params)
         .particles(cloud)
@@ -97,5 +104,26 @@ fn bench_parts(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench_step, bench_parts);
+/// The stress pass at 40k particles with each through-thickness integration (serial):
+/// 0 = exact closed form, 1–5 Gauss points.
+fn bench_integration(c: &mut Criterion) {
+    let mut group = c.benchmark_group("stress_pass_40k");
+    group.sample_size(10);
+    for g in [0, 2, 3, 5] {
+        let mut sim = plate_with(
+            199,
+            SolverParams {
+                gauss_points: g,
+                ..SolverParams::new()
+            },
+        );
+        group.throughput(Throughput::Elements(sim.len() as u64));
+        group.bench_function(BenchmarkId::new("gauss_points", g), |b| {
+            b.iter(|| sim.stress_pass_now())
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench_step, bench_parts, bench_integration);
 criterion_main!(benches);

@@ -170,6 +170,10 @@ impl Neighbours {
             distance.extend(row.iter().map(|p| p.1));
             offsets.push(index.len());
         }
+        // the search structures are not needed any more: free them before the CSPM arrays
+        drop(tree);
+        drop(pts);
+        index.shrink_to_fit();
 
         // CSPM correction per particle and corrected gradients g_ij = B_i ∇W_ij (local frame)
         let mut correction = Vec::with_capacity(n);
@@ -196,6 +200,7 @@ impl Neighbours {
             }
             correction.push(b);
         }
+        drop(distance);
         // reverse pairs: look up j's row entry for i
         if index.len() > u32::MAX as usize {
             return Err(ShellError::Geometry(

@@ -245,7 +245,7 @@ pub struct SolverSpec {
     pub kernel: Option<String>,
     /// `h/dp` \[-\], default 1.3.
     pub h_over_dp: Option<f64>,
-    /// Gauss points through the thickness, default 2.
+    /// Through-thickness integration: 0 = exact closed form (the default), 1–5 Gauss points.
     pub gauss_points: Option<usize>,
     /// `"symmetric"` (default) or `"collocation"`.
     pub force_form: Option<String>,

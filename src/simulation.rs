@@ -27,7 +27,8 @@ pub struct SolverParams {
     pub h_over_dp: f64,
     /// Through-thickness integration of the resultants: `0` = the exact closed form of
     /// [`crate::material::resultants_exact`] (the result of 3 Gauss points, to round-off),
-    /// `1..=5` = that many Gauss–Legendre points. Default 2.
+    /// `1..=5` = that many Gauss–Legendre points. Default 0 (exact: as accurate as 3 points
+    /// and measured as cheap as 2, docs/performance.md).
     pub gauss_points: usize,
     /// Discretisation of the divergence. Default [`ForceForm::Symmetric`].
     pub force_form: ForceForm,
@@ -58,7 +59,7 @@ impl SolverParams {
         Self {
             kernel: KernelKind::WendlandC2,
             h_over_dp: 1.3,
-            gauss_points: 2,
+            gauss_points: 0,
             force_form: ForceForm::Symmetric,
             rotary_inertia_scaling: 1.0,
             time_step_safety: 0.5,
