@@ -428,7 +428,7 @@ impl Effect for KelvinVoigtDamping {
             let mut gd = si.pd * sig - si.s;
             for p in nb.range(i) {
                 let j = nb.index[p] as usize;
-                let gr = nb.grad[nb.reverse[p] as usize];
+                let gr = nb.grad_rev[p];
                 let r = nalgebra::Vector2::new(gr[0], gr[1]);
                 fa -= st[j].pa * r;
                 gd -= st[j].pd * r;

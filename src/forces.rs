@@ -23,7 +23,7 @@
 //!   `G_i = V0_i (Pd_i σ_i - Σ_j V0_j Pd_j g_ji - s_i)`. Conserves linear and angular
 //!   momentum and energy (up to time integration); stiffness is symmetric. Computed as
 //!   `f_i = (V0 Pa)_i σ_i - Σ_j (V0 Pa)_j (V0_i g_ji)` with `V0_i g_ji` the stored gradient
-//!   of the reverse pair ([`crate::neighbours::Neighbours::reverse`]).
+//!   of the reverse pair ([`crate::neighbours::Neighbours::grad_rev`]).
 //! * [`ForceForm::Collocation`] — the paper's strong form with CSPM divergence,
 //!   `f_i = V0_i Σ_j V0_j (Pa_j R_ji - Pa_i) g_ij`, `G_i = V0_i (Σ_j V0_j (Pd_j R_ji - Pd_i) g_ij - s_i)`,
 //!   `R_ji = [e1_j e2_j]ᵀ [e1_i e2_i]` carrying `j`'s tangent axes into `i`'s. First-order
@@ -197,8 +197,7 @@ pub fn force_pass(
                 acc[c] = ci[0][c] * sig.x + ci[1][c] * sig.y;
             }
             let rg = nb.range(i);
-            for (&j, &q) in nb.index[rg.clone()].iter().zip(&nb.reverse[rg]) {
-                let g = nb.grad[q as usize];
+            for (&j, g) in nb.index[rg.clone()].iter().zip(&nb.grad_rev[rg]) {
                 let cj = &conj[j as usize].col;
                 for c in 0..6 {
                     acc[c] -= cj[0][c] * g[0] + cj[1][c] * g[1];

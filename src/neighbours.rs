@@ -4,10 +4,11 @@
 //! once, with a kiddo 6 [`ImmutableKdTree`] (which, unlike the mutable tree, copes with
 //! flat point sets such as a plate). Pairs are stored in compressed-sparse-row form:
 //! particle `i`'s neighbours are `index[offsets[i]..offsets[i+1]]`, sorted, self excluded.
-//! Per pair the list keeps the *volume-weighted corrected kernel gradient*
-//! `grad[p] = V0_j g_ij` (in `i`'s tangent frame) and the position `reverse[p]` of the
-//! reverse pair `(j, i)` in `j`'s row, so that `grad[reverse[p]] = V0_i g_ji`. That is all
-//! the force passes need: nothing about neighbours is recomputed at run time. (Reference
+//! Per pair the list keeps the *volume-weighted corrected kernel gradients* in both
+//! directions, `grad[p] = V0_j g_ij` (in `i`'s tangent frame) and
+//! `grad_rev[p] = V0_i g_ji` (the reverse pair's `grad`, in `j`'s tangent frame, stored in
+//! `i`'s row so that the force pass reads it sequentially). That is all the force passes
+//! need: nothing about neighbours is recomputed at run time. (Reference
 //! pair distances, needed only when effects are set up, are `|X_j - X_i|`.)
 //! A [`PairFilter`] removes pairs, e.g. across a slit or crack.
 
@@ -72,9 +73,9 @@ pub struct Neighbours {
     pub index: Vec<u32>,
     /// `V0_j g_ij` [1/m · m² = m] in the tangent frame of the row particle `i`.
     pub grad: Vec<[f64; 2]>,
-    /// For pair `p = (i, j)`, the position of the reverse pair `(j, i)` in `j`'s row:
-    /// `grad[reverse[p]] = V0_i g_ji` (in `j`'s tangent frame).
-    pub reverse: Vec<u32>,
+    /// For pair `p = (i, j)`, the reverse pair's gradient `V0_i g_ji` \[m\] (in `j`'s
+    /// tangent frame): `grad[q]` with `q` the position of `i` in `j`'s row.
+    pub grad_rev: Vec<[f64; 2]>,
     /// Per particle, the CSPM correction `B_i` (2 × 2).
     pub correction: Vec<Matrix2<f64>>,
 }
@@ -103,7 +104,7 @@ impl Neighbours {
     /// Bytes held by the list.
     pub fn memory_bytes(&self) -> usize {
         self.offsets.len() * 8
-            + self.index.len() * (4 + 16 + 4)
+            + self.index.len() * (4 + 16 + 16)
             + self.correction.len() * std::mem::size_of::<Matrix2<f64>>()
     }
 
@@ -202,12 +203,7 @@ impl Neighbours {
         }
         drop(distance);
         // reverse pairs: look up j's row entry for i
-        if index.len() > u32::MAX as usize {
-            return Err(ShellError::Geometry(
-                "more than 2^32 neighbour pairs".into(),
-            ));
-        }
-        let mut reverse = vec![0u32; index.len()];
+        let mut grad_rev = vec![[0.0; 2]; index.len()];
         for i in 0..n {
             for p in offsets[i]..offsets[i + 1] {
                 let j = index[p] as usize;
@@ -216,14 +212,14 @@ impl Neighbours {
                     + row_j
                         .binary_search(&(i as u32))
                         .map_err(|_| ShellError::Geometry("pair filter is not symmetric".into()))?;
-                reverse[p] = q as u32;
+                grad_rev[p] = g[q];
             }
         }
         Ok(Self {
             offsets,
             index,
             grad: g,
-            reverse,
+            grad_rev,
             correction,
         })
     }
