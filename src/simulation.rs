@@ -838,3 +838,42 @@ impl Simulation {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::prelude::*;
+
+    /// The on-demand resultants reproduce the step's energies, with every integration.
+    #[test]
+    fn resultants_on_demand_match_the_step() {
+        for g in [0, 2, 3] {
+            let cloud = crate::geometry::rectangle(1.0, 0.2, 20, 4).unwrap();
+            let root = cloud.indices("edge_x0").unwrap().to_vec();
+            let params = SolverParams {
+                gauss_points: g,
+                ..SolverParams::new()
+            };
+            let mut sim = SimulationBuilder::new()
+                .params(params)
+                .particles(cloud)
+                .thickness(0.02)
+                .material(SaintVenantKirchhoff::new(1e6, 0.3, 1.0).unwrap())
+                .constraint(Constraint::clamped(root))
+                .load(Load::DeadPressure {
+                    pressure: -5.0,
+                    particles: None,
+                    time_function: TimeFunction::Constant,
+                })
+                .build()
+                .unwrap();
+            sim.run_steps(50).unwrap();
+            let total = sim.strain_energy();
+            assert!(total > 0.0);
+            let r = sim.resultants();
+            let from: f64 = (0..sim.len())
+                .map(|i| r[i].energy * sim.reference().area[i])
+                .sum();
+            assert!((from - total).abs() <= 1e-12 * total, "gauss {g}");
+        }
+    }
+}
