@@ -5,12 +5,11 @@
 //! flat point sets such as a plate). Pairs are stored in compressed-sparse-row form:
 //! particle `i`'s neighbours are `index[offsets[i]..offsets[i+1]]`, sorted, self excluded.
 //! Per pair the list keeps the *volume-weighted corrected kernel gradients* in both
-//! directions,
-//!
-//! `grad[p] = V0_j g_ij` (in `i`'s tangent frame) and `grad_rev[p] = V0_j g_ji`
-//! (in `j`'s tangent frame),
-//!
-//! which is all the force passes need: nothing about neighbours is recomputed at run time.
+//! directions, `grad[p] = V0_j g_ij` (in `i`'s tangent frame) and
+//! `grad_rev[p] = V0_i g_ji` (the reverse pair's `grad`, in `j`'s tangent frame, stored in
+//! `i`'s row so that the force pass reads it sequentially). That is all the force passes
+//! need: nothing about neighbours is recomputed at run time. (Reference
+//! pair distances, needed only when effects are set up, are `|X_j - X_i|`.)
 //! A [`PairFilter`] removes pairs, e.g. across a slit or crack.
 
 use kiddo::{ImmutableKdTree, SquaredEuclidean};
@@ -79,10 +78,9 @@ pub struct Neighbours {
     pub index: Vec<u32>,
     /// `V0_j g_ij` [1/m · m² = m] in the tangent frame of the row particle `i`.
     pub grad: Vec<[f64; 2]>,
-    /// `V0_j g_ji` in the tangent frame of the neighbour `j` (the reverse pair).
+    /// For pair `p = (i, j)`, the reverse pair's gradient `V0_i g_ji` \[m\] (in `j`'s
+    /// tangent frame): `grad[q]` with `q` the position of `i` in `j`'s row.
     pub grad_rev: Vec<[f64; 2]>,
-    /// Reference pair distance `|X_j - X_i|` \[m\].
-    pub distance: Vec<f64>,
     /// Per particle, the CSPM correction `B_i` (2 × 2).
     pub correction: Vec<Matrix2<f64>>,
 }
@@ -111,7 +109,7 @@ impl Neighbours {
     /// Bytes held by the list.
     pub fn memory_bytes(&self) -> usize {
         self.offsets.len() * 8
-            + self.index.len() * (4 + 16 + 16 + 8)
+            + self.index.len() * (4 + 16 + 16)
             + self.correction.len() * std::mem::size_of::<Matrix2<f64>>()
     }
 
@@ -178,6 +176,10 @@ impl Neighbours {
             distance.extend(row.iter().map(|p| p.1));
             offsets.push(index.len());
         }
+        // the search structures are not needed any more: free them before the CSPM arrays
+        drop(tree);
+        drop(pts);
+        index.shrink_to_fit();
 
         // corrected gradients V0_j g_ij per pair (local frame), and the CSPM B_i per particle
         let mut correction = Vec::with_capacity(n);
@@ -220,7 +222,8 @@ impl Neighbours {
             }
             correction.push(b);
         }
-        // reverse pairs: V0_j g_ji = (V0_i g_ji) * V0_j / V0_i; look up j's row entry for i
+        drop(distance);
+        // reverse pairs: look up j's row entry for i
         let mut grad_rev = vec![[0.0; 2]; index.len()];
         for i in 0..n {
             for p in offsets[i]..offsets[i + 1] {
@@ -230,8 +233,7 @@ impl Neighbours {
                     + row_j
                         .binary_search(&(i as u32))
                         .map_err(|_| ShellError::Geometry("pair filter is not symmetric".into()))?;
-                let s = input.areas[j] / input.areas[i];
-                grad_rev[p] = [g[q][0] * s, g[q][1] * s];
+                grad_rev[p] = g[q];
             }
         }
         Ok(Self {
@@ -239,7 +241,6 @@ impl Neighbours {
             index,
             grad: g,
             grad_rev,
-            distance,
             correction,
         })
     }
