@@ -12,6 +12,7 @@ use crate::error::{Result, ShellError};
 use crate::forces::GeneralisedStress;
 use crate::kernel::Kernel;
 use crate::kinematics::ReferenceGeometry;
+use crate::loads::TimeFunction;
 use crate::material::SaintVenantKirchhoff;
 use crate::parallel::{Parallelism, for_each};
 
@@ -45,8 +46,26 @@ pub struct StepContext<'a> {
     pub stress: &'a [GeneralisedStress],
     /// Time \[s\].
     pub time: f64,
+    /// The load factor `λ` \[-\] of a quasi-static solve
+    /// ([`crate::simulation::Simulation::set_load_factor`]): `Some(λ)` while it replaces
+    /// the time functions of the loads, `None` in dynamic runs. Effects that apply an
+    /// external load scale it with [`Self::load_scale`], so it follows the quasi-static
+    /// load path like a [`crate::loads::Load`].
+    pub load_factor: Option<f64>,
     /// Parallelism for per-particle loops.
     pub parallelism: Parallelism,
+}
+
+impl StepContext<'_> {
+    /// The factor an effect-borne external load with time dependence `tf` carries now
+    /// \[-\]: the quasi-static load factor when one is set, else `tf(time)` — the same rule
+    /// as for the [`crate::loads::Load`]s.
+    pub fn load_scale(&self, tf: &TimeFunction) -> f64 {
+        match self.load_factor {
+            Some(l) => l,
+            None => tf.at(self.time),
+        }
+    }
 }
 
 /// An optional contribution to the generalised forces.
@@ -64,6 +83,17 @@ pub trait Effect: Send + Sync + Debug {
         force: &mut [Vector3<f64>],
         torque: &mut [Vector3<f64>],
     );
+    /// Add the part of this effect's contribution that is an *external load* (forces
+    /// \[N\], torques \[N·m\]) — e.g. a follower pressure, not a damping or stabilisation
+    /// force — at the state of `ctx`. Only used to normalise the equilibrium residual
+    /// ([`crate::simulation::Simulation::residual`]); the default adds nothing.
+    fn external_load(
+        &self,
+        _ctx: &StepContext<'_>,
+        _force: &mut [Vector3<f64>],
+        _torque: &mut [Vector3<f64>],
+    ) {
+    }
 }
 
 /// `Ok(())` for a finite coefficient `>= 0`, else [`ShellError::InvalidParameter`].

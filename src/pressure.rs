@@ -8,26 +8,29 @@
 //! particle's frame, the current tangents are `a_α = F_m e_α` and
 //!
 //! ```text
-//! f_i = p(t) s V0_i (a1 × a2),        a1 × a2 = (da/dA) n,
+//! f_i = p λ(t) s V0_i (a1 × a2),        a1 × a2 = (da/dA) n,
 //! ```
 //!
 //! `p` \[Pa\] positive along the current normal (the side `+n0` points to in the reference
-//! state), `V0_i` the reference area, `s` a run-time scale (see below). In the reference
-//! configuration `a1 × a2 = e1 × e2 = n0`, so a follower pressure starts out equal to
-//! [`crate::loads::Load::DeadPressure`] with the same `p`. The load is not conservative in
-//! general (its stiffness is non-symmetric); it is applied as a nodal force only, with no
-//! torque.
+//! state), `V0_i` the reference area, `λ(t)` the load scale and `s` an optional extra scale
+//! (see below). In the reference configuration `a1 × a2 = e1 × e2 = n0`, so a follower
+//! pressure starts out equal to [`crate::loads::Load::DeadPressure`] with the same `p`. The
+//! load is not conservative in general (its stiffness is non-symmetric); it is applied as a
+//! nodal force only, with no torque.
 //!
-//! **Load factor.** Quasi-static solves scale the [`crate::loads::Load`]s by
-//! [`crate::simulation::Simulation::set_load_factor`]; effects are not scaled by it. A
-//! follower pressure therefore carries its own scale `s`, shared through a
-//! [`PressureScale`] handle (an `Arc<AtomicU64>` holding the `f64` bits): keep a handle,
-//! build, and set the scale between load levels. In dynamic runs the time function `p(t)`
-//! applies as usual (`s` defaults to 1).
+//! **Load factor.** `λ(t)` follows the same rule as a [`crate::loads::Load`]
+//! ([`StepContext::load_scale`]): in a quasi-static solve it is the load factor of the level
+//! ([`StepContext::load_factor`], set by
+//! [`crate::simulation::Simulation::set_load_factor`]), in dynamic runs the time function
+//! `p(t)/p`. A follower pressure therefore follows the quasi-static load path without any
+//! side handle. The [`PressureScale`] handle (an `Arc<AtomicU64>` holding the `f64` bits,
+//! default 1) still multiplies the pressure; it is deprecated as the way to step a
+//! quasi-static load (setting it to `λ` as well would apply `λ²`).
 //!
-//! Note: [`crate::simulation::Simulation::residual`] normalises by the external *loads*
-//! only; a model loaded by a follower pressure alone gets the absolute residual, so pass an
-//! absolute tolerance (e.g. `1e-5 × |p| sqrt(Σ V0²)`) to the quasi-static solver.
+//! **Residual.** The pressure reports itself as an external load
+//! ([`Effect::external_load`]), so [`crate::simulation::Simulation::residual`] normalises by
+//! it and a model loaded by a follower pressure alone gets a *relative* residual like any
+//! other.
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -68,14 +71,15 @@ impl PressureScale {
     }
 }
 
-/// Follower pressure `f_i = p(t) s V0_i (F_m e1) × (F_m e2)`; see the [module docs](self).
+/// Follower pressure `f_i = p λ(t) s V0_i (F_m e1) × (F_m e2)`; see the [module docs](self).
 #[derive(Debug, Clone)]
 pub struct FollowerPressure {
-    /// Pressure `p` \[Pa\] at time factor 1 and scale 1 (positive along `+n`).
+    /// Pressure `p` \[Pa\] at load scale 1 and extra scale 1 (positive along `+n`).
     pub pressure: f64,
     /// Loaded particles (all if `None`).
     pub particles: Option<Vec<usize>>,
-    /// Time dependence `p(t)/p`.
+    /// Time dependence `p(t)/p` in dynamic runs (replaced by the load factor in
+    /// quasi-static solves).
     pub time_function: TimeFunction,
     scale: PressureScale,
     /// Per loaded particle: (index, `V0 e1`, `e2`).
@@ -107,7 +111,11 @@ impl FollowerPressure {
             slot: Vec::new(),
         })
     }
-    /// The shared scale handle (set it between quasi-static load levels).
+    /// The shared extra scale handle `s` (default 1).
+    #[deprecated(
+        note = "effects now see the quasi-static load factor (StepContext::load_factor); \
+                the handle is only an extra multiplier"
+    )]
     pub fn scale(&self) -> PressureScale {
         self.scale.clone()
     }
@@ -158,7 +166,7 @@ impl Effect for FollowerPressure {
         force: &mut [Vector3<f64>],
         _torque: &mut [Vector3<f64>],
     ) {
-        let p = self.pressure * self.time_function.at(ctx.time) * self.scale.get();
+        let p = self.pressure * ctx.load_scale(&self.time_function) * self.scale.get();
         if p == 0.0 {
             return;
         }
@@ -170,6 +178,15 @@ impl Effect for FollowerPressure {
                 *f += (fm * e1v).cross(&(fm * e2)) * p;
             }
         });
+    }
+    /// The whole pressure force is an external load.
+    fn external_load(
+        &self,
+        ctx: &StepContext<'_>,
+        force: &mut [Vector3<f64>],
+        torque: &mut [Vector3<f64>],
+    ) {
+        self.accumulate(ctx, force, torque);
     }
 }
 
@@ -221,6 +238,7 @@ mod tests {
     }
 
     #[test]
+    #[allow(deprecated)]
     fn scale_handle_is_shared_and_checked() {
         let fp = FollowerPressure::new(1.0, None, TimeFunction::Constant).unwrap();
         let h = fp.scale();

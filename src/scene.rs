@@ -48,7 +48,7 @@ use crate::geometry::{self, ParticleCloud, ParticleSet};
 use crate::kernel::KernelKind;
 use crate::loads::{Load, TimeFunction};
 use crate::material::SaintVenantKirchhoff;
-use crate::pressure::{FollowerPressure, PressureScale};
+use crate::pressure::FollowerPressure;
 use crate::quasistatic::{LoadPathPoint, QuasiStaticParams, Relaxation, solve};
 use crate::simulation::{Simulation, SolverParams};
 
@@ -99,10 +99,6 @@ pub struct Scene {
     /// Directory of the scene file (relative mesh paths are resolved against it).
     #[serde(skip)]
     pub base_dir: Option<PathBuf>,
-    /// Scale handles of the follower pressures of the most recent [`Scene::build`]; a
-    /// quasi-static [`Scene::run`] sets them to each load factor.
-    #[serde(skip)]
-    follower_scales: std::sync::Arc<std::sync::Mutex<Vec<PressureScale>>>,
 }
 
 /// The particle generator.
@@ -1108,7 +1104,6 @@ impl Scene {
                 direction: v3(l.direction),
             });
         }
-        let mut scales = Vec::new();
         for e in &self.effect {
             b = match e {
                 EffectSpec::FollowerPressure {
@@ -1122,10 +1117,11 @@ impl Scene {
                     } else {
                         Some(sel(set, particles, "follower_pressure")?)
                     };
-                    let f =
-                        FollowerPressure::new(*pressure, ids, time_function.to_time_function()?)?;
-                    scales.push(f.scale());
-                    b.effect(f)
+                    b.effect(FollowerPressure::new(
+                        *pressure,
+                        ids,
+                        time_function.to_time_function()?,
+                    )?)
                 }
                 EffectSpec::ArtificialViscosity { alpha, beta } => {
                     b.effect(ArtificialViscosity::new(*alpha, *beta)?)
@@ -1228,10 +1224,6 @@ impl Scene {
             b = b.load(load);
         }
         let mut sim = b.build()?;
-        *self
-            .follower_scales
-            .lock()
-            .unwrap_or_else(|e| e.into_inner()) = scales;
         match &self.initial_velocity {
             None => {}
             Some(InitialVelocitySpec::Uniform { velocity }) => {
@@ -1385,11 +1377,6 @@ impl Scene {
             }
             RunSpec::QuasiStatic { levels, .. } => {
                 let q = self.quasi_static_params()?;
-                let scales = self
-                    .follower_scales
-                    .lock()
-                    .unwrap_or_else(|e| e.into_inner())
-                    .clone();
                 let mut level_done = |s: &Simulation, p: &LoadPathPoint| {
                     record(s, &mut series, p.load_factor);
                     if failure.is_none() {
@@ -1398,17 +1385,7 @@ impl Scene {
                         }
                     }
                 };
-                if scales.is_empty() {
-                    path = solve(sim, levels, &q, &mut level_done)?;
-                } else {
-                    // follower pressures are effects, not loads: scale them to each level
-                    for &l in levels {
-                        for h in &scales {
-                            h.set(l)?;
-                        }
-                        path.extend(solve(sim, &[l], &q, &mut level_done)?);
-                    }
-                }
+                path = solve(sim, levels, &q, &mut level_done)?;
             }
         }
         if let Some(e) = failure {

@@ -391,6 +391,7 @@ impl Simulation {
                 omega: &s.omega,
                 stress: &self.work.stress,
                 time: s.time,
+                load_factor: self.load_factor,
                 parallelism: par,
             };
             for e in &self.effects {
@@ -763,8 +764,10 @@ impl Simulation {
 
     /// Relative residual of static equilibrium on the free DOFs:
     /// `sqrt(Σ|f|² + Σ|τ/h|²) / sqrt(Σ|f_ext|² + Σ|τ_ext/h|²)` with `h` the smoothing
-    /// length (torques over a kernel length have the units of force). Returns the
-    /// absolute residual when no load acts.
+    /// length (torques over a kernel length have the units of force) and `f_ext`, `τ_ext`
+    /// the loads plus the external loads of the effects ([`Effect::external_load`], e.g. a
+    /// follower pressure) at the current state and load factor. Returns the absolute
+    /// residual when no load acts.
     pub fn residual(&mut self) -> f64 {
         self.ensure_forces();
         let h = self.geo.h;
@@ -780,6 +783,24 @@ impl Simulation {
         );
         for l in &self.loads {
             l.accumulate(self.load_scale(l), &self.state.d, &mut fe, &mut te);
+        }
+        if !self.effects.is_empty() {
+            let s = &self.state;
+            let ctx = StepContext {
+                geometry: &self.geo,
+                material: &self.material,
+                x: &s.x,
+                v: &s.v,
+                d: &s.d,
+                omega: &s.omega,
+                stress: &self.work.stress,
+                time: s.time,
+                load_factor: self.load_factor,
+                parallelism: self.params.parallelism,
+            };
+            for e in &self.effects {
+                e.external_load(&ctx, &mut fe, &mut te);
+            }
         }
         self.constraints
             .project_forces(&mut fe, &mut te, &self.state.d);

@@ -166,6 +166,7 @@ fn kelvin_voigt_is_exactly_dissipative_and_objective() {
             omega: om,
             stress: sim.stresses(),
             time: 0.0,
+            load_factor: None,
             parallelism: Parallelism::Serial,
         };
         let (mut f, mut t) = (vec![Vector3::zeros(); n], vec![Vector3::zeros(); n]);
