@@ -1,10 +1,12 @@
-//! Quasi-static solver: the improved scheme (FIRE, balanced rotary inertia) reaches the same
-//! equilibrium as plain viscous dynamic relaxation on a small cantilever, in fewer steps;
-//! a too-small step budget gives `NotConverged`; the power-iteration frequency estimate is
-//! consistent with the stability of the explicit scheme.
+//! Quasi-static solver: the default scheme (FIRE, balanced rotary inertia, measured critical
+//! step, predictor) reaches the same equilibrium as plain viscous dynamic relaxation on a
+//! small cantilever in at least ten times fewer steps, and so do the other schemes; a
+//! too-small step budget gives `NotConverged`; the power-iteration frequency estimate is
+//! consistent with the stability of the explicit scheme; a follower pressure follows the
+//! load factor and counts in the residual's normalisation.
 
 use shellsph::prelude::*;
-use shellsph::quasistatic::{QuasiStaticParams, Relaxation, solve};
+use shellsph::quasistatic::{FireParams, QuasiStaticParams, Relaxation, solve};
 
 const L: f64 = 2.0;
 const T: f64 = 0.1;
@@ -40,40 +42,59 @@ fn omega1() -> f64 {
     1.875_f64.powi(2) * (E * T.powi(3) / 12.0 / (RHO * T * L.powi(4))).sqrt()
 }
 
+/// Solve the cantilever on `levels` with `params`: (tip deflection, total steps).
+fn run(levels: &[f64], params: &QuasiStaticParams) -> (f64, u64) {
+    let (mut sim, probe) = cantilever();
+    let path = solve(&mut sim, levels, params, |_, _| {}).expect("converges");
+    let w = sim.displacement(probe).expect("probe").z;
+    (w, path.iter().map(|p| p.steps).sum())
+}
+
 #[test]
-fn improved_relaxation_matches_plain_viscous_in_fewer_steps() {
-    let tol = 1e-5;
-    let plain = QuasiStaticParams {
-        relaxation: Relaxation::Viscous {
-            coefficient: 2.0 * omega1(),
-        },
-        balance_rotary_inertia: false,
-        tolerance: tol,
-        ..QuasiStaticParams::new()
-    };
-    let improved = QuasiStaticParams {
-        tolerance: tol,
-        ..QuasiStaticParams::new()
-    };
-    let (mut a, probe) = cantilever();
-    let pa = solve(&mut a, &[1.0], &plain, |_, _| {}).expect("plain viscous DR converges");
-    let (mut b, _) = cantilever();
-    let pb = solve(&mut b, &[1.0], &improved, |_, _| {}).expect("FIRE converges");
-    let (wa, wb) = (
-        a.displacement(probe).expect("probe").z,
-        b.displacement(probe).expect("probe").z,
-    );
+fn default_beats_plain_viscous_tenfold_at_the_same_equilibrium() {
+    let levels = [0.5, 1.0];
+    let (wa, sa) = run(&levels, &QuasiStaticParams::plain_viscous(2.0 * omega1()));
+    let (wb, sb) = run(&levels, &QuasiStaticParams::new());
+    eprintln!("plain viscous {sa} steps, default {sb} steps");
     assert!(wa > 1e-3, "the strip must bend: w = {wa}");
     assert!(
         (wa - wb).abs() <= 1e-3 * wa.abs(),
-        "plain {wa} vs improved {wb}"
+        "plain {wa} vs default {wb}"
     );
-    assert!(
-        pb[0].steps * 3 < pa[0].steps,
-        "improved {} steps vs plain {}",
-        pb[0].steps,
-        pa[0].steps
-    );
+    assert!(sb * 10 <= sa, "default {sb} steps vs plain {sa}");
+}
+
+#[test]
+fn every_scheme_reaches_the_same_equilibrium() {
+    let (w0, _) = run(&[1.0], &QuasiStaticParams::new());
+    for (name, p) in [
+        (
+            "adaptive viscous",
+            QuasiStaticParams {
+                relaxation: Relaxation::AdaptiveViscous,
+                ..QuasiStaticParams::new()
+            },
+        ),
+        (
+            "FIRE 2.0",
+            QuasiStaticParams {
+                fire: FireParams::fire2(),
+                ..QuasiStaticParams::new()
+            },
+        ),
+        (
+            "4x rotary inertia, a-priori step",
+            QuasiStaticParams {
+                rotary_inertia_factor: 4.0,
+                measured_critical_step: false,
+                ..QuasiStaticParams::new()
+            },
+        ),
+    ] {
+        let (w, steps) = run(&[1.0], &p);
+        eprintln!("{name}: {steps} steps");
+        assert!((w - w0).abs() <= 1e-3 * w0.abs(), "{name}: {w} vs {w0}");
+    }
 }
 
 #[test]
@@ -111,4 +132,55 @@ fn measured_critical_step_bounds_the_stable_step() {
         .expect("the estimate itself is accepted");
     s.run_steps(3000).expect("stable at the critical estimate");
     assert!(s.kinetic_energy().is_finite());
+}
+
+/// A 1 m × 1 m plate (12 × 12 intervals, t = 0.02, E = 1e7) clamped all round under a
+/// follower pressure `p` alone (no `Load`).
+fn pressurised_plate(p: f64) -> (Simulation, usize) {
+    let c = shellsph::geometry::rectangle(1.0, 1.0, 12, 12).expect("geometry");
+    let centre = c.indices("centre").expect("set")[0];
+    let boundary = c.indices("boundary").expect("set").to_vec();
+    let sim = SimulationBuilder::new()
+        .particles(c)
+        .thickness(0.02)
+        .material(SaintVenantKirchhoff::new(1e7, 0.3, 1.0).expect("material"))
+        .constraint(Constraint::clamped(boundary))
+        .effect(HourglassControl::new(0.03).expect("hourglass"))
+        .effect(FollowerPressure::new(p, None, TimeFunction::Constant).expect("pressure"))
+        .build()
+        .expect("simulation");
+    (sim, centre)
+}
+
+#[test]
+fn follower_pressure_counts_in_the_residual_and_follows_the_load_factor() {
+    let p = 50.0;
+    // undeformed and at rest: no internal force, so the relative residual is exactly
+    // |f_ext| / |f_ext| = 1 when the pressure counts as an external load
+    let (mut sim, centre) = pressurised_plate(p);
+    sim.set_load_factor(Some(1.0));
+    let r = sim.residual();
+    assert!((r - 1.0).abs() < 1e-12, "relative residual at rest = {r}");
+    // the load factor reaches the effect: at λ = 0 the pressure is off
+    sim.set_load_factor(Some(0.0));
+    let r0 = sim.residual();
+    assert!(
+        r0 < 1e-20,
+        "absolute residual with the pressure scaled to 0: {r0}"
+    );
+    // p at λ = 0.5 (via 0.25) is the same equilibrium as p/2 at λ = 1, with the default
+    // relative tolerance
+    let mut half = 0.0;
+    solve(&mut sim, &[0.25, 0.5], &QuasiStaticParams::new(), |s, l| {
+        if l.load_factor == 0.5 {
+            half = s.displacement(centre).expect("probe").z;
+        }
+    })
+    .expect("converges");
+    let (mut other, _) = pressurised_plate(0.5 * p);
+    solve(&mut other, &[1.0], &QuasiStaticParams::new(), |_, _| {}).expect("converges");
+    let w = other.displacement(centre).expect("probe").z;
+    eprintln!("w(p, λ = 0.5) = {half}, w(p/2, λ = 1) = {w}");
+    assert!(w > 1e-4, "the plate must deflect: {w}");
+    assert!((half - w).abs() <= 1e-3 * w, "{half} vs {w}");
 }
