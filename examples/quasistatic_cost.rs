@@ -9,7 +9,8 @@
 //!
 //! Prints one markdown row per (case, scheme): steps over the whole load path, wall time
 //! (noisy on a shared machine; compare within one run), the error against the reference at
-//! the top level and the step ratio against plain viscous relaxation on the same path.
+//! the top level and the step ratio against the `plain` row (plain viscous relaxation on the
+//! three-level path; only when that row ran in the same invocation).
 //! The models are those of `shellsph::cases::strips` (306 and 366 particles, dp = 0.2,
 //! hourglass control 0.03).
 

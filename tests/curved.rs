@@ -214,15 +214,12 @@ fn follower_and_dead_pressure_agree_at_small_load() {
         };
         (b.particles(c).build().unwrap(), centre, area_norm)
     };
-    let (mut dead, centre, area_norm) = build(false);
+    let (mut dead, centre, _) = build(false);
     solve(&mut dead, &[1.0], &QuasiStaticParams::new(), |_, _| {}).unwrap();
     let (mut fol, _, _) = build(true);
-    // no Load in this model: the residual is absolute, so give an absolute tolerance
-    let qs = QuasiStaticParams {
-        tolerance: 1e-5 * p * area_norm,
-        ..QuasiStaticParams::new()
-    };
-    solve(&mut fol, &[1.0], &qs, |_, _| {}).unwrap();
+    // the follower pressure counts as an external load in the residual: same relative
+    // tolerance as for the dead pressure
+    solve(&mut fol, &[1.0], &QuasiStaticParams::new(), |_, _| {}).unwrap();
     let (wd, wf) = (
         dead.displacement(centre).unwrap().z,
         fol.displacement(centre).unwrap().z,

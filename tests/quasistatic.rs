@@ -16,19 +16,24 @@ const RHO: f64 = 1.0;
 /// A 2 m × 0.5 m cantilever strip (E = 1.2 MPa, t = 0.1 m), clamped at x = 0, with a
 /// transverse line force at the tip.
 fn cantilever() -> (Simulation, usize) {
+    cantilever_of(T, 0.2)
+}
+
+/// The cantilever with thickness `t` \[m\] and tip line force `q` \[N/m\].
+fn cantilever_of(t: f64, q: f64) -> (Simulation, usize) {
     let cloud = shellsph::geometry::rectangle_with_spacing(L, 0.5, 0.1).expect("geometry");
     let root = cloud.indices("edge_x0").expect("set").to_vec();
     let tip = cloud.set("edge_x1").expect("set").clone();
     let probe = tip.indices[tip.len() / 2];
     let sim = SimulationBuilder::new()
         .particles(cloud)
-        .thickness(T)
+        .thickness(t)
         .material(SaintVenantKirchhoff::new(E, 0.0, RHO).expect("material"))
         .constraint(Constraint::clamped(root))
         .effect(HourglassControl::new(0.03).expect("hourglass"))
         .load(Load::LineForce {
             set: tip,
-            force_per_length: Vector3::new(0.0, 0.0, 0.2),
+            force_per_length: Vector3::new(0.0, 0.0, q),
             time_function: TimeFunction::Constant,
         })
         .build()
@@ -36,25 +41,36 @@ fn cantilever() -> (Simulation, usize) {
     (sim, probe)
 }
 
-/// Lowest bending frequency of the clamped strip as a beam, `ω₁ = 1.875² √(EI/(ρ t L⁴))`
-/// [rad/s] (per unit width), used only to set the plain scheme's damping `c = 2 ω₁`.
-fn omega1() -> f64 {
-    1.875_f64.powi(2) * (E * T.powi(3) / 12.0 / (RHO * T * L.powi(4))).sqrt()
+/// Lowest bending frequency of the clamped strip of thickness `t` as a beam,
+/// `ω₁ = 1.875² √(EI/(ρ t L⁴))` [rad/s] (per unit width), used only to set the plain
+/// scheme's damping `c = 2 ω₁`.
+fn omega1_of(t: f64) -> f64 {
+    1.875_f64.powi(2) * (E * t.powi(3) / 12.0 / (RHO * t * L.powi(4))).sqrt()
 }
 
-/// Solve the cantilever on `levels` with `params`: (tip deflection, total steps).
-fn run(levels: &[f64], params: &QuasiStaticParams) -> (f64, u64) {
-    let (mut sim, probe) = cantilever();
+/// Solve the cantilever of thickness `t` and tip load `q` on `levels` with `params`: (tip
+/// deflection, total steps).
+fn run_of(t: f64, q: f64, levels: &[f64], params: &QuasiStaticParams) -> (f64, u64) {
+    let (mut sim, probe) = cantilever_of(t, q);
     let path = solve(&mut sim, levels, params, |_, _| {}).expect("converges");
     let w = sim.displacement(probe).expect("probe").z;
     (w, path.iter().map(|p| p.steps).sum())
 }
 
+/// [`run_of`] on the default cantilever.
+fn run(levels: &[f64], params: &QuasiStaticParams) -> (f64, u64) {
+    run_of(T, 0.2, levels, params)
+}
+
 #[test]
 fn default_beats_plain_viscous_tenfold_at_the_same_equilibrium() {
+    // h/t = 2.6 as on the Sze strips (dp = 0.1, h = 0.13, t = 0.05); tip deflection
+    // q L³/(3 EI) ≈ 0.02 m
+    let (t, q) = (0.05, 0.1);
     let levels = [0.5, 1.0];
-    let (wa, sa) = run(&levels, &QuasiStaticParams::plain_viscous(2.0 * omega1()));
-    let (wb, sb) = run(&levels, &QuasiStaticParams::new());
+    let plain = QuasiStaticParams::plain_viscous(2.0 * omega1_of(t));
+    let (wa, sa) = run_of(t, q, &levels, &plain);
+    let (wb, sb) = run_of(t, q, &levels, &QuasiStaticParams::new());
     eprintln!("plain viscous {sa} steps, default {sb} steps");
     assert!(wa > 1e-3, "the strip must bend: w = {wa}");
     assert!(
