@@ -5,6 +5,7 @@ use std::f64::consts::{FRAC_PI_2, TAU};
 
 use nalgebra::{Rotation3, Unit, Vector3};
 use shellsph::cases::{CaseOptions, Measurement, curved};
+use shellsph::correction::GradientCorrection;
 use shellsph::cut::Cut;
 use shellsph::geometry::annulus::annulus_uniform;
 use shellsph::geometry::cylinder::cylindrical_panel;
@@ -46,34 +47,28 @@ fn twisted_beam_within_3_percent() {
     check(&curved::twisted_beam(&CaseOptions::new()).unwrap(), 0.03);
 }
 
+/// Extension, in-plane and out-of-plane shear with the second-order gradient correction
+/// (in-plane at 8 intervals across the width, the others at 4; see the case's
+/// documentation).
 #[test]
-fn macneal_harder_straight_extension_and_out_of_plane_within_3_percent() {
-    let ms = curved::macneal_harder_straight(&CaseOptions::new()).unwrap();
-    let (in_plane, rest): (Vec<_>, Vec<_>) = ms
-        .into_iter()
-        .partition(|m| m.quantity.contains("in-plane"));
-    assert_eq!((in_plane.len(), rest.len()), (1, 2));
-    for m in &in_plane {
-        println!(
-            "not asserted (see the ignored test): {} ({:+.2} %)",
-            m.to_json(),
-            100.0 * m.rel_error()
-        );
-    }
-    check(&rest, 0.03);
-}
-
-#[test]
-#[ignore = "in-plane shear measured +35.6 % at refinement 1 (605 particles, 4 intervals across the width): too flexible; the same in-plane bending mode of the twisted beam converges (+8.7 % at 4 across, +1.8 % at 8)"]
 fn macneal_harder_straight_within_3_percent() {
-    check(
-        &curved::macneal_harder_straight(&CaseOptions::new()).unwrap(),
-        0.03,
-    );
+    let mut opts = CaseOptions::new();
+    opts.params.gradient = GradientCorrection::Quadratic;
+    check(&curved::macneal_harder_straight(&opts).unwrap(), 0.03);
 }
 
+/// With first-order CSPM the in-plane shear is far too flexible (the edge fibres' strain
+/// is under-read); the test pins that the default is what the documentation says.
 #[test]
-#[ignore = "measured at refinement 1 (544 particles, 44 s): -W +13.7 % at P/Pmax = 0.25, +4.8 % at 0.5, +3.2 % at 1.0 (at 144 particles: +15.3 %, -8.9 %, -9.0 %); the 0.25 level is too flexible"]
+fn macneal_harder_in_plane_shear_is_too_flexible_with_first_order_cspm() {
+    let ms = curved::macneal_harder_straight(&CaseOptions::new().refined(0.5)).unwrap();
+    let m = ms.iter().find(|m| m.quantity.contains("in-plane")).unwrap();
+    println!("{} ({:+.2} %)", m.to_json(), 100.0 * m.rel_error());
+    assert!(m.rel_error() > 0.2, "{:+.2} %", 100.0 * m.rel_error());
+}
+
+/// Sze 3.7 at 2,046 particles (32 arc intervals), the whole 13-level load path.
+#[test]
 fn sze_3_7_within_5_percent() {
     check(
         &curved::sze_pinched_semicylinder(&CaseOptions::new()).unwrap(),

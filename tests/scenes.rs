@@ -7,6 +7,7 @@ use std::path::PathBuf;
 
 use shellsph::ShellError;
 use shellsph::cases::{CaseOptions, strips};
+use shellsph::correction::GradientCorrection;
 use shellsph::scene::Scene;
 
 fn scenes_dir() -> PathBuf {
@@ -311,14 +312,24 @@ fn runner_output_reads_back() {
 /// roll-up's closing measure is stated as `1 + d/L` against 1 in the case and as `d/L`
 /// against 0 in the scene).
 fn scene_matches_case(name: &str) {
+    scenes_match_case(name, &[name], &CaseOptions::new());
+}
+
+/// Like [`scene_matches_case`] for a case that several scene files split between them
+/// (one per load direction, say): every case measurement must be matched by a check of
+/// one of the scenes.
+fn scenes_match_case(name: &str, scenes: &[&str], opts: &CaseOptions) {
     let case = shellsph::cases::all()
         .into_iter()
         .find(|c| c.name == name)
         .unwrap();
-    let measurements = (case.run)(&CaseOptions::new()).unwrap();
-    let scene = Scene::from_file(scenes_dir().join(format!("{name}.toml"))).unwrap();
-    let mut sim = scene.build().unwrap();
-    let report = scene.run(&mut sim, |_, _| Ok(())).unwrap();
+    let measurements = (case.run)(opts).unwrap();
+    let mut checks = Vec::new();
+    for file in scenes {
+        let scene = Scene::from_file(scenes_dir().join(format!("{file}.toml"))).unwrap();
+        let mut sim = scene.build().unwrap();
+        checks.extend(scene.run(&mut sim, |_, _| Ok(())).unwrap().checks);
+    }
     for m in &measurements {
         let e = m.measured - m.reference;
         // the roll-up's closing measure: the case takes the root at the tip's *current* y,
@@ -328,14 +339,13 @@ fn scene_matches_case(name: &str) {
         } else {
             1e-9 * m.reference.abs() + 1e-13
         };
-        let hit = report
-            .checks
+        let hit = checks
             .iter()
             .any(|c| ((c.measured - c.reference) - e).abs() <= tol);
         assert!(
             hit,
             "{name}: case {} = {:.12e} (ref {}) has no matching scene check in {:?}",
-            m.quantity, m.measured, m.reference, report.checks
+            m.quantity, m.measured, m.reference, checks
         );
     }
 }
@@ -344,9 +354,29 @@ fn scene_matches_case(name: &str) {
 #[test]
 #[ignore = "heavy: run with --ignored"]
 fn curved_scenes_match_case_functions() {
-    for name in ["scordelis_lo", "pinched_cylinder"] {
+    for name in [
+        "scordelis_lo",
+        "pinched_cylinder",
+        "sze_3_7_pinched_semicylinder",
+    ] {
         scene_matches_case(name);
     }
+    scenes_match_case(
+        "twisted_beam",
+        &["twisted_beam_z", "twisted_beam_y"],
+        &CaseOptions::new(),
+    );
+    let mut second_order = CaseOptions::new();
+    second_order.params.gradient = GradientCorrection::Quadratic;
+    scenes_match_case(
+        "macneal_harder_straight",
+        &[
+            "macneal_harder_extension",
+            "macneal_harder_in_plane_shear",
+            "macneal_harder_out_of_plane_shear",
+        ],
+        &second_order,
+    );
 }
 
 /// Heavy (about 3 min in release): the strip and plate scenes reproduce their case

@@ -238,18 +238,28 @@ pub fn twisted_beam(opts: &CaseOptions) -> Result<Vec<Measurement>> {
 }
 
 /// 2.4 MacNeal–Harder straight cantilever (L = 6, width 0.2, t = 0.1, E = 1e7, ν = 0.3),
-/// root clamped, unit tip force spread over the tip edge: mean tip displacement along the
-/// load for extension (3.0e-5), in-plane shear (0.1081) and out-of-plane shear (0.4321), at `λ = 0.1`.
-/// Refinement 1: 4 × 120 intervals (605 particles).
+/// root clamped, unit tip force spread over the tip edge: displacement along the load of
+/// the tip-edge centre for extension (3.0e-5), in-plane shear (0.1081) and out-of-plane
+/// shear (0.4321), at `λ = 0.1`.
+///
+/// Refinement 1: 4 × 120 intervals (605 particles) for extension and out-of-plane shear,
+/// 8 × 240 (2,169 particles) for in-plane shear. In-plane shear bends the strip in its own
+/// plane, and the nodal quadrature of that bending energy across the width, `Σ V0 y²`
+/// with trapezoidal edge areas, overstates `∫ y² dA` by `2/n²` for `n` intervals across
+/// (+12.5 % at n = 4, +3.1 % at n = 8): this quantity needs the width resolved, and it
+/// needs [`GradientCorrection::Quadratic`](crate::correction::GradientCorrection): with
+/// first-order CSPM the edge fibres' strain is under-read and in-plane bending is 35.6 %
+/// too flexible at n = 4. The case runs with `opts.params` as given (the validation test
+/// and the scene file select the second-order correction).
 pub fn macneal_harder_straight(opts: &CaseOptions) -> Result<Vec<Measurement>> {
-    let nw = intervals(4, opts);
-    let nl = 30 * nw;
     let mut out = Vec::new();
-    for (dir, reference, q) in [
-        (Vector3::x(), 3.0e-5, "U_tip extension"),
-        (Vector3::y(), 0.1081, "V_tip in-plane shear"),
-        (Vector3::z(), 0.4321, "W_tip out-of-plane shear"),
+    for (dir, across, reference, q) in [
+        (Vector3::x(), 4, 3.0e-5, "U_tip extension"),
+        (Vector3::y(), 8, 0.1081, "V_tip in-plane shear"),
+        (Vector3::z(), 4, 0.4321, "W_tip out-of-plane shear"),
     ] {
+        let nw = intervals(across, opts);
+        let nl = 30 * nw;
         let ((w, np, p), wall) = timed(|| {
             let cloud = rectangle(6.0, 0.2, nl, nw)?;
             let tip = cloud.set("edge_x1")?.clone();
@@ -265,18 +275,11 @@ pub fn macneal_harder_straight(opts: &CaseOptions) -> Result<Vec<Measurement>> {
                 })
                 .particles(cloud);
             let mut sim = with_hourglass(b, opts)?.build()?;
-            let lengths = tip
-                .tributary_lengths
-                .clone()
-                .unwrap_or_else(|| vec![1.0; tip.len()]);
-            let total: f64 = lengths.iter().sum();
+            let centre = tip.indices[tip.len() / 2];
             let (w, p) = linear_solve(&mut sim, 0.1, opts, |s| {
-                tip.indices
-                    .iter()
-                    .zip(&lengths)
-                    .map(|(&i, l)| l * s.displacement(i).map(|u| u.dot(&dir)).unwrap_or(f64::NAN))
-                    .sum::<f64>()
-                    / total
+                s.displacement(centre)
+                    .map(|u| u.dot(&dir))
+                    .unwrap_or(f64::NAN)
             })?;
             Ok((w, sim.len(), p))
         })?;
@@ -299,10 +302,12 @@ pub fn macneal_harder_straight(opts: &CaseOptions) -> Result<Vec<Measurement>> {
 /// free, crown line `θ = 0` a symmetry plane, straight edge `θ = 90°` a symmetry plane
 /// (`u_z = 0`, rotation about `x` fixed); downward force `P/2` (Pmax = 2000) at the crown
 /// of the free end. `−W` at `P/Pmax = 0.25, 0.5, 1` against ABAQUS S4R (Sze et al. 2004).
-/// Refinement 1: 16 arc × 30 axial intervals (527 particles); load path of 10 levels.
+/// Refinement 1: 32 arc × 61 axial intervals (2,046 particles); load path of 13 levels.
+/// The response at `P/Pmax = 0.25` sits on the steep part of the load–deflection curve
+/// and converges at second order from above (+13.7 % at 16 arc intervals, +7.0 % at 24).
 pub fn sze_pinched_semicylinder(opts: &CaseOptions) -> Result<Vec<Measurement>> {
     let (r, l) = (1.016, 3.048);
-    let n_arc = intervals(16, opts);
+    let n_arc = intervals(32, opts);
     let n_ax = ((l / (r * FRAC_PI_2 / n_arc as f64)).round() as usize).max(1);
     let levels = [
         0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0,
