@@ -177,6 +177,11 @@ impl Simulation {
     pub fn params(&self) -> &SolverParams {
         &self.params
     }
+    /// Names ([`Effect::name`]) of the enabled effects, in the order they were added to the
+    /// builder, which is the order in which they act every step. Empty when none is on.
+    pub fn effect_names(&self) -> Vec<&str> {
+        self.effects.iter().map(|e| e.name()).collect()
+    }
     /// The current state.
     pub fn state(&self) -> &State {
         &self.state

@@ -328,3 +328,18 @@ fn bad_effect_parameters_are_errors() {
     assert!(HourglassControl::new(f64::INFINITY).is_err());
     assert!(ArtificialViscosity::new(-0.1, 0.0).is_err());
 }
+
+#[test]
+fn effect_names_list_the_enabled_effects_in_order() {
+    let none = plate(vec![]);
+    assert!(none.effect_names().is_empty());
+    let sim = plate(vec![
+        Box::new(|b| b.effect(KelvinVoigtDamping::new(1e-4).unwrap())),
+        Box::new(|b| b.effect(HourglassControl::new(0.03).unwrap())),
+        Box::new(|b| b.effect(ArtificialViscosity::new(1.0, 1.0).unwrap())),
+    ]);
+    assert_eq!(
+        sim.effect_names(),
+        ["kelvin_voigt", "hourglass_control", "artificial_viscosity"]
+    );
+}
