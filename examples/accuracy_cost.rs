@@ -1,140 +1,349 @@
 //! The accuracy/cost report: what each numerical option buys in accuracy and costs in time.
 //!
-//! Sweeps the benchmark cases of `shellsph::cases` (Sze 3.1 at Pmax, the SSSS plate and,
-//! when present, the Scordelis–Lo roof) over resolution, kernel, h/dp, Gauss points, force
-//! form, rotary-inertia balancing, time-step safety factor, hourglass coefficient and the
-//! quasi-static relaxation scheme. Every configuration runs in a child process of this
-//! binary (`accuracy_cost --single <json>`), so that the peak memory (VmHWM) is per run.
-//! Writes `docs/accuracy.md` and `docs/img/*.svg` (hand-written SVG: no fonts needed).
+//! Sweeps three benchmark cases of `shellsph::cases` (the Sze 3.1 cantilever at Pmax, the
+//! SSSS plate under uniform load and the Scordelis–Lo roof). Every series is a resolution
+//! series (at least four levels): one for the defaults and one for each alternative value
+//! of each option dimension of [`DIMENSIONS`], the other options held at their defaults
+//! (one-at-a-time variation, not a full factorial). Every run is a child process of this
+//! binary (`accuracy_cost --single <json>`), so that the peak memory (VmHWM) is per run,
+//! and a diverging or panicking configuration is recorded, not fatal.
 //!
-//! Regenerate: `cargo run --release --features plot --example accuracy_cost` (full sweep,
-//! two runs at a time) or add `-- --quick` for a reduced sweep.
+//! Writes `docs/accuracy.md` and `docs/img/accuracy_<case>.svg` (plotters) after every
+//! finished run, and the raw results as JSON lines to
+//! `target/accuracy_cost/runs-<mode>.jsonl`.
+//!
+//! ```text
+//! cargo run --release --features plot --example accuracy_cost              # full sweep
+//! cargo run --release --features plot --example accuracy_cost -- --quick   # a few minutes
+//! options: --jobs N (parallel child processes, default 2), --time wall (compare wall
+//! times instead of CPU times), --plan (list the runs and exit), --from FILE (rewrite the
+//! report from saved results without running)
+//! ```
+//!
+//! Adding an option dimension is one entry in [`DIMENSIONS`]: its name, how to show its
+//! value, and the alternatives as functions that modify the default [`CaseOptions`].
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
+use std::io::Write as _;
 use std::process::Command;
+use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
+use plotters::prelude::*;
 use serde_json::{Value, json};
 use shellsph::cases::{self, CaseOptions};
 use shellsph::prelude::*;
 use shellsph::quasistatic::Relaxation;
 
-/// One run's configuration (also its JSON on the child's command line).
-#[derive(Clone, Debug)]
-struct Config {
-    group: String,
-    case: String,
-    refinement: f64,
-    kernel: String,
-    h_over_dp: f64,
-    gauss: usize,
-    form: String,
-    balance: bool,
-    safety: f64,
-    hourglass: f64,
-    relaxation: String,
+/// Sets one alternative value of a dimension on default options for the named case;
+/// returns `false` where the alternative does not apply to that case.
+type Apply = fn(&mut CaseOptions, &str) -> bool;
+
+/// One option dimension of the sweep.
+struct Dimension {
+    /// Name in the report.
+    name: &'static str,
+    /// The dimension's value in a set of options, as shown in the report.
+    show: fn(&CaseOptions) -> String,
+    /// The alternatives to the default value.
+    alternatives: &'static [Apply],
 }
 
-impl Config {
-    fn base(case: &str, group: &str) -> Self {
-        Self {
-            group: group.into(),
-            case: case.into(),
-            refinement: 1.0,
-            kernel: "wendland".into(),
-            h_over_dp: 1.3,
-            gauss: 2,
-            form: "symmetric".into(),
-            balance: true,
-            safety: 0.5,
-            hourglass: 0.03,
-            relaxation: "fire".into(),
-        }
-    }
-    fn to_json(&self) -> Value {
-        json!({"group": self.group, "case": self.case, "refinement": self.refinement, "kernel": self.kernel,
-               "h_over_dp": self.h_over_dp, "gauss": self.gauss, "form": self.form, "balance": self.balance,
-               "safety": self.safety, "hourglass": self.hourglass, "relaxation": self.relaxation})
-    }
-    fn from_json(v: &Value) -> Option<Self> {
-        Some(Self {
-            group: v["group"].as_str()?.into(),
-            case: v["case"].as_str()?.into(),
-            refinement: v["refinement"].as_f64()?,
-            kernel: v["kernel"].as_str()?.into(),
-            h_over_dp: v["h_over_dp"].as_f64()?,
-            gauss: v["gauss"].as_u64()? as usize,
-            form: v["form"].as_str()?.into(),
-            balance: v["balance"].as_bool()?,
-            safety: v["safety"].as_f64()?,
-            hourglass: v["hourglass"].as_f64()?,
-            relaxation: v["relaxation"].as_str()?.into(),
-        })
-    }
-    fn label(&self) -> String {
-        format!(
-            "ref {} · {} · h/dp {} · {} GP · {} · bal {} · s {} · c_hg {} · {}",
-            self.refinement,
-            self.kernel,
-            self.h_over_dp,
-            self.gauss,
-            self.form,
-            if self.balance { "on" } else { "off" },
-            self.safety,
-            self.hourglass,
-            self.relaxation
-        )
-    }
+/// The option dimensions, each varied one at a time around the defaults.
+const DIMENSIONS: &[Dimension] = &[
+    Dimension {
+        name: "kernel",
+        show: |o| format!("{:?}", o.params.kernel),
+        alternatives: &[|o, _| {
+            o.params.kernel = KernelKind::CubicSpline;
+            true
+        }],
+    },
+    Dimension {
+        name: "h/dp",
+        show: |o| format!("h/dp {}", o.params.h_over_dp),
+        alternatives: &[
+            |o, _| {
+                o.params.h_over_dp = 1.1;
+                true
+            },
+            |o, _| {
+                o.params.h_over_dp = 1.5;
+                true
+            },
+            |o, _| {
+                o.params.h_over_dp = 2.0;
+                true
+            },
+        ],
+    },
+    Dimension {
+        name: "Gauss points",
+        show: |o| format!("{} GP", o.params.gauss_points),
+        alternatives: &[
+            |o, _| {
+                o.params.gauss_points = 3;
+                true
+            },
+            |o, _| {
+                o.params.gauss_points = 5;
+                true
+            },
+        ],
+    },
+    Dimension {
+        name: "force form",
+        show: |o| format!("{:?}", o.params.force_form),
+        alternatives: &[|o, _| {
+            o.params.force_form = ForceForm::Collocation;
+            true
+        }],
+    },
+    Dimension {
+        name: "rotary-inertia scaling (DR)",
+        show: |o| {
+            if o.quasi_static.balance_rotary_inertia {
+                "rot. inertia scaled".into()
+            } else {
+                "rot. inertia physical".into()
+            }
+        },
+        alternatives: &[|o, _| {
+            o.quasi_static.balance_rotary_inertia = false;
+            true
+        }],
+    },
+    Dimension {
+        name: "time-step safety",
+        show: |o| format!("safety {}", o.params.time_step_safety),
+        alternatives: &[
+            |o, _| {
+                o.params.time_step_safety = 0.3;
+                true
+            },
+            |o, _| {
+                o.params.time_step_safety = 0.8;
+                true
+            },
+        ],
+    },
+    Dimension {
+        name: "hourglass c_hg",
+        show: |o| format!("c_hg {}", o.hourglass),
+        alternatives: &[
+            |o, _| {
+                o.hourglass = 0.0;
+                true
+            },
+            |o, _| {
+                o.hourglass = 0.01;
+                true
+            },
+            |o, _| {
+                o.hourglass = 0.1;
+                true
+            },
+        ],
+    },
+    Dimension {
+        name: "relaxation",
+        show: |o| match (
+            o.quasi_static.relaxation,
+            o.quasi_static.measured_critical_step,
+        ) {
+            (Relaxation::Viscous { coefficient }, _) => format!("viscous DR c = {coefficient:.3}"),
+            (r, true) => format!("{r:?} (measured dt_crit)"),
+            (r, false) => format!("{r:?}"),
+        },
+        alternatives: &[
+            |o, case| match omega1(case) {
+                Some(w) => {
+                    o.quasi_static.relaxation = Relaxation::Viscous {
+                        coefficient: 2.0 * w,
+                    };
+                    true
+                }
+                None => false,
+            },
+            |o, _| {
+                o.quasi_static.measured_critical_step = true;
+                true
+            },
+        ],
+    },
+];
+
+/// One benchmark case of the sweep and its resolution levels.
+struct CaseSpec {
+    /// Name in `shellsph::cases::all()`.
+    name: &'static str,
+    /// Particles at refinement 1 (an estimate `n₁ r²` sets the step budget).
+    particles_at_1: f64,
+    /// Refinements of every series in the full sweep (coarse to fine).
+    levels: &'static [f64],
+    /// Finer refinements run for the default options only (full sweep).
+    default_extra: &'static [f64],
 }
 
-/// Lowest bending frequency [rad/s] of each case's model (beam or Navier plate formula),
+/// The swept cases. The refinement `r` scales the case's validated resolution
+/// (`dp = dp₁ / r`).
+const CASES: &[CaseSpec] = &[
+    CaseSpec {
+        name: "sze_3_1_end_shear",
+        particles_at_1: 306.0,
+        levels: &[0.4, 0.5, 0.625, 0.75],
+        default_extra: &[1.0],
+    },
+    CaseSpec {
+        name: "plate_ssss_uniform",
+        particles_at_1: 1681.0,
+        levels: &[0.5, 0.75, 1.0, 1.25],
+        default_extra: &[1.5],
+    },
+    CaseSpec {
+        name: "scordelis_lo",
+        particles_at_1: 1551.0,
+        levels: &[0.375, 0.5, 0.625, 0.75],
+        default_extra: &[1.0, 1.25],
+    },
+];
+
+/// Levels per series in the quick sweep (the coarsest ones); the default series keeps
+/// all of [`CaseSpec::levels`].
+const QUICK_LEVELS: usize = 2;
+
+/// Step budget per load level, in particle-steps: a level gets
+/// `BUDGET / (n₁ r²)` steps; a series stops at its first level that exhausts it.
+const BUDGET: f64 = 3.0e7;
+
+/// Lowest bending frequency [rad/s] of a case's model (beam or Navier plate formula),
 /// used only to set the plain viscous scheme's damping `c = 2 ω₁`.
-fn omega1(case: &str) -> f64 {
+fn omega1(case: &str) -> Option<f64> {
     match case {
         // strip: L = 10, EI = 100 per unit width, ρ t = 0.1
-        "sze_3_1_end_shear" => 1.875_f64.powi(2) * (100.0_f64 / (0.1 * 1.0e4)).sqrt(),
-        // strip: L = 12, EI = 100 per unit width, ρ t = 0.1
-        "sze_3_2_roll_up" => 1.875_f64.powi(2) * (100.0_f64 / (0.1 * 12.0_f64.powi(4))).sqrt(),
+        "sze_3_1_end_shear" => Some(1.875_f64.powi(2) * (100.0_f64 / (0.1 * 1.0e4)).sqrt()),
         // plate a = 1, E = 1e6, ν = 0.3, t = 0.02, ρ = 1
         "plate_ssss_uniform" => {
             let d = 1.0e6 * 0.02_f64.powi(3) / (12.0 * (1.0 - 0.09));
-            2.0 * std::f64::consts::PI.powi(2) * (d / 0.02).sqrt()
+            Some(2.0 * std::f64::consts::PI.powi(2) * (d / 0.02).sqrt())
         }
-        _ => 0.0,
+        _ => None,
     }
 }
 
-fn options(c: &Config) -> Result<CaseOptions> {
-    let mut o = CaseOptions::new().refined(c.refinement);
-    o.params.kernel = if c.kernel == "cubic" {
-        KernelKind::CubicSpline
-    } else {
-        KernelKind::WendlandC2
-    };
-    o.params.h_over_dp = c.h_over_dp;
-    o.params.gauss_points = c.gauss;
-    o.params.force_form = if c.form == "collocation" {
-        ForceForm::Collocation
-    } else {
-        ForceForm::Symmetric
-    };
-    o.params.time_step_safety = c.safety;
+/// The options every run starts from: the library defaults, run serially.
+fn base_options(refinement: f64) -> CaseOptions {
+    let mut o = CaseOptions::new().refined(refinement);
     o.params.parallelism = Parallelism::Serial;
-    o.hourglass = c.hourglass;
-    o.quasi_static.balance_rotary_inertia = c.balance;
-    o.quasi_static.tolerance = 1e-5;
-    o.quasi_static.max_steps_per_level = 3_000_000;
-    match c.relaxation.as_str() {
-        "viscous" => {
-            o.quasi_static.relaxation = Relaxation::Viscous {
-                coefficient: 2.0 * omega1(&c.case),
-            };
+    o
+}
+
+/// A series: the defaults (`None`) or alternative `alt` of dimension `dim`.
+type Series = Option<(usize, usize)>;
+
+/// The options of one run, or `None` where the alternative does not apply to the case.
+fn options(case: &CaseSpec, series: Series, refinement: f64) -> Option<CaseOptions> {
+    let mut o = base_options(refinement);
+    if let Some((d, a)) = series {
+        if !(DIMENSIONS[d].alternatives[a])(&mut o, case.name) {
+            return None;
         }
-        "fire_measured" => o.quasi_static.measured_critical_step = true,
-        _ => {}
     }
-    Ok(o)
+    let particles = case.particles_at_1 * refinement * refinement;
+    o.quasi_static.max_steps_per_level = (BUDGET / particles).round().max(1000.0) as u64;
+    Some(o)
+}
+
+/// Series name on a case: "defaults" or "dimension: value".
+fn series_name(series: Series, case: usize) -> String {
+    match series {
+        None => "defaults".into(),
+        Some((d, a)) => {
+            let mut o = base_options(1.0);
+            (DIMENSIONS[d].alternatives[a])(&mut o, CASES[case].name);
+            format!("{}: {}", DIMENSIONS[d].name, (DIMENSIONS[d].show)(&o))
+        }
+    }
+}
+
+/// All options of a run, one value per dimension.
+fn option_label(o: &CaseOptions) -> String {
+    DIMENSIONS
+        .iter()
+        .map(|d| (d.show)(o))
+        .collect::<Vec<_>>()
+        .join(" · ")
+}
+
+/// One planned run.
+#[derive(Clone)]
+struct Run {
+    case: usize,
+    series: Series,
+    level: usize,
+    refinement: f64,
+}
+
+impl Run {
+    fn to_json(&self) -> Value {
+        json!({"case": CASES[self.case].name, "series": self.series.map(|(d, a)| [d, a]),
+               "level": self.level, "refinement": self.refinement})
+    }
+    fn from_json(v: &Value) -> Option<Self> {
+        let case = CASES
+            .iter()
+            .position(|c| Some(c.name) == v["case"].as_str())?;
+        let series = match &v["series"] {
+            Value::Null => None,
+            s => Some((s[0].as_u64()? as usize, s[1].as_u64()? as usize)),
+        };
+        let (d, a) = series.unwrap_or((0, 0));
+        if d >= DIMENSIONS.len() || a >= DIMENSIONS[d].alternatives.len() {
+            return None;
+        }
+        Some(Self {
+            case,
+            series,
+            level: v["level"].as_u64()? as usize,
+            refinement: v["refinement"].as_f64()?,
+        })
+    }
+}
+
+/// The runs of a sweep, coarsest level first (so that a budget failure is known before
+/// the finer levels of its series start).
+fn plan(quick: bool) -> Vec<Run> {
+    let mut runs = Vec::new();
+    for (ci, case) in CASES.iter().enumerate() {
+        let mut series: Vec<Series> = vec![None];
+        for (d, dim) in DIMENSIONS.iter().enumerate() {
+            for a in 0..dim.alternatives.len() {
+                if options(case, Some((d, a)), 1.0).is_some() {
+                    series.push(Some((d, a)));
+                }
+            }
+        }
+        for s in series {
+            let mut levels: Vec<f64> = case.levels.to_vec();
+            if s.is_none() && !quick {
+                levels.extend_from_slice(case.default_extra);
+            }
+            if s.is_some() && quick {
+                levels.truncate(QUICK_LEVELS);
+            }
+            for (level, &refinement) in levels.iter().enumerate() {
+                runs.push(Run {
+                    case: ci,
+                    series: s,
+                    level,
+                    refinement,
+                });
+            }
+        }
+    }
+    runs.sort_by_key(|r| (r.level, r.case));
+    runs
 }
 
 /// Peak resident set size of this process [kB] (VmHWM).
@@ -149,36 +358,61 @@ fn peak_kb() -> u64 {
         .unwrap_or(0)
 }
 
-/// Child: run one configuration, print one JSON line.
+/// CPU time of this process's main thread \[s\]: the first field of /proc/self/schedstat
+/// (ns on the CPU), else utime + stime of /proc/self/stat (clock ticks of 10 ms).
+fn cpu_s() -> f64 {
+    if let Some(ns) = std::fs::read_to_string("/proc/self/schedstat")
+        .ok()
+        .and_then(|s| s.split_whitespace().next()?.parse::<f64>().ok())
+    {
+        return ns * 1e-9;
+    }
+    std::fs::read_to_string("/proc/self/stat")
+        .ok()
+        .and_then(|s| {
+            let rest = s.rsplit_once(')')?.1.to_string();
+            let f: Vec<f64> = rest
+                .split_whitespace()
+                .filter_map(|x| x.parse().ok())
+                .collect();
+            // fields 14 and 15 of stat are the 12th and 13th after the command name
+            Some((f.get(11)? + f.get(12)?) / 100.0)
+        })
+        .unwrap_or(f64::NAN)
+}
+
+/// Child: run one configuration, return one JSON object.
 fn single(arg: &str) -> Value {
     let v: Value = serde_json::from_str(arg).unwrap_or(Value::Null);
-    let Some(c) = Config::from_json(&v) else {
-        return json!({"status": "bad config"});
+    let Some(run) = Run::from_json(&v) else {
+        return json!({"run": v, "status": "bad run description"});
     };
-    let Some(case) = cases::all().into_iter().find(|k| k.name == c.case) else {
-        return json!({"config": v, "status": "no such case"});
+    let spec = &CASES[run.case];
+    let Some(case) = cases::all().into_iter().find(|k| k.name == spec.name) else {
+        return json!({"run": v, "status": "no such case"});
     };
-    let start = Instant::now();
-    let run = options(&c).and_then(|o| (case.run)(&o));
+    let Some(opts) = options(spec, run.series, run.refinement) else {
+        return json!({"run": v, "status": "not applicable"});
+    };
+    let (start, cpu0) = (Instant::now(), cpu_s());
+    let result = (case.run)(&opts);
     let wall = start.elapsed().as_secs_f64();
-    match run {
+    let cpu = cpu_s() - cpu0;
+    match result {
         Ok(ms) => {
-            // error at the largest load level; steps summed over distinct levels
+            // error at the largest load level; steps summed over the load levels
             let last_level = ms
                 .iter()
                 .filter_map(|m| m.quantity.split('@').nth(1))
                 .next_back()
                 .map(str::to_string);
-            let at_last: Vec<_> = ms
+            let err = ms
                 .iter()
                 .filter(|m| {
                     last_level
                         .as_deref()
                         .is_none_or(|l| m.quantity.ends_with(l))
                 })
-                .collect();
-            let err = at_last
-                .iter()
                 .map(|m| m.rel_error().abs())
                 .fold(0.0, f64::max);
             let mut levels = BTreeMap::new();
@@ -190,75 +424,242 @@ fn single(arg: &str) -> Value {
             }
             let steps: u64 = levels.values().sum();
             let particles = ms.first().map(|m| m.particles).unwrap_or(0);
-            json!({"config": v, "status": "ok", "error": err, "wall_s": wall, "steps": steps, "particles": particles,
-                   "rate": particles as f64 * steps as f64 / wall, "peak_kb": peak_kb()})
+            let status = if err.is_finite() {
+                "ok"
+            } else {
+                "non-finite result"
+            };
+            json!({"run": v, "status": status, "error": err, "wall_s": wall, "cpu_s": cpu, "steps": steps,
+                   "particles": particles, "peak_kb": peak_kb()})
         }
         Err(e) => {
-            json!({"config": v, "status": format!("{e}"), "wall_s": wall, "peak_kb": peak_kb()})
+            let kind = match e {
+                ShellError::Diverged { .. } => "diverged",
+                ShellError::NotConverged { .. } => "step budget exhausted",
+                _ => "failed",
+            };
+            json!({"run": v, "status": kind, "detail": e.to_string(), "wall_s": wall, "cpu_s": cpu,
+                   "peak_kb": peak_kb()})
         }
     }
 }
 
-fn sweep(quick: bool, names: &[&str]) -> Vec<Config> {
-    let mut out = Vec::new();
-    let mut cases_run = vec!["sze_3_1_end_shear", "plate_ssss_uniform"];
-    if names.contains(&"scordelis_lo") {
-        cases_run.push("scordelis_lo");
+/// Run `run` in a child process of this binary.
+fn run_child(exe: &std::path::Path, run: &Run) -> Value {
+    let out = Command::new(exe)
+        .arg("--single")
+        .arg(run.to_json().to_string())
+        .output();
+    match out {
+        Ok(o) => String::from_utf8_lossy(&o.stdout)
+            .lines()
+            .next_back()
+            .and_then(|l| serde_json::from_str::<Value>(l).ok())
+            .unwrap_or_else(|| {
+                json!({"run": run.to_json(), "status": "child failed",
+                       "detail": format!("{}: {}", o.status,
+                           String::from_utf8_lossy(&o.stderr).lines().next_back().unwrap_or(""))})
+            }),
+        Err(e) => json!({"run": run.to_json(), "status": "child failed", "detail": e.to_string()}),
     }
-    for case in cases_run {
-        let strip = case == "sze_3_1_end_shear";
-        let refs: Vec<f64> = match (case, quick) {
-            ("sze_3_1_end_shear", true) => vec![0.5, 0.75, 1.0],
-            ("sze_3_1_end_shear", false) => vec![0.5, 0.75, 1.0, 1.5],
-            (_, true) => vec![0.5, 0.75],
-            (_, false) => vec![0.5, 0.75, 1.0, 1.25],
+}
+
+/// Whether a coarser level of the same series exhausted its step budget.
+fn budget_failed_below(results: &[Value], run: &Run) -> bool {
+    results.iter().any(|r| {
+        r["status"] == "step budget exhausted"
+            && Run::from_json(&r["run"]).is_some_and(|q| {
+                q.case == run.case && q.series == run.series && q.level < run.level
+            })
+    })
+}
+
+/// How the report was produced (for its header).
+struct Meta {
+    quick: bool,
+    jobs: usize,
+    elapsed: f64,
+    planned: usize,
+    /// Compare wall times instead of CPU times (`--time wall`).
+    wall_clock: bool,
+}
+
+impl Meta {
+    /// Name of the compared cost, for axis labels and table heads.
+    fn time_name(&self) -> &'static str {
+        if self.wall_clock {
+            "wall time"
+        } else {
+            "run time"
+        }
+    }
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let arg = |name: &str| {
+        args.iter()
+            .position(|a| a == name)
+            .and_then(|k| args.get(k + 1))
+    };
+    if let Some(a) = arg("--single") {
+        println!("{}", single(a));
+        return;
+    }
+    let quick = args.iter().any(|a| a == "--quick");
+    let wall_clock = arg("--time").is_some_and(|t| t == "wall");
+    let runs = plan(quick);
+    if args.iter().any(|a| a == "--plan") {
+        for r in &runs {
+            println!(
+                "{:20} r = {:5} {}",
+                CASES[r.case].name,
+                r.refinement,
+                series_name(r.series, r.case)
+            );
+        }
+        println!("{} runs", runs.len());
+        return;
+    }
+    if let Some(file) = arg("--from") {
+        let text = std::fs::read_to_string(file).expect("read results file");
+        let mut results: Vec<Value> = Vec::new();
+        let mut meta = Meta {
+            quick,
+            jobs: 0,
+            elapsed: 0.0,
+            planned: runs.len(),
+            wall_clock,
         };
-        let base_ref = if strip { 1.0 } else { 0.75 };
-        for &r in &refs {
-            let mut c = Config::base(case, "resolution");
-            c.refinement = r;
-            out.push(c.clone());
-            if !quick {
-                c.group = "resolution (cubic spline)".into();
-                c.kernel = "cubic".into();
-                out.push(c);
+        for line in text.lines() {
+            let v: Value = serde_json::from_str(line).expect("JSON line");
+            if v.get("meta").is_some() {
+                meta.jobs = v["meta"]["jobs"].as_u64().unwrap_or(0) as usize;
+                meta.elapsed = v["meta"]["elapsed_s"].as_f64().unwrap_or(0.0);
+            } else {
+                results.push(v);
             }
         }
-        let b = || {
-            let mut c = Config::base(case, "");
-            c.refinement = base_ref;
-            c
-        };
-        let mut push = |group: &str, f: &dyn Fn(&mut Config)| {
-            let mut c = b();
-            c.group = group.into();
-            f(&mut c);
-            out.push(c);
-        };
-        for h in [1.1, 1.5, 2.0] {
-            push("h/dp", &|c| c.h_over_dp = h);
-        }
-        for g in [3, 5] {
-            push("Gauss points", &|c| c.gauss = g);
-        }
-        push("force form", &|c| c.form = "collocation".into());
-        push("kernel", &|c| c.kernel = "cubic".into());
-        push("rotary-inertia balance", &|c| c.balance = false);
-        for s in [0.3, 0.8] {
-            push("time-step safety", &|c| c.safety = s);
-        }
-        for hg in [0.0, 0.01, 0.1] {
-            push("hourglass c_hg", &|c| c.hourglass = hg);
-        }
-        if !quick || strip {
-            push("relaxation", &|c| c.relaxation = "viscous".into());
-            push("relaxation", &|c| c.relaxation = "fire_measured".into());
-        }
+        report(&results, &meta);
+        eprintln!("wrote docs/accuracy.md from {file}");
+        return;
     }
-    out
+    let jobs = arg("--jobs")
+        .and_then(|j| j.parse::<usize>().ok())
+        .unwrap_or_else(|| {
+            std::thread::available_parallelism()
+                .map(|n| n.get())
+                .unwrap_or(1)
+                .min(2)
+        })
+        .max(1);
+    let exe = std::env::current_exe().expect("own executable");
+    std::fs::create_dir_all("target/accuracy_cost").expect("target/accuracy_cost");
+    let log_path = format!(
+        "target/accuracy_cost/runs-{}.jsonl",
+        if quick { "quick" } else { "full" }
+    );
+    let log = Mutex::new(std::fs::File::create(&log_path).expect("results file"));
+    let started = Instant::now();
+    let queue = Mutex::new(runs.iter().cloned().enumerate().collect::<Vec<_>>());
+    queue.lock().expect("queue").reverse();
+    let results: Arc<Mutex<Vec<Value>>> = Arc::new(Mutex::new(Vec::new()));
+    let planned = runs.len();
+    std::thread::scope(|scope| {
+        for _ in 0..jobs {
+            scope.spawn(|| {
+                loop {
+                    let Some((k, run)) = queue.lock().expect("queue").pop() else {
+                        break;
+                    };
+                    let skip = budget_failed_below(&results.lock().expect("results"), &run);
+                    let v = if skip {
+                        json!({"run": run.to_json(), "status": "skipped",
+                               "detail": "a coarser level of this series exhausted its step budget"})
+                    } else {
+                        run_child(&exe, &run)
+                    };
+                    eprintln!(
+                        "[{:7.1} s] {:3}/{planned} {} r = {} {}: {} {}",
+                        started.elapsed().as_secs_f64(),
+                        k + 1,
+                        CASES[run.case].name,
+                        run.refinement,
+                        series_name(run.series, run.case),
+                        v["status"].as_str().unwrap_or("?"),
+                        v["error"]
+                            .as_f64()
+                            .map(|e| format!("error {:.3} %, {:.1} s", 100.0 * e, v["wall_s"].as_f64().unwrap_or(0.0)))
+                            .unwrap_or_default()
+                    );
+                    let _ = writeln!(log.lock().expect("log"), "{v}");
+                    let mut res = results.lock().expect("results");
+                    res.push(v);
+                    report(
+                        &res,
+                        &Meta {
+                            quick,
+                            jobs,
+                            elapsed: started.elapsed().as_secs_f64(),
+                            planned,
+                            wall_clock,
+                        },
+                    );
+                }
+            });
+        }
+    });
+    let elapsed = started.elapsed().as_secs_f64();
+    let _ = writeln!(
+        log.lock().expect("log"),
+        "{}",
+        json!({"meta": {"jobs": jobs, "elapsed_s": elapsed}})
+    );
+    eprintln!("wrote docs/accuracy.md and {log_path} in {elapsed:.0} s");
 }
 
-/// Least-squares slope of log(error) against log(dp) (dp ∝ 1/refinement).
+/// One finished run, decoded for the report.
+struct Row {
+    run: Run,
+    status: String,
+    detail: String,
+    error: f64,
+    wall: f64,
+    cpu: f64,
+    /// The cost compared: CPU time, or wall time with `--time wall`.
+    time: f64,
+    steps: u64,
+    particles: u64,
+    peak_mb: f64,
+}
+
+impl Row {
+    fn from(v: &Value, wall_clock: bool) -> Option<Self> {
+        let wall = v["wall_s"].as_f64().unwrap_or(f64::NAN);
+        let cpu = v["cpu_s"].as_f64().unwrap_or(f64::NAN);
+        Some(Self {
+            run: Run::from_json(&v["run"])?,
+            status: v["status"].as_str().unwrap_or("?").to_string(),
+            detail: v["detail"].as_str().unwrap_or("").to_string(),
+            error: v["error"].as_f64().unwrap_or(f64::NAN),
+            wall,
+            cpu,
+            time: if wall_clock { wall } else { cpu },
+            steps: v["steps"].as_u64().unwrap_or(0),
+            particles: v["particles"].as_u64().unwrap_or(0),
+            peak_mb: v["peak_kb"].as_f64().unwrap_or(f64::NAN) / 1024.0,
+        })
+    }
+    fn ok(&self) -> bool {
+        self.status == "ok" && self.error.is_finite() && self.time > 0.0
+    }
+    fn options(&self) -> CaseOptions {
+        options(&CASES[self.run.case], self.run.series, self.run.refinement)
+            .unwrap_or_else(|| base_options(self.run.refinement))
+    }
+}
+
+/// Least-squares slope of log(error) against log(dp), dp ∝ 1/refinement.
 fn order(points: &[(f64, f64)]) -> Option<f64> {
     let p: Vec<(f64, f64)> = points
         .iter()
@@ -269,332 +670,511 @@ fn order(points: &[(f64, f64)]) -> Option<f64> {
         return None;
     }
     let n = p.len() as f64;
-    let (mx, my) = (
-        p.iter().map(|q| q.0).sum::<f64>() / n,
-        p.iter().map(|q| q.1).sum::<f64>() / n,
-    );
+    let mx = p.iter().map(|q| q.0).sum::<f64>() / n;
+    let my = p.iter().map(|q| q.1).sum::<f64>() / n;
     let sxx: f64 = p.iter().map(|q| (q.0 - mx).powi(2)).sum();
     let sxy: f64 = p.iter().map(|q| (q.0 - mx) * (q.1 - my)).sum();
     (sxx > 0.0).then(|| sxy / sxx)
 }
 
-/// Error against wall time on log–log axes, Pareto front joined, as a stand-alone SVG.
-fn svg(title: &str, pts: &[(f64, f64, bool)]) -> String {
-    let (w, h, m) = (640.0, 420.0, 60.0);
-    let lx: Vec<f64> = pts.iter().map(|p| p.0.log10()).collect();
-    let ly: Vec<f64> = pts.iter().map(|p| p.1.max(1e-6).log10()).collect();
-    let (x0, x1) = (
-        lx.iter().cloned().fold(f64::INFINITY, f64::min).floor(),
-        lx.iter().cloned().fold(f64::NEG_INFINITY, f64::max).ceil(),
-    );
-    let (y0, y1) = (
-        ly.iter().cloned().fold(f64::INFINITY, f64::min).floor(),
-        ly.iter().cloned().fold(f64::NEG_INFINITY, f64::max).ceil(),
-    );
-    let (x1, y1) = (x1.max(x0 + 1.0), y1.max(y0 + 1.0));
-    let sx = |v: f64| m + (v - x0) / (x1 - x0) * (w - 1.5 * m);
-    let sy = |v: f64| h - m - (v - y0) / (y1 - y0) * (h - 1.8 * m);
-    let mut s = String::new();
-    let _ = writeln!(
-        s,
-        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" font-family="sans-serif" font-size="12">"#
-    );
-    let _ = writeln!(
-        s,
-        r#"<rect width="100%" height="100%" fill="white"/><text x="{}" y="20" text-anchor="middle" font-size="14">{title}</text>"#,
-        w / 2.0
-    );
-    let _ = writeln!(
-        s,
-        r#"<rect x="{m}" y="{}" width="{}" height="{}" fill="none" stroke="black"/>"#,
-        0.8 * m,
-        w - 1.5 * m,
-        h - 1.8 * m
-    );
-    let mut k = x0;
-    while k <= x1 + 1e-9 {
-        let _ = writeln!(
-            s,
-            r#"<line x1="{0}" x2="{0}" y1="{1}" y2="{2}" stroke="lightgrey"/><text x="{0}" y="{3}" text-anchor="middle">1e{k}</text>"#,
-            sx(k),
-            0.8 * m,
-            h - m,
-            h - m + 16.0
-        );
-        k += 1.0;
-    }
-    let mut k = y0;
-    while k <= y1 + 1e-9 {
-        let _ = writeln!(
-            s,
-            r#"<line x1="{m}" x2="{0}" y1="{1}" y2="{1}" stroke="lightgrey"/><text x="{2}" y="{3}" text-anchor="end">1e{k}</text>"#,
-            w - 0.5 * m,
-            sy(k),
-            m - 4.0,
-            sy(k) + 4.0
-        );
-        k += 1.0;
-    }
-    let _ = writeln!(
-        s,
-        r#"<text x="{}" y="{}" text-anchor="middle">wall time [s]</text>"#,
-        w / 2.0,
-        h - 12.0
-    );
-    let _ = writeln!(
-        s,
-        r#"<text x="14" y="{}" text-anchor="middle" transform="rotate(-90 14 {})">relative error [-]</text>"#,
-        h / 2.0,
-        h / 2.0
-    );
-    let mut front: Vec<(f64, f64)> = pts
-        .iter()
-        .filter(|p| p.2)
-        .map(|p| (sx(p.0.log10()), sy(p.1.max(1e-6).log10())))
-        .collect();
-    front.sort_by(|a, b| a.0.total_cmp(&b.0));
-    if front.len() > 1 {
-        let path: Vec<String> = front
-            .iter()
-            .map(|(x, y)| format!("{x:.1},{y:.1}"))
-            .collect();
-        let _ = writeln!(
-            s,
-            r#"<polyline points="{}" fill="none" stroke="crimson" stroke-width="1.5"/>"#,
-            path.join(" ")
-        );
-    }
-    for (i, p) in pts.iter().enumerate() {
-        let colour = if p.2 { "crimson" } else { "steelblue" };
-        let _ = writeln!(
-            s,
-            r#"<circle cx="{:.1}" cy="{:.1}" r="4" fill="{colour}"><title>run {i}</title></circle>"#,
-            sx(lx[i]),
-            sy(ly[i])
-        );
-    }
-    let _ = writeln!(
-        s,
-        r#"<text x="{}" y="{}" fill="crimson">— Pareto front</text>"#,
-        w - 1.4 * m - 60.0,
-        0.8 * m + 16.0
-    );
-    s.push_str("</svg>\n");
-    s
+/// The group a series belongs to in the plots: "defaults" or its dimension's name.
+fn group(series: Series) -> &'static str {
+    series.map_or("defaults", |(d, _)| DIMENSIONS[d].name)
 }
 
-fn main() {
-    let args: Vec<String> = std::env::args().collect();
-    if let Some(k) = args.iter().position(|a| a == "--single") {
-        println!(
-            "{}",
-            single(args.get(k + 1).map(String::as_str).unwrap_or(""))
+/// Error against run time, log–log, one colour per dimension, Pareto front in red.
+fn plot(
+    path: &str,
+    title: &str,
+    x_desc: &str,
+    rows: &[&Row],
+    front: &[bool],
+) -> std::result::Result<(), String> {
+    let e = |e: &dyn std::fmt::Display| e.to_string();
+    let decade = |v: f64, up: bool| {
+        let l = v.log10();
+        10f64.powf(if up { l.ceil() } else { l.floor() })
+    };
+    let fold = |f: fn(&Row) -> f64, up: bool| {
+        let v = rows.iter().map(|r| f(r)).fold(
+            if up { f64::NEG_INFINITY } else { f64::INFINITY },
+            if up { f64::max } else { f64::min },
         );
-        return;
-    }
-    let quick = args.iter().any(|a| a == "--quick");
-    let names: Vec<&str> = cases::all().iter().map(|c| c.name).collect();
-    let configs = sweep(quick, &names);
-    let exe = std::env::current_exe().expect("own executable");
-    let started = Instant::now();
-    let jobs = std::thread::available_parallelism()
-        .map(|n| n.get())
-        .unwrap_or(1)
-        .min(2);
-    let mut results: Vec<Value> = Vec::new();
-    for chunk in configs.chunks(jobs) {
-        let children: Vec<_> = chunk
-            .iter()
-            .map(|c| {
-                Command::new(&exe)
-                    .arg("--single")
-                    .arg(c.to_json().to_string())
-                    .output()
-            })
-            .collect();
-        for (c, out) in chunk.iter().zip(children) {
-            let v = out
-                .ok()
-                .and_then(|o| {
-                    String::from_utf8_lossy(&o.stdout)
-                        .lines()
-                        .last()
-                        .and_then(|l| serde_json::from_str::<Value>(l).ok())
-                })
-                .unwrap_or_else(|| json!({"config": c.to_json(), "status": "child failed"}));
-            eprintln!(
-                "[{:7.1} s] {} {}: {}",
-                started.elapsed().as_secs_f64(),
-                c.case,
-                c.label(),
-                v
-            );
-            results.push(v);
-            report(
-                &results,
-                quick,
-                jobs,
-                started.elapsed().as_secs_f64(),
-                configs.len(),
-            );
-        }
-    }
-    eprintln!(
-        "wrote docs/accuracy.md in {:.0} s",
-        started.elapsed().as_secs_f64()
+        decade(v, up)
+    };
+    let (x0, x1) = (fold(|r| r.time, false), fold(|r| r.time, true));
+    let (y0, y1) = (
+        fold(|r| r.error.max(1e-6), false),
+        fold(|r| r.error.max(1e-6), true),
     );
+    let x1 = if x1 <= x0 { x0 * 10.0 } else { x1 };
+    let y1 = if y1 <= y0 { y0 * 10.0 } else { y1 };
+    let root = SVGBackend::new(path, (820, 520)).into_drawing_area();
+    root.fill(&WHITE).map_err(|x| e(&x))?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 18))
+        .margin(12)
+        .x_label_area_size(42)
+        .y_label_area_size(64)
+        .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
+        .map_err(|x| e(&x))?;
+    chart
+        .configure_mesh()
+        .x_desc(x_desc)
+        .y_desc("relative error [-]")
+        .y_label_formatter(&|v| format!("{v:.0e}"))
+        .x_label_formatter(&|v| format!("{v}"))
+        .draw()
+        .map_err(|x| e(&x))?;
+    let mut groups: Vec<&'static str> = vec!["defaults"];
+    groups.extend(DIMENSIONS.iter().map(|d| d.name));
+    for (k, g) in groups.iter().enumerate() {
+        let pts: Vec<(f64, f64)> = rows
+            .iter()
+            .filter(|r| group(r.run.series) == *g)
+            .map(|r| (r.time, r.error.max(1e-6)))
+            .collect();
+        if pts.is_empty() {
+            continue;
+        }
+        let colour = if k == 0 {
+            BLACK.to_rgba()
+        } else {
+            Palette99::pick(k).to_rgba()
+        };
+        chart
+            .draw_series(pts.into_iter().map(|p| Circle::new(p, 4, colour.filled())))
+            .map_err(|x| e(&x))?
+            .label(*g)
+            .legend(move |(x, y)| Circle::new((x, y), 4, colour.filled()));
+    }
+    let mut fp: Vec<(f64, f64)> = rows
+        .iter()
+        .zip(front)
+        .filter(|(_, f)| **f)
+        .map(|(r, _)| (r.time, r.error.max(1e-6)))
+        .collect();
+    fp.sort_by(|a, b| a.0.total_cmp(&b.0));
+    chart
+        .draw_series(LineSeries::new(fp.clone(), RED.stroke_width(2)))
+        .map_err(|x| e(&x))?
+        .label("Pareto front")
+        .legend(|(x, y)| PathElement::new(vec![(x - 8, y), (x + 8, y)], RED.stroke_width(2)));
+    chart
+        .draw_series(
+            fp.into_iter()
+                .map(|p| Circle::new(p, 7, RED.stroke_width(2))),
+        )
+        .map_err(|x| e(&x))?;
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()
+        .map_err(|x| e(&x))?;
+    root.present().map_err(|x| e(&x))?;
+    Ok(())
+}
+
+/// Quantile `q` of the wall/CPU time ratio of the finished runs longer than 0.5 s.
+fn ratio(rows: &[Row], q: f64) -> f64 {
+    let mut r: Vec<f64> = rows
+        .iter()
+        .filter(|r| r.ok() && r.cpu > 0.5)
+        .map(|r| r.wall / r.cpu)
+        .collect();
+    r.sort_by(f64::total_cmp);
+    if r.is_empty() {
+        return f64::NAN;
+    }
+    r[((r.len() - 1) as f64 * q).round() as usize]
+}
+
+fn fmt_levels(levels: &[f64]) -> String {
+    levels
+        .iter()
+        .map(|l| l.to_string())
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 /// Write docs/accuracy.md and the SVGs from the results so far.
-fn report(results: &[Value], quick: bool, jobs: usize, elapsed: f64, planned: usize) {
+fn report(results: &[Value], meta: &Meta) {
     std::fs::create_dir_all("docs/img").expect("docs/img");
+    let rows: Vec<Row> = results
+        .iter()
+        .filter_map(|v| Row::from(v, meta.wall_clock))
+        .collect();
     let mut md = String::new();
+    let command = format!(
+        "cargo run --release --features plot --example accuracy_cost{}",
+        match (meta.quick, meta.wall_clock) {
+            (true, true) => " -- --quick --time wall",
+            (true, false) => " -- --quick",
+            (false, true) => " -- --time wall",
+            (false, false) => "",
+        }
+    );
     let _ = writeln!(md, "# Accuracy and cost\n");
+    let _ = writeln!(md, "Generated by\n\n```sh\n{command}\n```\n");
     let _ = writeln!(
         md,
-        "Generated by `cargo run --release --features plot --example accuracy_cost{}` ({} of {} planned runs, {:.0} s wall on {} parallel child processes; machine: see docs/performance.md). Each run is a child process, so the peak memory is per run. Error: the largest relative error at the largest load level of the case against its reference (`shellsph::cases`). Quasi-static runs use FIRE, tolerance 1e-5, unless the *relaxation* column says otherwise (`viscous`: plain viscous DR with `c = 2 ω₁`; `fire_measured`: FIRE bounded by the power-iteration critical step).\n",
-        if quick { " -- --quick" } else { "" },
-        results.len(),
-        planned,
-        elapsed,
-        jobs
+        "({} mode: {} of {} planned runs, {:.0} s wall with {} child processes at a time; `-- --quick` gives a reduced sweep in a few minutes, the full sweep is the command without it). Machine: see docs/performance.md. This file and `docs/img/accuracy_*.svg` are written entirely by the example; the raw results go to `target/accuracy_cost/runs-*.jsonl`, and `-- --from <that file>` rewrites the report from them.\n",
+        if meta.quick { "quick" } else { "full" },
+        rows.len(),
+        meta.planned,
+        meta.elapsed,
+        meta.jobs
     );
+    let _ = writeln!(md, "## Method\n");
     let _ = writeln!(
         md,
-        "Wall times are those of the machine at the time of the run; on a shared machine they carry the load of other processes (the same configuration has been seen to take 19 s to 66 s). Steps, particles and errors are machine-independent; compare cost by steps × particles when the wall times are noisy.\n"
-    );
-    let mut by_case: BTreeMap<String, Vec<(Config, Value)>> = BTreeMap::new();
-    for r in results {
-        if let Some(c) = Config::from_json(&r["config"]) {
-            by_case
-                .entry(c.case.clone())
-                .or_default()
-                .push((c, r.clone()));
-        }
-    }
-    let mut recommendations = Vec::new();
-    for (case, runs) in &by_case {
-        let _ = writeln!(md, "## {case}\n");
-        let _ = writeln!(
-            md,
-            "| group | options | particles | steps | wall [s] | particle-steps/s | peak RSS [MB] | error | status |"
-        );
-        let _ = writeln!(md, "|---|---|---:|---:|---:|---:|---:|---:|---|");
-        let mut pts = Vec::new();
-        for (c, r) in runs {
-            let ok = r["status"] == "ok";
-            let f = |k: &str| r[k].as_f64().unwrap_or(f64::NAN);
-            let _ = writeln!(
-                md,
-                "| {} | {} | {} | {} | {:.2} | {:.3e} | {:.1} | {} | {} |",
-                c.group,
-                c.label(),
-                r["particles"]
-                    .as_u64()
-                    .map(|p| p.to_string())
-                    .unwrap_or("–".into()),
-                r["steps"]
-                    .as_u64()
-                    .map(|p| p.to_string())
-                    .unwrap_or("–".into()),
-                f("wall_s"),
-                f("rate"),
-                f("peak_kb") / 1024.0,
-                if ok {
-                    format!("{:.3} %", 100.0 * f("error"))
-                } else {
-                    "–".into()
-                },
-                r["status"].as_str().unwrap_or("?")
-            );
-            if ok && f("error").is_finite() {
-                pts.push((f("wall_s"), f("error"), c.clone(), f("particles")));
-            }
-        }
-        // Pareto front: no other run both faster and more accurate
-        let flags: Vec<bool> = pts
+        "* **Cases**: {}. *Error* is the largest relative error at the largest load level of the case against its external reference (`shellsph::cases`; the reference is only compared against).",
+        CASES
             .iter()
-            .map(|p| {
-                !pts.iter()
-                    .any(|q| q.0 <= p.0 && q.1 <= p.1 && (q.0 < p.0 || q.1 < p.1))
+            .map(|c| format!("`{}`", c.name))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    let _ = writeln!(
+        md,
+        "* **Series**: one resolution series for the defaults and one for each alternative of each option dimension, the other options at their defaults (one at a time, not a full factorial). The refinement `r` scales the case's validated resolution, `dp = dp₁ / r`."
+    );
+    let _ = writeln!(md, "* **Defaults**: {}.", option_label(&base_options(1.0)));
+    let _ = writeln!(md, "* **Dimensions and alternatives**:");
+    for d in DIMENSIONS {
+        let alts: Vec<String> = (0..d.alternatives.len())
+            .map(|a| {
+                let mut o = base_options(1.0);
+                let applies: Vec<&str> = CASES
+                    .iter()
+                    .filter(|c| (d.alternatives[a])(&mut base_options(1.0), c.name))
+                    .map(|c| c.name)
+                    .collect();
+                (d.alternatives[a])(&mut o, applies.first().copied().unwrap_or(""));
+                if applies.len() == CASES.len() {
+                    (d.show)(&o)
+                } else {
+                    format!("{} (only {})", (d.show)(&o), applies.join(", "))
+                }
             })
             .collect();
         let _ = writeln!(
             md,
-            "\nObserved convergence order `p` in `error ∝ dp^p` (least squares over the resolution levels):\n"
+            "  * {}: default {}; alternatives {}",
+            d.name,
+            (d.show)(&base_options(1.0)),
+            alts.join("; ")
         );
-        for group in ["resolution", "resolution (cubic spline)"] {
-            let rp: Vec<(f64, f64)> = pts
+    }
+    for c in CASES {
+        let _ = writeln!(
+            md,
+            "* **Levels** of `{}`: r = {}{}",
+            c.name,
+            if meta.quick {
+                format!(
+                    "{} (alternatives: the first {QUICK_LEVELS})",
+                    fmt_levels(c.levels)
+                )
+            } else {
+                fmt_levels(c.levels)
+            },
+            if meta.quick || c.default_extra.is_empty() {
+                String::new()
+            } else {
+                format!("; the defaults also at r = {}", fmt_levels(c.default_extra))
+            }
+        );
+    }
+    let _ = writeln!(
+        md,
+        "* **Step budget**: quasi-static tolerance 1e-5 (relative residual); each load level gets `{BUDGET:.0e} / (n₁ r²)` steps (about {BUDGET:.0e} particle-steps). A level that exhausts it is recorded as *step budget exhausted* and the finer levels of that series are *skipped*. A run whose solution turns non-finite is recorded as *diverged*."
+    );
+    let _ = writeln!(
+        md,
+        "* **Cost**: {}. Both are of the case's run (set-up included) in its own child process, which runs serially; *steps* are summed over the load levels; *particle-steps/s* = particles × steps / {}. *Peak RSS* is the child process's VmHWM from /proc/self/status, so it is per run (set-up, neighbour lists, state and the process itself). {} child processes run at a time (`--jobs N`).",
+        if meta.wall_clock {
+            "*wall time*, the elapsed time of the run (`--time wall`); CPU time is listed too"
+        } else {
+            "*run time* is the CPU time of the run's thread (/proc/self/schedstat): the wall time the serial run takes on a core of its own, and unlike the wall time not stretched by other processes sharing the machine (`--time wall` compares wall times instead); wall times are listed too"
+        },
+        if meta.wall_clock {
+            "wall time"
+        } else {
+            "run time"
+        },
+        meta.jobs
+    );
+    let _ = writeln!(
+        md,
+        "* **Noise**: wall times carry the load of other processes on a shared machine (this report's runs saw wall/CPU ratios of {:.1} to {:.1}, median {:.1}). Particles, steps and errors are machine-independent; particles × steps is the cost measure no machine changes.\n",
+        ratio(&rows, 0.0),
+        ratio(&rows, 1.0),
+        ratio(&rows, 0.5)
+    );
+
+    let mut recommendations = Vec::new();
+    let mut never_pays: BTreeMap<String, Vec<&'static str>> = BTreeMap::new();
+    for (ci, case) in CASES.iter().enumerate() {
+        let runs: Vec<&Row> = rows.iter().filter(|r| r.run.case == ci).collect();
+        if runs.is_empty() {
+            continue;
+        }
+        let _ = writeln!(md, "## {}\n", case.name);
+        // series in table order: defaults first, then DIMENSIONS order
+        let mut series: Vec<Series> = runs.iter().map(|r| r.run.series).collect();
+        series.sort();
+        series.dedup();
+        let ok: Vec<&Row> = runs.iter().copied().filter(|r| r.ok()).collect();
+        let front: Vec<bool> = ok
+            .iter()
+            .map(|p| {
+                !ok.iter().any(|q| {
+                    q.time <= p.time && q.error <= p.error && (q.time < p.time || q.error < p.error)
+                })
+            })
+            .collect();
+        let _ = writeln!(md, "### Convergence\n");
+        let _ = writeln!(
+            md,
+            "Observed order `p` in `error ∝ dp^p`: least-squares slope of log error against log dp over the levels that finished. *Monotone*: the error falls at every refinement. An error that stops falling usually means the reference's own accuracy (or the tolerance) has been reached.\n"
+        );
+        let _ = writeln!(
+            md,
+            "| series | levels used (r) | p | monotone | errors | runs on the Pareto front |"
+        );
+        let _ = writeln!(md, "|---|---|---:|---|---|---:|");
+        for s in &series {
+            let mut pts: Vec<(f64, f64)> = ok
                 .iter()
-                .filter(|p| p.2.group == group)
-                .map(|p| (p.2.refinement, p.1))
+                .filter(|r| r.run.series == *s)
+                .map(|r| (r.run.refinement, r.error))
                 .collect();
-            match order(&rp) {
-                Some(o) => {
-                    let _ = writeln!(md, "* {group}: p = {o:.2} over {} levels", rp.len());
+            pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let on_front = ok
+                .iter()
+                .zip(&front)
+                .filter(|(r, f)| r.run.series == *s && **f)
+                .count();
+            let failed: Vec<String> = runs
+                .iter()
+                .filter(|r| r.run.series == *s && !r.ok())
+                .map(|r| format!("{} at r = {}", r.status, r.run.refinement))
+                .collect();
+            let monotone = pts.windows(2).all(|w| w[1].1 < w[0].1);
+            let p = order(&pts);
+            let _ = writeln!(
+                md,
+                "| {} | {} | {} | {} | {}{} | {} |",
+                series_name(*s, ci),
+                fmt_levels(&pts.iter().map(|p| p.0).collect::<Vec<_>>()),
+                p.map(|p| format!("{p:.2}")).unwrap_or("–".into()),
+                if pts.len() < 2 {
+                    "–"
+                } else if monotone {
+                    "yes"
+                } else {
+                    "**no**"
+                },
+                pts.iter()
+                    .map(|p| format!("{:.3} %", 100.0 * p.1))
+                    .collect::<Vec<_>>()
+                    .join(" → "),
+                if failed.is_empty() {
+                    String::new()
+                } else {
+                    format!(
+                        "{}{}",
+                        if pts.is_empty() { "" } else { "; " },
+                        failed.join(", ")
+                    )
+                },
+                on_front
+            );
+            if let Some((d, _)) = s {
+                if on_front == 0 {
+                    never_pays
+                        .entry(series_name(*s, ci))
+                        .or_default()
+                        .push(case.name);
                 }
-                None => {
-                    let _ = writeln!(md, "* {group}: not enough converged levels");
+                let _ = d;
+            }
+        }
+        let file = format!("img/accuracy_{}.svg", case.name);
+        if !ok.is_empty() {
+            match plot(
+                &format!("docs/{file}"),
+                &format!("{}: error against {}", case.name, meta.time_name()),
+                &format!("{} [s]", meta.time_name()),
+                &ok,
+                &front,
+            ) {
+                Ok(()) => {
+                    let _ = writeln!(
+                        md,
+                        "\n![{}: error against {}, Pareto front in red]({file})\n",
+                        case.name,
+                        meta.time_name()
+                    );
+                }
+                Err(e) => {
+                    let _ = writeln!(md, "\n(plot failed: {e})\n");
                 }
             }
         }
-        let file = format!("img/accuracy_{case}.svg");
-        let svg_pts: Vec<(f64, f64, bool)> = pts
+        let _ = writeln!(md, "### Pareto-optimal runs (fastest first)\n");
+        let _ = writeln!(
+            md,
+            "No other run of this case is both faster and more accurate.\n"
+        );
+        let _ = writeln!(
+            md,
+            "| {} [s] | error | particles | steps | series | r |",
+            meta.time_name()
+        );
+        let _ = writeln!(md, "|---:|---:|---:|---:|---|---:|");
+        let mut fr: Vec<&&Row> = ok
             .iter()
-            .zip(&flags)
-            .map(|(p, &f)| (p.0, p.1, f))
-            .collect();
-        if !svg_pts.is_empty() {
-            std::fs::write(
-                format!("docs/{file}"),
-                svg(&format!("{case}: error vs wall time"), &svg_pts),
-            )
-            .expect("write svg");
-            let _ = writeln!(
-                md,
-                "\n![{case}: error against wall time, Pareto front in red]({file})\n"
-            );
-        }
-        let _ = writeln!(md, "Pareto-optimal runs (fastest first):\n");
-        let mut front: Vec<_> = pts
-            .iter()
-            .zip(&flags)
+            .zip(&front)
             .filter(|(_, f)| **f)
-            .map(|(p, _)| p)
+            .map(|(r, _)| r)
             .collect();
-        front.sort_by(|a, b| a.0.total_cmp(&b.0));
-        for p in &front {
+        fr.sort_by(|a, b| a.time.total_cmp(&b.time));
+        for r in &fr {
             let _ = writeln!(
                 md,
-                "* {:.2} s, error {:.3} %: {} ({} particles)",
-                p.0,
-                100.0 * p.1,
-                p.2.label(),
-                p.3
+                "| {:.2} | {:.3} % | {} | {} | {} | {} |",
+                r.wall,
+                100.0 * r.error,
+                r.particles,
+                r.steps,
+                series_name(r.run.series, r.run.case),
+                r.run.refinement
             );
         }
-        if let Some(best) = front.iter().find(|p| p.1 <= 0.01) {
-            recommendations.push(format!(
-                "| {case} | 1 % | {} | {:.2} s | {:.3} % | {} |",
-                best.3,
-                best.0,
-                100.0 * best.1,
-                best.2.label()
-            ));
-        } else {
-            recommendations.push(format!("| {case} | 1 % | – | – | – | no run reached 1 % |"));
+        let _ = writeln!(md, "\n### All runs\n");
+        let _ = writeln!(
+            md,
+            "| series | r | particles | steps | run (CPU) [s] | wall [s] | particle-steps/s | peak RSS [MB] | error | status |"
+        );
+        let _ = writeln!(md, "|---|---:|---:|---:|---:|---:|---:|---:|---:|---|");
+        let mut sorted: Vec<&Row> = runs.clone();
+        sorted.sort_by(|a, b| {
+            a.run
+                .series
+                .cmp(&b.run.series)
+                .then(a.run.refinement.total_cmp(&b.run.refinement))
+        });
+        for r in sorted {
+            let ok = r.ok();
+            let _ = writeln!(
+                md,
+                "| {} | {} | {} | {} | {:.2} | {:.2} | {} | {:.1} | {} | {} |",
+                series_name(r.run.series, r.run.case),
+                r.run.refinement,
+                if ok {
+                    r.particles.to_string()
+                } else {
+                    "–".into()
+                },
+                if ok {
+                    r.steps.to_string()
+                } else {
+                    "–".into()
+                },
+                r.cpu,
+                r.wall,
+                if ok {
+                    format!("{:.3e}", r.particles as f64 * r.steps as f64 / r.time)
+                } else {
+                    "–".into()
+                },
+                r.peak_mb,
+                if ok {
+                    format!("{:.3} %", 100.0 * r.error)
+                } else {
+                    "–".into()
+                },
+                if r.detail.is_empty() {
+                    r.status.clone()
+                } else {
+                    format!("{}: {}", r.status, r.detail.replace('|', "/"))
+                }
+            );
         }
         let _ = writeln!(md);
+        for target in [0.01, 0.001] {
+            let best = ok
+                .iter()
+                .filter(|r| r.error <= target)
+                .min_by(|a, b| a.time.total_cmp(&b.time));
+            let fewest = ok
+                .iter()
+                .filter(|r| r.error <= target)
+                .min_by_key(|r| r.particles * r.steps);
+            recommendations.push(match (best, fewest) {
+                (Some(b), Some(f)) => format!(
+                    "| {} | {} % | {} | {:.2} s | {:.3} % | r = {} · {} | {} |",
+                    case.name,
+                    100.0 * target,
+                    b.particles,
+                    b.time,
+                    100.0 * b.error,
+                    b.run.refinement,
+                    option_label(&b.options()),
+                    if std::ptr::eq(*b, *f) {
+                        "the same run".to_string()
+                    } else {
+                        format!(
+                            "r = {}, {} ({} particles × {} steps, {:.2} s)",
+                            f.run.refinement,
+                            series_name(f.run.series, f.run.case),
+                            f.particles,
+                            f.steps,
+                            f.time
+                        )
+                    }
+                ),
+                _ => format!(
+                    "| {} | {} % | – | – | – | not reached (best: {:.3} %) | – |",
+                    case.name,
+                    100.0 * target,
+                    100.0 * ok.iter().map(|r| r.error).fold(f64::INFINITY, f64::min)
+                ),
+            });
+        }
     }
     let _ = writeln!(md, "## Recommendations\n");
     let _ = writeln!(
         md,
-        "The cheapest measured run that reaches the target (from the Pareto fronts above):\n"
+        "The {} fastest measured run that reaches the target error, with all its options, and the run with the fewest particle-steps (the machine-independent cost) where that is another one. Only measured runs are listed: a target finer than every run of a case says *not reached*.\n",
+        if meta.wall_clock {
+            "(by wall time)"
+        } else {
+            "(by run time)"
+        }
     );
-    let _ = writeln!(md, "| case | target | particles | wall | error | options |");
-    let _ = writeln!(md, "|---|---|---:|---:|---:|---|");
+    let _ = writeln!(
+        md,
+        "| case | target | particles | {} | error | options | fewest particle-steps |",
+        meta.time_name()
+    );
+    let _ = writeln!(md, "|---|---:|---:|---:|---:|---|---|");
     for r in recommendations {
         let _ = writeln!(md, "{r}");
+    }
+    let _ = writeln!(
+        md,
+        "\n## Alternatives without a Pareto-optimal run (per case)\n"
+    );
+    if never_pays.is_empty() {
+        let _ = writeln!(md, "Every alternative has at least one Pareto-optimal run.");
+    }
+    for (s, cs) in &never_pays {
+        let _ = writeln!(md, "* {s}: {}", cs.join(", "));
     }
     std::fs::write("docs/accuracy.md", md).expect("write docs/accuracy.md");
 }
