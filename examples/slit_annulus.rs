@@ -7,7 +7,9 @@
 //! the load path (ABAQUS S4R reference at 0.8: W_A (Ri) 13.891, W_B (Ro) 17.528) and
 //! writes VTU frames to `out/slit_annulus/`.
 //!
-//! Run: `cargo run --release --example slit_annulus [dp]` (default dp = 1.0).
+//! Run: `cargo run --release --example slit_annulus [dp]` (default dp = 1.25: 165
+//! particles, four across the width; about 25 s on one core). The wall time is printed at
+//! the end. A finer dp (e.g. 1.0) costs about twice as much.
 
 use std::f64::consts::TAU;
 
@@ -18,10 +20,11 @@ use shellsph::prelude::*;
 use shellsph::quasistatic::{QuasiStaticParams, solve};
 
 fn main() -> Result<()> {
+    let start = std::time::Instant::now();
     let dp: f64 = std::env::args()
         .nth(1)
         .and_then(|s| s.parse().ok())
-        .unwrap_or(1.0);
+        .unwrap_or(1.25);
     let (ri, ro, q) = (6.0, 10.0, 0.8);
     let g = 1e-3 * dp / ro; // angular half gap: 1e-3 dp at the outer rim
     let cloud = annulus_uniform(ri, ro, g, TAU - g, dp)?;
@@ -57,13 +60,15 @@ fn main() -> Result<()> {
     println!("slit annular plate: {} particles, dp = {dp}", sim.len());
     let mut pvd = PvdWriter::new("out/slit_annulus", "slit_annulus")?;
     let levels = [0.25, 0.5, 1.0];
-    // a very flexible plate (deflection ~ 2 Ri): a relative residual of 1e-4 keeps the run
-    // under two minutes; tighten it (and refine dp) for validation-grade numbers
+    // a very flexible plate (deflection ~ 2 Ri): a relative residual of 1e-4 and FIRE's
+    // largest step bounded by the measured critical step (not the conservative a-priori
+    // estimate) keep the run short; tighten the tolerance (and refine dp) for
+    // validation-grade numbers
     let qs = QuasiStaticParams {
         tolerance: 1e-4,
+        measured_critical_step: true,
         ..QuasiStaticParams::new()
     };
-    let start = std::time::Instant::now();
     let mut frame_err = None;
     solve(&mut sim, &levels, &qs, |s, p| {
         let (wa, wb) = (
@@ -93,7 +98,7 @@ fn main() -> Result<()> {
     }
     let path = pvd.finish()?;
     println!(
-        "total {:.1} s; wrote {}",
+        "wall time {:.1} s (set-up, solve and output); wrote {}",
         start.elapsed().as_secs_f64(),
         path.display()
     );
