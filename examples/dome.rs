@@ -9,7 +9,8 @@
 //! displacement under the load is 0.094, printed for comparison only) and the deformed
 //! shape is written to `out/dome/` as VTU frames with a PVD collection.
 //!
-//! Run: `cargo run --release --example dome [dp]` (default dp = 0.6).
+//! Run: `cargo run --release --example dome [dp]` (default dp = 0.6: 456 particles, about
+//! 12 s on one core; the wall time is printed at the end).
 
 use std::f64::consts::FRAC_PI_2;
 
@@ -20,6 +21,7 @@ use shellsph::prelude::*;
 use shellsph::quasistatic::{QuasiStaticParams, solve};
 
 fn main() -> Result<()> {
+    let start = std::time::Instant::now();
     let dp: f64 = std::env::args()
         .nth(1)
         .and_then(|s| s.parse().ok())
@@ -66,9 +68,14 @@ fn main() -> Result<()> {
     );
     let mut pvd = PvdWriter::new("out/dome", "dome")?;
     let levels = [0.25, 0.5, 0.75, 1.0];
-    let start = std::time::Instant::now();
+    // FIRE's largest step bounded by the measured critical step (power iteration) rather
+    // than the conservative a-priori estimate: fewer steps to the same tolerance
+    let qs = QuasiStaticParams {
+        measured_critical_step: true,
+        ..QuasiStaticParams::new()
+    };
     let mut frame_err = None;
-    solve(&mut sim, &levels, &QuasiStaticParams::new(), |s, p| {
+    solve(&mut sim, &levels, &qs, |s, p| {
         let (ua, ub) = (
             s.displacement(a).unwrap_or_default(),
             s.displacement(b).unwrap_or_default(),
@@ -103,7 +110,7 @@ fn main() -> Result<()> {
     let path = pvd.finish()?;
     let ua = sim.displacement(a)?.x;
     println!(
-        "radial displacement at the load, F = {f}: {ua:.5e} (classic reference 0.094, {:+.1} %); total {:.1} s; wrote {}",
+        "radial displacement at the load, F = {f}: {ua:.5e} (classic reference 0.094, {:+.1} %); wall time {:.1} s (set-up, solve and output); wrote {}",
         100.0 * (ua / 0.094 - 1.0),
         start.elapsed().as_secs_f64(),
         path.display()
