@@ -17,11 +17,26 @@
 //! cargo run --release --features plot --example accuracy_cost -- --quick   # a few minutes
 //! options: --jobs N (parallel child processes, default 2), --time wall (compare wall
 //! times instead of CPU times), --plan (list the runs and exit), --from FILE (rewrite the
-//! report from saved results without running)
+//! report from saved results without running), --resume (keep the finished runs of the
+//! mode's results file and run only the missing ones)
 //! ```
 //!
 //! Adding an option dimension is one entry in [`DIMENSIONS`]: its name, how to show its
-//! value, and the alternatives as functions that modify the default [`CaseOptions`].
+//! value, and the alternatives as functions that modify the default [`CaseOptions`], e.g.
+//! a gradient-correction choice
+//!
+//! ```text
+//! Dimension {
+//!     name: "gradient correction",
+//!     show: |o| format!("{:?}", o.params.correction),
+//!     alternatives: &[|o, _| { o.params.correction = Correction::Quadratic; true }],
+//! },
+//! ```
+//!
+//! (field and variant names for illustration); a new alternative of an existing dimension
+//! (say exact through-thickness integration next to the Gauss rules) is one more function
+//! in its `alternatives`. Saved results name the dimension and the alternative's index, so
+//! append alternatives at the end of their list to keep old results files readable.
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -192,20 +207,20 @@ const CASES: &[CaseSpec] = &[
     CaseSpec {
         name: "sze_3_1_end_shear",
         particles_at_1: 306.0,
-        levels: &[0.4, 0.5, 0.625, 0.75],
-        default_extra: &[1.0],
+        levels: &[0.4, 0.5, 0.625, 0.75, 1.0],
+        default_extra: &[1.25],
     },
     CaseSpec {
         name: "plate_ssss_uniform",
         particles_at_1: 1681.0,
-        levels: &[0.5, 0.75, 1.0, 1.25],
-        default_extra: &[1.5],
+        levels: &[0.5, 0.75, 1.0, 1.25, 1.5],
+        default_extra: &[1.75, 2.0],
     },
     CaseSpec {
         name: "scordelis_lo",
         particles_at_1: 1551.0,
-        levels: &[0.375, 0.5, 0.625, 0.75],
-        default_extra: &[1.0, 1.25],
+        levels: &[0.375, 0.5, 0.625, 0.75, 1.0],
+        default_extra: &[1.25, 1.5],
     },
 ];
 
@@ -287,7 +302,7 @@ struct Run {
 
 impl Run {
     fn to_json(&self) -> Value {
-        json!({"case": CASES[self.case].name, "series": self.series.map(|(d, a)| [d, a]),
+        json!({"case": CASES[self.case].name, "series": self.series.map(|(d, a)| json!([DIMENSIONS[d].name, a])),
                "level": self.level, "refinement": self.refinement})
     }
     fn from_json(v: &Value) -> Option<Self> {
@@ -296,7 +311,14 @@ impl Run {
             .position(|c| Some(c.name) == v["case"].as_str())?;
         let series = match &v["series"] {
             Value::Null => None,
-            s => Some((s[0].as_u64()? as usize, s[1].as_u64()? as usize)),
+            // the dimension by name (or by index, as older results files have it)
+            s => {
+                let d = match &s[0] {
+                    Value::String(name) => DIMENSIONS.iter().position(|d| d.name == name)?,
+                    i => i.as_u64()? as usize,
+                };
+                Some((d, s[1].as_u64()? as usize))
+            }
         };
         let (d, a) = series.unwrap_or((0, 0));
         if d >= DIMENSIONS.len() || a >= DIMENSIONS[d].alternatives.len() {
@@ -523,23 +545,20 @@ fn main() {
     }
     if let Some(file) = arg("--from") {
         let text = std::fs::read_to_string(file).expect("read results file");
-        let mut results: Vec<Value> = Vec::new();
-        let mut meta = Meta {
+        let (results, elapsed) = read_results(&text);
+        let jobs = text
+            .lines()
+            .filter_map(|l| serde_json::from_str::<Value>(l).ok())
+            .filter_map(|v| v["meta"]["jobs"].as_u64())
+            .next_back()
+            .unwrap_or(0) as usize;
+        let meta = Meta {
             quick,
-            jobs: 0,
-            elapsed: 0.0,
+            jobs,
+            elapsed,
             planned: runs.len(),
             wall_clock,
         };
-        for line in text.lines() {
-            let v: Value = serde_json::from_str(line).expect("JSON line");
-            if v.get("meta").is_some() {
-                meta.jobs = v["meta"]["jobs"].as_u64().unwrap_or(0) as usize;
-                meta.elapsed = v["meta"]["elapsed_s"].as_f64().unwrap_or(0.0);
-            } else {
-                results.push(v);
-            }
-        }
         report(&results, &meta);
         eprintln!("wrote docs/accuracy.md from {file}");
         return;
@@ -559,11 +578,33 @@ fn main() {
         "target/accuracy_cost/runs-{}.jsonl",
         if quick { "quick" } else { "full" }
     );
-    let log = Mutex::new(std::fs::File::create(&log_path).expect("results file"));
+    // --resume: keep the finished runs of the results file, run only the missing ones
+    let (previous, previous_elapsed) = if args.iter().any(|a| a == "--resume") {
+        read_results(&std::fs::read_to_string(&log_path).unwrap_or_default())
+    } else {
+        (Vec::new(), 0.0)
+    };
+    let done: std::collections::BTreeSet<String> =
+        previous.iter().map(|v| v["run"].to_string()).collect();
+    let log = Mutex::new(
+        std::fs::OpenOptions::new()
+            .create(true)
+            .append(!previous.is_empty())
+            .write(true)
+            .truncate(previous.is_empty())
+            .open(&log_path)
+            .expect("results file"),
+    );
     let started = Instant::now();
-    let queue = Mutex::new(runs.iter().cloned().enumerate().collect::<Vec<_>>());
+    let queue = Mutex::new(
+        runs.iter()
+            .cloned()
+            .enumerate()
+            .filter(|(_, r)| !done.contains(&r.to_json().to_string()))
+            .collect::<Vec<_>>(),
+    );
     queue.lock().expect("queue").reverse();
-    let results: Arc<Mutex<Vec<Value>>> = Arc::new(Mutex::new(Vec::new()));
+    let results: Arc<Mutex<Vec<Value>>> = Arc::new(Mutex::new(previous));
     let planned = runs.len();
     std::thread::scope(|scope| {
         for _ in 0..jobs {
@@ -600,7 +641,7 @@ fn main() {
                         &Meta {
                             quick,
                             jobs,
-                            elapsed: started.elapsed().as_secs_f64(),
+                            elapsed: previous_elapsed + started.elapsed().as_secs_f64(),
                             planned,
                             wall_clock,
                         },
@@ -609,13 +650,31 @@ fn main() {
             });
         }
     });
-    let elapsed = started.elapsed().as_secs_f64();
+    let session = started.elapsed().as_secs_f64();
+    let elapsed = previous_elapsed + session;
     let _ = writeln!(
         log.lock().expect("log"),
         "{}",
-        json!({"meta": {"jobs": jobs, "elapsed_s": elapsed}})
+        json!({"meta": {"jobs": jobs, "elapsed_s": session}})
     );
     eprintln!("wrote docs/accuracy.md and {log_path} in {elapsed:.0} s");
+}
+
+/// The results of a results file and the sum of its sessions' wall times \[s\].
+fn read_results(text: &str) -> (Vec<Value>, f64) {
+    let mut results = Vec::new();
+    let mut elapsed = 0.0;
+    for v in text
+        .lines()
+        .filter_map(|l| serde_json::from_str::<Value>(l).ok())
+    {
+        if v.get("meta").is_some() {
+            elapsed += v["meta"]["elapsed_s"].as_f64().unwrap_or(0.0);
+        } else {
+            results.push(v);
+        }
+    }
+    (results, elapsed)
 }
 
 /// One finished run, decoded for the report.
@@ -820,12 +879,21 @@ fn report(results: &[Value], meta: &Meta) {
     let _ = writeln!(md, "Generated by\n\n```sh\n{command}\n```\n");
     let _ = writeln!(
         md,
-        "({} mode: {} of {} planned runs, {:.0} s wall with {} child processes at a time; `-- --quick` gives a reduced sweep in a few minutes, the full sweep is the command without it). Machine: see docs/performance.md. This file and `docs/img/accuracy_*.svg` are written entirely by the example; the raw results go to `target/accuracy_cost/runs-*.jsonl`, and `-- --from <that file>` rewrites the report from them.\n",
+        "({} mode: {} of {} planned runs, {:.0} s wall with {} child processes at a time; the runs' CPU times sum to {:.0} s, so a machine with that many otherwise idle cores needs about {:.0} s; `-- --quick` gives a reduced sweep in a few minutes, the full sweep is the command without it). Machine: see docs/performance.md. This file and `docs/img/accuracy_*.svg` are written entirely by the example; the raw results go to `target/accuracy_cost/runs-*.jsonl`, and `-- --from <that file>` rewrites the report from them.\n",
         if meta.quick { "quick" } else { "full" },
         rows.len(),
         meta.planned,
         meta.elapsed,
-        meta.jobs
+        meta.jobs,
+        rows.iter()
+            .map(|r| r.cpu)
+            .filter(|c| c.is_finite())
+            .sum::<f64>(),
+        rows.iter()
+            .map(|r| r.cpu)
+            .filter(|c| c.is_finite())
+            .sum::<f64>()
+            / meta.jobs.max(1) as f64
     );
     let _ = writeln!(md, "## Method\n");
     let _ = writeln!(
@@ -939,13 +1007,35 @@ fn report(results: &[Value], meta: &Meta) {
         let _ = writeln!(md, "### Convergence\n");
         let _ = writeln!(
             md,
-            "Observed order `p` in `error ∝ dp^p`: least-squares slope of log error against log dp over the levels that finished. *Monotone*: the error falls at every refinement. An error that stops falling usually means the reference's own accuracy (or the tolerance) has been reached.\n"
+            "Observed order `p` in `error ∝ dp^p`: least-squares slope of log error against log dp over the levels that finished (listed). *Monotone*: the error falls at every refinement; where it does not, `p` is a poor summary. An error that stops falling usually means the reference's own accuracy (or the solver tolerance) has been reached. The ratios to the defaults are geometric means over the levels both series finished (error ratio < 1: more accurate; cost ratios > 1: dearer).\n"
         );
         let _ = writeln!(
             md,
-            "| series | levels used (r) | p | monotone | errors | runs on the Pareto front |"
+            "| series | levels used (r) | p | monotone | errors | error / defaults | particle-steps / defaults | {} / defaults | runs on the Pareto front |",
+            meta.time_name()
         );
-        let _ = writeln!(md, "|---|---|---:|---|---|---:|");
+        let _ = writeln!(md, "|---|---|---:|---|---|---:|---:|---:|---:|");
+        // geometric mean over the levels both this series and the defaults finished
+        let vs_defaults = |s: &Series, f: &dyn Fn(&Row) -> f64| -> String {
+            let logs: Vec<f64> = ok
+                .iter()
+                .filter(|r| r.run.series == *s)
+                .filter_map(|r| {
+                    ok.iter()
+                        .find(|d| d.run.series.is_none() && d.run.level == r.run.level)
+                        .map(|d| (f(r) / f(d)).ln())
+                })
+                .filter(|l| l.is_finite())
+                .collect();
+            if s.is_none() || logs.is_empty() {
+                "–".into()
+            } else {
+                format!(
+                    "{:.2}",
+                    (logs.iter().sum::<f64>() / logs.len() as f64).exp()
+                )
+            }
+        };
         for s in &series {
             let mut pts: Vec<(f64, f64)> = ok
                 .iter()
@@ -967,7 +1057,7 @@ fn report(results: &[Value], meta: &Meta) {
             let p = order(&pts);
             let _ = writeln!(
                 md,
-                "| {} | {} | {} | {} | {}{} | {} |",
+                "| {} | {} | {} | {} | {}{} | {} | {} | {} | {} |",
                 series_name(*s, ci),
                 fmt_levels(&pts.iter().map(|p| p.0).collect::<Vec<_>>()),
                 p.map(|p| format!("{p:.2}")).unwrap_or("–".into()),
@@ -991,16 +1081,16 @@ fn report(results: &[Value], meta: &Meta) {
                         failed.join(", ")
                     )
                 },
+                vs_defaults(s, &|r| r.error),
+                vs_defaults(s, &|r| r.particles as f64 * r.steps as f64),
+                vs_defaults(s, &|r| r.time),
                 on_front
             );
-            if let Some((d, _)) = s {
-                if on_front == 0 {
-                    never_pays
-                        .entry(series_name(*s, ci))
-                        .or_default()
-                        .push(case.name);
-                }
-                let _ = d;
+            if s.is_some() && on_front == 0 {
+                never_pays
+                    .entry(series_name(*s, ci))
+                    .or_default()
+                    .push(case.name);
             }
         }
         let file = format!("img/accuracy_{}.svg", case.name);
@@ -1047,7 +1137,7 @@ fn report(results: &[Value], meta: &Meta) {
             let _ = writeln!(
                 md,
                 "| {:.2} | {:.3} % | {} | {} | {} | {} |",
-                r.wall,
+                r.time,
                 100.0 * r.error,
                 r.particles,
                 r.steps,
@@ -1107,62 +1197,66 @@ fn report(results: &[Value], meta: &Meta) {
         }
         let _ = writeln!(md);
         for target in [0.01, 0.001] {
-            let best = ok
-                .iter()
-                .filter(|r| r.error <= target)
-                .min_by(|a, b| a.time.total_cmp(&b.time));
-            let fewest = ok
-                .iter()
-                .filter(|r| r.error <= target)
-                .min_by_key(|r| r.particles * r.steps);
-            recommendations.push(match (best, fewest) {
-                (Some(b), Some(f)) => format!(
-                    "| {} | {} % | {} | {:.2} s | {:.3} % | r = {} · {} | {} |",
+            let reaching = |defaults_only: bool| {
+                ok.iter().copied().filter(move |r| {
+                    r.error <= target && (!defaults_only || r.run.series.is_none())
+                })
+            };
+            let line = |which: &str, r: &Row| {
+                format!(
+                    "| {} | {} % | {which} | {} | {:.2} s | {:.3e} | {:.3} % | r = {} · {} |",
                     case.name,
                     100.0 * target,
-                    b.particles,
-                    b.time,
-                    100.0 * b.error,
-                    b.run.refinement,
-                    option_label(&b.options()),
-                    if std::ptr::eq(*b, *f) {
-                        "the same run".to_string()
-                    } else {
-                        format!(
-                            "r = {}, {} ({} particles × {} steps, {:.2} s)",
-                            f.run.refinement,
-                            series_name(f.run.series, f.run.case),
-                            f.particles,
-                            f.steps,
-                            f.time
-                        )
-                    }
-                ),
-                _ => format!(
-                    "| {} | {} % | – | – | – | not reached (best: {:.3} %) | – |",
+                    r.particles,
+                    r.time,
+                    r.particles as f64 * r.steps as f64,
+                    100.0 * r.error,
+                    r.run.refinement,
+                    option_label(&r.options())
+                )
+            };
+            let fastest = reaching(false).min_by(|a, b| a.time.total_cmp(&b.time));
+            let fewest = reaching(false).min_by_key(|r| r.particles * r.steps);
+            let defaults = reaching(true).min_by(|a, b| a.time.total_cmp(&b.time));
+            match fastest {
+                Some(b) => recommendations.push(line("fastest run", b)),
+                None => recommendations.push(format!(
+                    "| {} | {} % | – | – | – | – | – | not reached: the best run of this case has {:.3} % |",
                     case.name,
                     100.0 * target,
                     100.0 * ok.iter().map(|r| r.error).fold(f64::INFINITY, f64::min)
-                ),
-            });
+                )),
+            }
+            if let (Some(f), Some(b)) = (fewest, fastest) {
+                if !std::ptr::eq(f, b) {
+                    recommendations.push(line("fewest particle-steps", f));
+                }
+            }
+            match (defaults, fastest) {
+                (Some(d), Some(b)) if !std::ptr::eq(d, b) => {
+                    recommendations.push(line("defaults only", d));
+                }
+                (None, Some(_)) => recommendations.push(format!(
+                    "| {} | {} % | defaults only | – | – | – | – | not reached with the default options |",
+                    case.name,
+                    100.0 * target
+                )),
+                _ => {}
+            }
         }
     }
     let _ = writeln!(md, "## Recommendations\n");
     let _ = writeln!(
         md,
-        "The {} fastest measured run that reaches the target error, with all its options, and the run with the fewest particle-steps (the machine-independent cost) where that is another one. Only measured runs are listed: a target finer than every run of a case says *not reached*.\n",
-        if meta.wall_clock {
-            "(by wall time)"
-        } else {
-            "(by run time)"
-        }
+        "For each case and target error: the measured run with the least {} that reaches it, with all its options; the one with the fewest particle-steps (the cost no machine changes) where that is another run; and the fastest run with the default options where that is another run. Only measured runs are listed: a target finer than every run of a case says *not reached*.\n",
+        meta.time_name()
     );
     let _ = writeln!(
         md,
-        "| case | target | particles | {} | error | options | fewest particle-steps |",
+        "| case | target | choice | particles | {} | particle-steps | error | options |",
         meta.time_name()
     );
-    let _ = writeln!(md, "|---|---:|---:|---:|---:|---|---|");
+    let _ = writeln!(md, "|---|---:|---|---:|---:|---:|---:|---|");
     for r in recommendations {
         let _ = writeln!(md, "{r}");
     }
