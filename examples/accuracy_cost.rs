@@ -435,8 +435,14 @@ fn single(arg: &str) -> Value {
                         .as_deref()
                         .is_none_or(|l| m.quantity.ends_with(l))
                 })
-                .map(|m| m.rel_error().abs())
-                .fold(0.0, f64::max);
+                .map(|m| m.rel_error())
+                .fold(0.0, |a: f64, e| if e.abs() > a.abs() { e } else { a });
+            let signed = err;
+            let err = err.abs();
+            let measured: Vec<Value> = ms
+                .iter()
+                .map(|m| json!({"quantity": m.quantity, "measured": m.measured, "reference": m.reference}))
+                .collect();
             let mut levels = BTreeMap::new();
             for m in &ms {
                 levels.insert(
@@ -451,7 +457,8 @@ fn single(arg: &str) -> Value {
             } else {
                 "non-finite result"
             };
-            json!({"run": v, "status": status, "error": err, "wall_s": wall, "cpu_s": cpu, "steps": steps,
+            json!({"run": v, "status": status, "error": err, "signed_error": signed,
+                   "measurements": measured, "wall_s": wall, "cpu_s": cpu, "steps": steps,
                    "particles": particles, "peak_kb": peak_kb()})
         }
         Err(e) => {
@@ -683,6 +690,9 @@ struct Row {
     status: String,
     detail: String,
     error: f64,
+    /// Signed relative error of the quantity with the largest error (NaN in results files
+    /// that predate it).
+    signed: f64,
     wall: f64,
     cpu: f64,
     /// The cost compared: CPU time, or wall time with `--time wall`.
@@ -701,6 +711,7 @@ impl Row {
             status: v["status"].as_str().unwrap_or("?").to_string(),
             detail: v["detail"].as_str().unwrap_or("").to_string(),
             error: v["error"].as_f64().unwrap_or(f64::NAN),
+            signed: v["signed_error"].as_f64().unwrap_or(f64::NAN),
             wall,
             cpu,
             time: if wall_clock { wall } else { cpu },
@@ -741,7 +752,22 @@ fn group(series: Series) -> &'static str {
     series.map_or("defaults", |(d, _)| DIMENSIONS[d].name)
 }
 
-/// Error against run time, log–log, one colour per dimension, Pareto front in red.
+/// Distinct marker colours, one per dimension (red is the Pareto front's).
+const COLOURS: [RGBColor; 10] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+    RGBColor(188, 189, 34),
+    RGBColor(23, 190, 207),
+    RGBColor(174, 199, 232),
+];
+
+/// Error against run time, log–log, one colour per dimension, Pareto front in red; the
+/// legend sits lower left, where no run can be (below and left of the front).
 fn plot(
     path: &str,
     title: &str,
@@ -799,7 +825,7 @@ fn plot(
         let colour = if k == 0 {
             BLACK.to_rgba()
         } else {
-            Palette99::pick(k).to_rgba()
+            COLOURS[(k - 1) % COLOURS.len()].to_rgba()
         };
         chart
             .draw_series(pts.into_iter().map(|p| Circle::new(p, 4, colour.filled())))
@@ -827,7 +853,7 @@ fn plot(
         .map_err(|x| e(&x))?;
     chart
         .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
+        .position(SeriesLabelPosition::LowerLeft)
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK)
         .draw()
@@ -1007,7 +1033,7 @@ fn report(results: &[Value], meta: &Meta) {
         let _ = writeln!(md, "### Convergence\n");
         let _ = writeln!(
             md,
-            "Observed order `p` in `error ∝ dp^p`: least-squares slope of log error against log dp over the levels that finished (listed). *Monotone*: the error falls at every refinement; where it does not, `p` is a poor summary. An error that stops falling usually means the reference's own accuracy (or the solver tolerance) has been reached. The ratios to the defaults are geometric means over the levels both series finished (error ratio < 1: more accurate; cost ratios > 1: dearer).\n"
+            "Observed order `p` in `error ∝ dp^p`: least-squares slope of log error against log dp over the levels that finished (listed). *Monotone*: the error falls at every refinement; where it does not, `p` is a poor summary. *Sign change*: the signed error of the worst quantity changes sign within the series (the measured value crosses the reference), so a small error at one level may be a crossing rather than convergence. An error that stops falling usually means the reference's own accuracy (or the solver tolerance) has been reached. The ratios to the defaults are geometric means over the levels both series finished (error ratio < 1: more accurate; cost ratios > 1: dearer).\n"
         );
         let _ = writeln!(
             md,
@@ -1054,6 +1080,14 @@ fn report(results: &[Value], meta: &Meta) {
                 .map(|r| format!("{} at r = {}", r.status, r.run.refinement))
                 .collect();
             let monotone = pts.windows(2).all(|w| w[1].1 < w[0].1);
+            let mut signs: Vec<(f64, f64)> = ok
+                .iter()
+                .filter(|r| r.run.series == *s && r.signed.is_finite())
+                .map(|r| (r.run.refinement, r.signed.signum()))
+                .collect();
+            signs.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let signs: Vec<f64> = signs.into_iter().map(|x| x.1).collect();
+            let sign_change = signs.windows(2).any(|w| w[0] != w[1]);
             let p = order(&pts);
             let _ = writeln!(
                 md,
@@ -1061,12 +1095,12 @@ fn report(results: &[Value], meta: &Meta) {
                 series_name(*s, ci),
                 fmt_levels(&pts.iter().map(|p| p.0).collect::<Vec<_>>()),
                 p.map(|p| format!("{p:.2}")).unwrap_or("–".into()),
-                if pts.len() < 2 {
-                    "–"
-                } else if monotone {
-                    "yes"
-                } else {
-                    "**no**"
+                match (pts.len() < 2, monotone, sign_change) {
+                    (true, _, _) => "–",
+                    (false, true, false) => "yes",
+                    (false, true, true) => "yes (**sign change**)",
+                    (false, false, false) => "**no**",
+                    (false, false, true) => "**no** (**sign change**)",
                 },
                 pts.iter()
                     .map(|p| format!("{:.3} %", 100.0 * p.1))
