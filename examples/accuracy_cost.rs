@@ -228,8 +228,8 @@ const CASES: &[CaseSpec] = &[
 /// all of [`CaseSpec::levels`].
 const QUICK_LEVELS: usize = 2;
 
-/// Step budget per load level, in particle-steps: a level gets
-/// `BUDGET / (n₁ r²)` steps; a series stops at its first level that exhausts it.
+/// Step budget per load level, in particle-steps at refinements up to 1 (see
+/// [`step_budget`]); a series stops at its first level that exhausts it.
 const BUDGET: f64 = 3.0e7;
 
 /// Lowest bending frequency [rad/s] of a case's model (beam or Navier plate formula),
@@ -245,6 +245,16 @@ fn omega1(case: &str) -> Option<f64> {
         }
         _ => None,
     }
+}
+
+/// Steps per load level at refinement `r`: `BUDGET / (n₁ r²)` (about `BUDGET`
+/// particle-steps) up to `r = 1`, growing as `r³` beyond it (`BUDGET r / n₁`), since the
+/// steps a solve needs grow with the resolution.
+fn step_budget(case: &CaseSpec, r: f64) -> u64 {
+    let particles = case.particles_at_1 * r * r;
+    (BUDGET / particles * r.max(1.0).powi(3))
+        .round()
+        .max(1000.0) as u64
 }
 
 /// The options every run starts from: the library defaults, run serially.
@@ -265,8 +275,7 @@ fn options(case: &CaseSpec, series: Series, refinement: f64) -> Option<CaseOptio
             return None;
         }
     }
-    let particles = case.particles_at_1 * refinement * refinement;
-    o.quasi_static.max_steps_per_level = (BUDGET / particles).round().max(1000.0) as u64;
+    o.quasi_static.max_steps_per_level = step_budget(case, refinement);
     Some(o)
 }
 
@@ -591,8 +600,11 @@ fn main() {
     } else {
         (Vec::new(), 0.0)
     };
-    let done: std::collections::BTreeSet<String> =
-        previous.iter().map(|v| v["run"].to_string()).collect();
+    let done: std::collections::BTreeSet<String> = previous
+        .iter()
+        .filter_map(|v| Run::from_json(&v["run"]))
+        .map(|r| r.to_json().to_string())
+        .collect();
     let log = Mutex::new(
         std::fs::OpenOptions::new()
             .create(true)
@@ -984,7 +996,7 @@ fn report(results: &[Value], meta: &Meta) {
     }
     let _ = writeln!(
         md,
-        "* **Step budget**: quasi-static tolerance 1e-5 (relative residual); each load level gets `{BUDGET:.0e} / (n₁ r²)` steps (about {BUDGET:.0e} particle-steps). A level that exhausts it is recorded as *step budget exhausted* and the finer levels of that series are *skipped*. A run whose solution turns non-finite is recorded as *diverged*."
+        "* **Step budget**: quasi-static tolerance 1e-5 (relative residual); each load level gets `{BUDGET:.0e} / (n₁ r²)` steps (about {BUDGET:.0e} particle-steps) for r ≤ 1 and `{BUDGET:.0e} r / n₁` beyond (finer levels need more steps), n₁ the particles at r = 1. A level that exhausts it is recorded as *step budget exhausted* and the finer levels of that series are *skipped*. A run whose solution turns non-finite is recorded as *diverged*."
     );
     let _ = writeln!(
         md,
