@@ -48,6 +48,7 @@ use std::time::Instant;
 use plotters::prelude::*;
 use serde_json::{Value, json};
 use shellsph::cases::{self, CaseOptions};
+use shellsph::correction::GradientCorrection;
 use shellsph::prelude::*;
 use shellsph::quasistatic::Relaxation;
 
@@ -94,9 +95,24 @@ const DIMENSIONS: &[Dimension] = &[
         ],
     },
     Dimension {
-        name: "Gauss points",
-        show: |o| format!("{} GP", o.params.gauss_points),
+        name: "gradient correction",
+        show: |o| format!("{:?}", o.params.gradient),
+        alternatives: &[|o, _| {
+            o.params.gradient = GradientCorrection::Quadratic;
+            true
+        }],
+    },
+    Dimension {
+        name: "through-thickness integration",
+        show: |o| match o.params.gauss_points {
+            0 => "exact (closed form)".into(),
+            n => format!("{n} GP"),
+        },
         alternatives: &[
+            |o, _| {
+                o.params.gauss_points = 2;
+                true
+            },
             |o, _| {
                 o.params.gauss_points = 3;
                 true
@@ -169,7 +185,7 @@ const DIMENSIONS: &[Dimension] = &[
         ) {
             (Relaxation::Viscous { coefficient }, _) => format!("viscous DR c = {coefficient:.3}"),
             (r, true) => format!("{r:?} (measured dt_crit)"),
-            (r, false) => format!("{r:?}"),
+            (r, false) => format!("{r:?} (estimated dt_crit)"),
         },
         alternatives: &[
             |o, case| match omega1(case) {
@@ -182,7 +198,7 @@ const DIMENSIONS: &[Dimension] = &[
                 None => false,
             },
             |o, _| {
-                o.quasi_static.measured_critical_step = true;
+                o.quasi_static.measured_critical_step = false;
                 true
             },
         ],
