@@ -5,6 +5,7 @@ use std::ops::ControlFlow;
 
 use nalgebra::Vector3;
 use shellsph::cases::{CaseOptions, strips};
+use shellsph::correction::GradientCorrection;
 use shellsph::geometry::{rectangle, rectangle_with_spacing};
 use shellsph::prelude::*;
 use shellsph::quasistatic::{QuasiStaticParams, solve};
@@ -132,10 +133,25 @@ fn huge_rigid_rotation_of_a_free_plate() {
 /// bounded (no slow instability, no growing hourglass mode).
 #[test]
 fn long_run_energy_stays_bounded() {
-    let cloud = rectangle(1.0, 1.0, 12, 12).unwrap();
+    long_run(SolverParams::new(), 0.0);
+}
+
+/// The same long run with the second-order gradient correction on an irregular (20 %
+/// jittered) plate, where the correction changes the weights of every particle.
+#[test]
+fn long_run_energy_stays_bounded_with_second_order_correction_on_irregular_particles() {
+    let mut params = SolverParams::new();
+    params.gradient = GradientCorrection::Quadratic;
+    long_run(params, 0.2);
+}
+
+fn long_run(params: SolverParams, jitter: f64) {
+    let mut cloud = rectangle(1.0, 1.0, 12, 12).unwrap();
+    cloud.jitter(jitter, 7);
     let edge = cloud.indices("edge_x0").unwrap().to_vec();
     let centre = cloud.indices("centre").unwrap()[0];
     let mut sim = SimulationBuilder::new()
+        .params(params)
         .particles(cloud)
         .thickness(0.05)
         .material(SaintVenantKirchhoff::new(1e6, 0.3, 1.0).unwrap())
