@@ -156,4 +156,7 @@ pub enum ShellError {
         /// What is wrong, naming the field.
         message: String,
     },
+    /// Drawing a picture failed inside the plotting library (feature `plot`).
+    #[error("plotting failed: {0}")]
+    Plot(String),
 }

@@ -1,4 +1,5 @@
-//! Dependency-free output: particle snapshots for ParaView and probe time series.
+//! Output: particle snapshots for ParaView, probe time series and (feature `plot`)
+//! pictures of the deformed shape.
 //!
 //! # What is written
 //!
@@ -15,6 +16,10 @@
 //! * [`csv`] — probe time series (time, displacement of a particle, energy, ...)
 //!   as comma-separated values with a header line, again with round-trip
 //!   precision.
+//! * [`svg`] (cargo feature `plot`) — a picture of the deformed shell: an orthographic
+//!   projection of the reference particles (grey) and the deformed ones coloured by
+//!   displacement magnitude, with a colour bar and an optional magnification; see
+//!   [`svg::render_deformed_svg`].
 //!
 //! The library works in consistent units and so does this module: values are
 //! written exactly as given (with SI input: metres, seconds, pascals, newtons).
@@ -61,9 +66,13 @@
 //! ```
 
 pub mod csv;
+#[cfg(feature = "plot")]
+pub mod svg;
 pub mod vtu;
 
 pub use csv::{CsvWriter, read_csv, read_csv_file};
+#[cfg(feature = "plot")]
+pub use svg::{ShapeView, render_deformed_svg, write_deformed_svg};
 pub use vtu::{
     PointField, PvdWriter, VtuData, read_pvd, read_pvd_file, read_vtu, read_vtu_file, write_vtu,
     write_vtu_file,
