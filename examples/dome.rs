@@ -10,7 +10,12 @@
 //! shape is written to `out/dome/` as VTU frames with a PVD collection.
 //!
 //! Run: `cargo run --release --example dome [dp]` (default dp = 0.6: 456 particles, about
-//! 12 s on one core; the wall time is printed at the end).
+//! 12 s on one core; the wall time is printed at the end). With `--features plot` the
+//! final shape is also drawn to `out/dome/dome_deformed.svg` (`--svg FILE`, view
+//! direction `--view X,Y,Z`, displacement magnification `--mag M`; default: looking
+//! down the z axis, displacements × 40, which shows the equator pulled in at the inward
+//! load and pushed out at the outward one), see
+//! [`shellsph::io::svg`].
 
 use std::f64::consts::FRAC_PI_2;
 
@@ -22,10 +27,8 @@ use shellsph::quasistatic::{QuasiStaticParams, solve};
 
 fn main() -> Result<()> {
     let start = std::time::Instant::now();
-    let dp: f64 = std::env::args()
-        .nth(1)
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(0.6);
+    let opts = Options::parse(0.6, "out/dome/dome_deformed.svg", [0.0, 0.0, -1.0], 40.0);
+    let dp = opts.dp;
     let (r, t, f) = (10.0, 0.04, 2.0);
     let cloud = spherical_sector_uniform(r, 18f64.to_radians(), FRAC_PI_2, 0.0, FRAC_PI_2, dp)?;
     let a = cloud.indices("corner_phi1_lon0")?[0]; // on +x: outward load
@@ -114,6 +117,80 @@ fn main() -> Result<()> {
         100.0 * (ua / 0.094 - 1.0),
         start.elapsed().as_secs_f64(),
         path.display()
+    );
+    picture(
+        &sim,
+        &opts,
+        "pinched hemisphere with an 18\u{b0} hole, quarter model, F = 2",
+    )?;
+    Ok(())
+}
+
+/// Command line: `[dp] [--svg FILE] [--view X,Y,Z] [--mag M]`.
+struct Options {
+    dp: f64,
+    svg: String,
+    view: [f64; 3],
+    mag: f64,
+}
+
+impl Options {
+    fn parse(dp: f64, svg: &str, view: [f64; 3], mag: f64) -> Self {
+        let mut o = Self {
+            dp,
+            svg: svg.to_string(),
+            view,
+            mag,
+        };
+        let args: Vec<String> = std::env::args().skip(1).collect();
+        let mut k = 0;
+        while k < args.len() {
+            let value = args.get(k + 1).map(String::as_str).unwrap_or("");
+            match args[k].as_str() {
+                "--svg" => o.svg = value.to_string(),
+                "--view" => {
+                    let v: Vec<f64> = value.split(',').filter_map(|c| c.parse().ok()).collect();
+                    if let [x, y, z] = v[..] {
+                        o.view = [x, y, z];
+                    }
+                }
+                "--mag" => o.mag = value.parse().unwrap_or(mag),
+                a => {
+                    o.dp = a.parse().unwrap_or(dp);
+                    k += 1;
+                    continue;
+                }
+            }
+            k += 2;
+        }
+        o
+    }
+}
+
+/// Writes the final deformed shape as an SVG picture (feature `plot`).
+#[cfg(feature = "plot")]
+fn picture(sim: &Simulation, opts: &Options, title: &str) -> Result<()> {
+    use shellsph::io::{ShapeView, write_deformed_svg};
+    let xyz = |v: &[Vector3<f64>]| v.iter().map(|x| [x.x, x.y, x.z]).collect::<Vec<_>>();
+    let view = ShapeView::new(opts.view)
+        .magnification(opts.mag)
+        .title(title);
+    write_deformed_svg(
+        &opts.svg,
+        &xyz(&sim.reference().position),
+        &xyz(sim.positions()),
+        &view,
+    )?;
+    println!("wrote {}", opts.svg);
+    Ok(())
+}
+
+/// Without the `plot` feature there is no picture.
+#[cfg(not(feature = "plot"))]
+fn picture(_: &Simulation, opts: &Options, _: &str) -> Result<()> {
+    println!(
+        "the picture of the deformed shape ({}) needs `--features plot`",
+        opts.svg
     );
     Ok(())
 }

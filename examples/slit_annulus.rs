@@ -9,7 +9,10 @@
 //!
 //! Run: `cargo run --release --example slit_annulus [dp]` (default dp = 1.25: 165
 //! particles, four across the width; about 25 s on one core). The wall time is printed at
-//! the end. A finer dp (e.g. 1.0) costs about twice as much.
+//! the end. A finer dp (e.g. 1.0) costs about twice as much. With `--features plot` the
+//! final shape is also drawn to `out/slit_annulus/slit_annulus_deformed.svg` (`--svg
+//! FILE`, view direction `--view X,Y,Z`, displacement magnification `--mag M`; default:
+//! an oblique view at true scale), see [`shellsph::io::svg`].
 
 use std::f64::consts::TAU;
 
@@ -21,10 +24,13 @@ use shellsph::quasistatic::{QuasiStaticParams, solve};
 
 fn main() -> Result<()> {
     let start = std::time::Instant::now();
-    let dp: f64 = std::env::args()
-        .nth(1)
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(1.25);
+    let opts = Options::parse(
+        1.25,
+        "out/slit_annulus/slit_annulus_deformed.svg",
+        [-0.6, 1.0, -0.5],
+        1.0,
+    );
+    let dp = opts.dp;
     let (ri, ro, q) = (6.0, 10.0, 0.8);
     let g = 1e-3 * dp / ro; // angular half gap: 1e-3 dp at the outer rim
     let cloud = annulus_uniform(ri, ro, g, TAU - g, dp)?;
@@ -101,6 +107,76 @@ fn main() -> Result<()> {
         "wall time {:.1} s (set-up, solve and output); wrote {}",
         start.elapsed().as_secs_f64(),
         path.display()
+    );
+    picture(&sim, &opts, "slit annular plate, Sze 3.3, q = 0.8")?;
+    Ok(())
+}
+
+/// Command line: `[dp] [--svg FILE] [--view X,Y,Z] [--mag M]`.
+struct Options {
+    dp: f64,
+    svg: String,
+    view: [f64; 3],
+    mag: f64,
+}
+
+impl Options {
+    fn parse(dp: f64, svg: &str, view: [f64; 3], mag: f64) -> Self {
+        let mut o = Self {
+            dp,
+            svg: svg.to_string(),
+            view,
+            mag,
+        };
+        let args: Vec<String> = std::env::args().skip(1).collect();
+        let mut k = 0;
+        while k < args.len() {
+            let value = args.get(k + 1).map(String::as_str).unwrap_or("");
+            match args[k].as_str() {
+                "--svg" => o.svg = value.to_string(),
+                "--view" => {
+                    let v: Vec<f64> = value.split(',').filter_map(|c| c.parse().ok()).collect();
+                    if let [x, y, z] = v[..] {
+                        o.view = [x, y, z];
+                    }
+                }
+                "--mag" => o.mag = value.parse().unwrap_or(mag),
+                a => {
+                    o.dp = a.parse().unwrap_or(dp);
+                    k += 1;
+                    continue;
+                }
+            }
+            k += 2;
+        }
+        o
+    }
+}
+
+/// Writes the final deformed shape as an SVG picture (feature `plot`).
+#[cfg(feature = "plot")]
+fn picture(sim: &Simulation, opts: &Options, title: &str) -> Result<()> {
+    use shellsph::io::{ShapeView, write_deformed_svg};
+    let xyz = |v: &[Vector3<f64>]| v.iter().map(|x| [x.x, x.y, x.z]).collect::<Vec<_>>();
+    let view = ShapeView::new(opts.view)
+        .magnification(opts.mag)
+        .title(title);
+    write_deformed_svg(
+        &opts.svg,
+        &xyz(&sim.reference().position),
+        &xyz(sim.positions()),
+        &view,
+    )?;
+    println!("wrote {}", opts.svg);
+    Ok(())
+}
+
+/// Without the `plot` feature there is no picture.
+#[cfg(not(feature = "plot"))]
+fn picture(_: &Simulation, opts: &Options, _: &str) -> Result<()> {
+    println!(
+        "the picture of the deformed shape ({}) needs `--features plot`",
+        opts.svg
     );
     Ok(())
 }
