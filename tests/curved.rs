@@ -67,7 +67,7 @@ fn macneal_harder_in_plane_shear_is_too_flexible_with_first_order_cspm() {
     assert!(m.rel_error() > 0.2, "{:+.2} %", 100.0 * m.rel_error());
 }
 
-/// Sze 3.7 at 2,046 particles (32 arc intervals), the whole 13-level load path.
+/// Sze 3.7 at 4,557 particles (48 arc intervals) along a 5-level load path.
 #[test]
 fn sze_3_7_within_5_percent() {
     check(

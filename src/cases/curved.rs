@@ -302,16 +302,16 @@ pub fn macneal_harder_straight(opts: &CaseOptions) -> Result<Vec<Measurement>> {
 /// free, crown line `θ = 0` a symmetry plane, straight edge `θ = 90°` a symmetry plane
 /// (`u_z = 0`, rotation about `x` fixed); downward force `P/2` (Pmax = 2000) at the crown
 /// of the free end. `−W` at `P/Pmax = 0.25, 0.5, 1` against ABAQUS S4R (Sze et al. 2004).
-/// Refinement 1: 32 arc × 61 axial intervals (2,046 particles); load path of 13 levels.
-/// The response at `P/Pmax = 0.25` sits on the steep part of the load–deflection curve
-/// and converges at second order from above (+13.7 % at 16 arc intervals, +7.0 % at 24).
+/// Refinement 1: 48 arc × 92 axial intervals (4,557 particles); load path of 5 levels
+/// (13 levels give the same answers to 4 digits at 32 arc intervals). The response at
+/// `P/Pmax = 0.25` sits on the steep part of the load–deflection curve and converges
+/// from above at about first order: +13.7 % at 16 arc intervals, +6.0 % at 32, +4.0 % at
+/// 48, +2.6 % at 80 (0.5 and 1.0: +2.9 / +3.0 % at 32, +1.8 / +1.9 % at 48).
 pub fn sze_pinched_semicylinder(opts: &CaseOptions) -> Result<Vec<Measurement>> {
     let (r, l) = (1.016, 3.048);
-    let n_arc = intervals(32, opts);
+    let n_arc = intervals(48, opts);
     let n_ax = ((l / (r * FRAC_PI_2 / n_arc as f64)).round() as usize).max(1);
-    let levels = [
-        0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0,
-    ];
+    let levels = [0.1, 0.25, 0.5, 0.75, 1.0];
     let reference = [(0.25, 0.48537), (0.5, 1.32653), (1.0, 1.71505)];
     let start = std::time::Instant::now();
     let cloud = cylindrical_panel(r, l, 0.0, FRAC_PI_2, n_ax, n_arc)?;
