@@ -32,7 +32,9 @@
 use nalgebra::{Matrix3, Matrix3x2, Vector2, Vector3};
 
 use crate::kinematics::ReferenceGeometry;
-use crate::material::{Integration, Resultants, SaintVenantKirchhoff};
+use crate::material::{
+    Integration, Kinematics, Resultants, SaintVenantKirchhoff, resultants_linear,
+};
 use crate::parallel::{Parallelism, for_each2};
 
 /// Which discretisation of the divergence the internal forces use.
@@ -93,35 +95,77 @@ impl Default for GeneralisedStress {
 
 /// Resultants `N̂`, `M̂` and energy `Ψ` (per unit reference area, current global basis ×
 /// local reference axes) of particle `i` at positions `x` and directors `d`: the
-/// quantities pass 1 integrates, for output (not stored by the step).
+/// quantities pass 1 integrates, for output (not stored by the step), with the strain
+/// measure `kin` (for [`Kinematics::Linear`] `integ` is not used: the closed form
+/// [`resultants_linear`] is exact).
+#[allow(clippy::too_many_arguments)]
 pub fn particle_resultants(
     geo: &ReferenceGeometry,
     mat: &SaintVenantKirchhoff,
     integ: &Integration,
+    kin: Kinematics,
     x: &[Vector3<f64>],
     d: &[Vector3<f64>],
     i: usize,
 ) -> Resultants {
     let (fm, fb) = geo.deformation_gradient(i, x, d);
-    integ.resultants(mat, &fm, &fb, geo.thickness[i])
+    match kin {
+        Kinematics::Finite => integ.resultants(mat, &fm, &fb, geo.thickness[i]),
+        Kinematics::Linear => {
+            resultants_linear(mat, &reference_frame(geo, i), &fm, &fb, geo.thickness[i])
+        }
+    }
+}
+
+/// Columns `[e1, e2, n0]` of the reference frame `Q0` of particle `i`.
+#[inline(always)]
+fn reference_frame(geo: &ReferenceGeometry, i: usize) -> [[f64; 3]; 3] {
+    let (a, b, c) = (&geo.e1[i], &geo.e2[i], &geo.normal[i]);
+    [[a.x, a.y, a.z], [b.x, b.y, b.z], [c.x, c.y, c.z]]
 }
 
 /// Pass 1: deformation gradient → resultants → generalised stresses, per particle, into
-/// `conj` (gathered by pass 2) and `out` (own-slot data).
+/// `conj` (gathered by pass 2) and `out` (own-slot data), with the strain measure `kin`
+/// (for [`Kinematics::Linear`] `integ` is not used). The choice is dispatched once per
+/// pass, not per particle.
 #[allow(clippy::too_many_arguments)]
 pub fn stress_pass(
     geo: &ReferenceGeometry,
     mat: &SaintVenantKirchhoff,
     integ: &Integration,
+    kin: Kinematics,
     x: &[Vector3<f64>],
     d: &[Vector3<f64>],
     conj: &mut [Conjugates],
     out: &mut [GeneralisedStress],
     par: Parallelism,
 ) {
+    match kin {
+        Kinematics::Finite => stress_pass_with(geo, x, d, conj, out, par, |i, fm, fb| {
+            integ.resultants(mat, fm, fb, geo.thickness[i])
+        }),
+        Kinematics::Linear => stress_pass_with(geo, x, d, conj, out, par, |i, fm, fb| {
+            resultants_linear(mat, &reference_frame(geo, i), fm, fb, geo.thickness[i])
+        }),
+    }
+}
+
+/// [`stress_pass`] with the resultants of particle `i` given by `law(i, F̂_m, F̂_b)`.
+#[inline(always)]
+fn stress_pass_with<L>(
+    geo: &ReferenceGeometry,
+    x: &[Vector3<f64>],
+    d: &[Vector3<f64>],
+    conj: &mut [Conjugates],
+    out: &mut [GeneralisedStress],
+    par: Parallelism,
+    law: L,
+) where
+    L: Fn(usize, &Matrix3<f64>, &Matrix3<f64>) -> Resultants + Sync + Send,
+{
     for_each2(par, conj, out, |i, c, o| {
         let (fm, fb) = geo.deformation_gradient(i, x, d);
-        let r = integ.resultants(mat, &fm, &fb, geo.thickness[i]);
+        let r = law(i, &fm, &fb);
         let h = &geo.metric[i];
         let v = geo.area[i];
         // Ñ = N̂ Hᵀ: column c = Σ_k N̂[:, k] H[c, k]; M̃₁₂ = first two columns of M̂ Hᵀ

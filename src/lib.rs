@@ -42,7 +42,7 @@ pub mod prelude {
     pub use crate::geometry::{ParticleCloud, ParticleSet};
     pub use crate::kernel::KernelKind;
     pub use crate::loads::{Load, TimeFunction};
-    pub use crate::material::SaintVenantKirchhoff;
+    pub use crate::material::{Kinematics, SaintVenantKirchhoff};
     pub use crate::parallel::Parallelism;
     pub use crate::pressure::FollowerPressure;
     pub use crate::simulation::{Simulation, SolverParams};

@@ -203,6 +203,24 @@ impl Integration {
     }
 }
 
+/// Which strain measure the constitutive law is evaluated with.
+///
+/// Selected by [`crate::simulation::SolverParams::kinematics`]; default
+/// [`Kinematics::Finite`].
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash)]
+pub enum Kinematics {
+    /// Green–Lagrange strain `E = (F̂ᵀF̂ - I)/2`, `P = F̂ S` (Saint Venant–Kirchhoff:
+    /// large rotations and displacements, small strains), integrated as selected by
+    /// [`Integration`].
+    #[default]
+    Finite,
+    /// Small-deformation strain `ε = sym(Q0ᵀ F̂) - I` with the reference frame
+    /// `Q0 = [e1 e2 n0]`, `P = Q0 S` (no quadratic term): agrees with
+    /// [`Kinematics::Finite`] to first order in the displacement gradient, not invariant
+    /// under finite rotations. Resultants in closed form, [`resultants_linear`].
+    Linear,
+}
+
 /// Columns of a 3 × 3 matrix (nalgebra stores column-major).
 type Cols = [[f64; 3]; 3];
 
@@ -314,6 +332,71 @@ pub fn resultants_exact(
     let energy = 0.5 * m0 * dot(&e0, &s0)
         + m2 * (0.5 * dot(&e1, &s1) + dot(&e0, &s2))
         + 0.5 * m4 * dot(&e2, &s2);
+    Resultants { n, m, energy }
+}
+
+/// `Q S` for symmetric `S` with zero `33` entry, given as `[S11, S22, S12, S13, S23]`.
+#[inline(always)]
+fn times_stress1(q: &Cols, s: &[f64; 5]) -> Matrix3<f64> {
+    let mut c = [[0.0f64; 3]; 3];
+    for r in 0..3 {
+        c[0][r] = q[0][r] * s[0] + q[1][r] * s[2] + q[2][r] * s[3];
+        c[1][r] = q[0][r] * s[2] + q[1][r] * s[1] + q[2][r] * s[4];
+        c[2][r] = q[0][r] * s[3] + q[1][r] * s[4];
+    }
+    Matrix3::from_data(nalgebra::ArrayStorage(c))
+}
+
+/// Shell resultants with small-deformation (linear) kinematics, in closed form.
+///
+/// `q0 = [e1, e2, n0]` are the columns of the particle's reference frame `Q0` (global
+/// components). With `F̂(z) = F̂_m + z F̂_b` the engineering strain is
+/// `ε(z) = sym(Q0ᵀF̂(z)) - I = ε0 + z ε1`, `ε0 = sym(Q0ᵀF̂_m) - I`, `ε1 = sym(Q0ᵀF̂_b)`;
+/// `S(z) = C:ε(z) = S0 + z S1` with the plane-stress and transverse-shear law of
+/// [`SaintVenantKirchhoff::second_piola`], stored energy `ψ = ½ ε:S` and
+/// `P = ∂ψ/∂F̂ = Q0 S`. Integrated exactly over `z ∈ [-t/2, t/2]`:
+///
+/// * `N = t Q0 S0` \[N/m\],
+/// * `M = t³/12 Q0 S1` \[N\],
+/// * `Ψ = t/2 ε0:S0 + t³/24 ε1:S1` \[J/m²\],
+///
+/// so that `N = ∂Ψ/∂F̂_m`, `M = ∂Ψ/∂F̂_b`, as for [`resultants_exact`], to which this is
+/// equal to first order in `F̂_m - Q0` and `F̂_b`.
+#[inline]
+pub fn resultants_linear(
+    mat: &SaintVenantKirchhoff,
+    q0: &[[f64; 3]; 3],
+    fm: &Matrix3<f64>,
+    fb: &Matrix3<f64>,
+    t: f64,
+) -> Resultants {
+    let mu = mat.mu();
+    let lam = mat.lambda_plane_stress();
+    let ks = 2.0 * mat.shear_factor * mu;
+    let (f, g) = (&fm.data.0, &fb.data.0);
+    let mut e0 = sym_product(q0, f);
+    e0[0] -= 1.0;
+    e0[1] -= 1.0;
+    let e1 = sym_product(q0, g);
+    let law = |e: &[f64; 5], a: f64| {
+        let tr = lam * (e[0] + e[1]);
+        [
+            a * (tr + 2.0 * mu * e[0]),
+            a * (tr + 2.0 * mu * e[1]),
+            a * (2.0 * mu * e[2]),
+            a * (ks * e[3]),
+            a * (ks * e[4]),
+        ]
+    };
+    let dot = |e: &[f64; 5], s: &[f64; 5]| {
+        e[0] * s[0] + e[1] * s[1] + 2.0 * (e[2] * s[2] + e[3] * s[3] + e[4] * s[4])
+    };
+    // t S0 and t³/12 S1
+    let sa = law(&e0, t);
+    let sb = law(&e1, t * t * t / 12.0);
+    let n = times_stress1(q0, &sa);
+    let m = times_stress1(q0, &sb);
+    let energy = 0.5 * (dot(&e0, &sa) + dot(&e1, &sb));
     Resultants { n, m, energy }
 }
 
@@ -485,6 +568,97 @@ mod tests {
                 assert_relative_eq!(fd, r.m[(row, c)], max_relative = 1e-6, epsilon = 1e-3);
             }
         }
+    }
+
+    /// A general reference frame `Q0` (columns `e1, e2, n0`) and its matrix.
+    fn frame() -> ([[f64; 3]; 3], Matrix3<f64>) {
+        let r = nalgebra::Rotation3::from_scaled_axis(nalgebra::Vector3::new(0.4, -0.9, 0.6));
+        let q = *r.matrix();
+        let cols = [
+            [q[(0, 0)], q[(1, 0)], q[(2, 0)]],
+            [q[(0, 1)], q[(1, 1)], q[(2, 1)]],
+            [q[(0, 2)], q[(1, 2)], q[(2, 2)]],
+        ];
+        (cols, q)
+    }
+
+    /// The linear resultants are the derivatives of the linear energy:
+    /// `N = ∂Ψ/∂F_m`, `M = ∂Ψ/∂F_b` (finite differences; `P = Q0 S = ∂ψ/∂F`).
+    #[test]
+    fn linear_resultants_are_energy_derivatives() {
+        let m = mat();
+        let (q, _) = frame();
+        let fm = Matrix3::new(1.1, 0.2, -0.05, -0.1, 0.93, 0.07, 0.15, -0.08, 1.02);
+        let fb = Matrix3::new(0.9, -0.4, 0.3, 0.25, 1.3, -0.6, -0.7, 0.45, 0.2);
+        let t = 0.3;
+        let r = resultants_linear(&m, &q, &fm, &fb, t);
+        let h = 1e-6;
+        for row in 0..3 {
+            for c in 0..3 {
+                let (mut a, mut b) = (fm, fm);
+                a[(row, c)] += h;
+                b[(row, c)] -= h;
+                let fd = (resultants_linear(&m, &q, &a, &fb, t).energy
+                    - resultants_linear(&m, &q, &b, &fb, t).energy)
+                    / (2.0 * h);
+                assert_relative_eq!(fd, r.n[(row, c)], max_relative = 1e-6, epsilon = 1e-3);
+                let (mut a, mut b) = (fb, fb);
+                a[(row, c)] += h;
+                b[(row, c)] -= h;
+                let fd = (resultants_linear(&m, &q, &fm, &a, t).energy
+                    - resultants_linear(&m, &q, &fm, &b, t).energy)
+                    / (2.0 * h);
+                assert_relative_eq!(fd, r.m[(row, c)], max_relative = 1e-6, epsilon = 1e-3);
+            }
+        }
+    }
+
+    /// Linear and finite resultants agree to first order about the reference state
+    /// (`F̂_m = Q0`, `F̂_b = 0`): their difference shrinks as the square of the
+    /// perturbation, and both vanish in the reference state.
+    #[test]
+    fn linear_matches_finite_to_first_order() {
+        let m = mat();
+        let (q, qm) = frame();
+        let a = Matrix3::new(0.3, -0.7, 0.2, 0.5, 0.1, -0.4, -0.6, 0.8, 0.9);
+        let b = Matrix3::new(-0.2, 0.6, 0.1, 0.4, -0.5, 0.3, 0.7, -0.1, 0.2);
+        let t = 0.1;
+        let z = resultants_linear(&m, &q, &qm, &Matrix3::zeros(), t);
+        assert!(z.n.norm() < 1e-9 && z.m.norm() < 1e-12);
+        assert!(z.energy.abs() < 1e-20);
+        let mut rel = Vec::new();
+        for delta in [1e-3, 1e-4] {
+            let fm = qm + a * delta;
+            let fb = b * delta;
+            let lin = resultants_linear(&m, &q, &fm, &fb, t);
+            let fin = resultants_exact(&m, &fm, &fb, t);
+            let dn = (lin.n - fin.n).norm() / fin.n.norm();
+            let dm = (lin.m - fin.m).norm() / fin.m.norm();
+            assert!(
+                dn < 10.0 * delta && dm < 10.0 * delta,
+                "{dn:e} {dm:e} at {delta:e}"
+            );
+            assert_relative_eq!(lin.energy, fin.energy, max_relative = 10.0 * delta);
+            rel.push((dn, dm));
+        }
+        // first-order agreement: the relative difference is O(δ), i.e. falls tenfold
+        let (r0, r1) = (rel[0], rel[1]);
+        assert!(r0.0 / r1.0 > 8.0 && r0.0 / r1.0 < 12.0, "{r0:?} {r1:?}");
+        assert!(r0.1 / r1.1 > 8.0 && r0.1 / r1.1 < 12.0, "{r0:?} {r1:?}");
+    }
+
+    /// Linear kinematics is not rotation invariant: a finite rigid rotation of the
+    /// reference frame is stress free only for the finite law.
+    #[test]
+    fn linear_kinematics_is_not_rotation_invariant() {
+        let m = mat();
+        let (q, qm) = frame();
+        let r = nalgebra::Rotation3::from_scaled_axis(nalgebra::Vector3::new(0.0, 0.5, 0.0));
+        let fm = r.matrix() * qm;
+        let fin = resultants_exact(&m, &fm, &Matrix3::zeros(), 0.1);
+        let lin = resultants_linear(&m, &q, &fm, &Matrix3::zeros(), 0.1);
+        assert!(fin.n.norm() < 1e-9);
+        assert!(lin.n.norm() > 1e-3 * m.youngs_modulus * 0.1);
     }
 
     #[test]

@@ -48,7 +48,7 @@ use crate::forces::ForceForm;
 use crate::geometry::{self, ParticleCloud, ParticleSet};
 use crate::kernel::KernelKind;
 use crate::loads::{Load, TimeFunction};
-use crate::material::SaintVenantKirchhoff;
+use crate::material::{Kinematics, SaintVenantKirchhoff};
 use crate::pressure::FollowerPressure;
 use crate::quasistatic::{LoadPathPoint, QuasiStaticParams, Relaxation, solve};
 use crate::simulation::{Simulation, SolverParams};
@@ -244,6 +244,9 @@ pub struct SolverSpec {
     pub h_over_dp: Option<f64>,
     /// Through-thickness integration: 0 = exact closed form (the default), 1–5 Gauss points.
     pub gauss_points: Option<usize>,
+    /// Strain measure: `"finite"` (default, Green–Lagrange) or `"linear"`
+    /// (small-deformation strain, closed-form resultants; needs `gauss_points = 0`).
+    pub kinematics: Option<String>,
     /// `"symmetric"` (default) or `"collocation"`.
     pub force_form: Option<String>,
     /// Kernel-gradient correction: `"quadratic"` (default) or `"cspm"`.
@@ -970,6 +973,13 @@ impl Scene {
                 "symmetric" => ForceForm::Symmetric,
                 "collocation" => ForceForm::Collocation,
                 _ => return Err(word("force_form (symmetric | collocation)")),
+            };
+        }
+        if let Some(k) = &s.kinematics {
+            p.kinematics = match k.as_str() {
+                "finite" => Kinematics::Finite,
+                "linear" => Kinematics::Linear,
+                _ => return Err(word("kinematics (finite | linear)")),
             };
         }
         if let Some(g) = &s.gradient {

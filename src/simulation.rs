@@ -15,7 +15,7 @@ use crate::integrator::critical_time_step;
 use crate::kernel::KernelKind;
 use crate::kinematics::ReferenceGeometry;
 use crate::loads::NodalLoad;
-use crate::material::{Integration, Resultants, SaintVenantKirchhoff};
+use crate::material::{Integration, Kinematics, Resultants, SaintVenantKirchhoff};
 use crate::parallel::{Parallelism, for_each, for_each2};
 
 /// Numerical parameters of the solver, each with a documented, measured default
@@ -31,6 +31,13 @@ pub struct SolverParams {
     /// `1..=5` = that many Gauss–Legendre points. Default 0 (exact: as accurate as 3 points
     /// and measured as cheap as 2, docs/performance.md).
     pub gauss_points: usize,
+    /// Strain measure of the constitutive law. Default [`Kinematics::Finite`]
+    /// (Green–Lagrange, `P = F̂ S`). [`Kinematics::Linear`] uses the small-deformation
+    /// strain `ε = sym(Q0ᵀF̂) - I`, `P = Q0 S` with the closed-form resultants of
+    /// [`crate::material::resultants_linear`]: `N̂ = t Q0 S0` \[N/m\],
+    /// `M̂ = t³/12 Q0 S1` \[N\]; valid only for small displacements and rotations, and
+    /// requires `gauss_points = 0` (the closed form is exact). Cost: docs/performance.md.
+    pub kinematics: Kinematics,
     /// Discretisation of the divergence. Default [`ForceForm::Symmetric`].
     pub force_form: ForceForm,
     /// Rotary-inertia scale `α` \[-\] (≥ 1): rotary inertia is `α ρ t³/12`. Default 1
@@ -63,6 +70,7 @@ impl SolverParams {
             kernel: KernelKind::WendlandC2,
             h_over_dp: 1.3,
             gauss_points: 0,
+            kinematics: Kinematics::Finite,
             force_form: ForceForm::Symmetric,
             rotary_inertia_scaling: 1.0,
             time_step_safety: 0.5,
@@ -90,6 +98,13 @@ impl SolverParams {
                 "gauss_points",
                 self.gauss_points as f64,
                 "must be 0 (exact) or 1..=5",
+            );
+        }
+        if self.kinematics == Kinematics::Linear && self.gauss_points != 0 {
+            return bad(
+                "gauss_points",
+                self.gauss_points as f64,
+                "must be 0 with linear kinematics (the closed form is exact)",
             );
         }
         if !(self.rotary_inertia_scaling.is_finite() && self.rotary_inertia_scaling >= 1.0) {
@@ -344,7 +359,15 @@ impl Simulation {
         let s = &self.state;
         (0..self.len())
             .map(|i| {
-                particle_resultants(&self.geo, &self.material, &self.integration, &s.x, &s.d, i)
+                particle_resultants(
+                    &self.geo,
+                    &self.material,
+                    &self.integration,
+                    self.params.kinematics,
+                    &s.x,
+                    &s.d,
+                    i,
+                )
             })
             .collect()
     }
@@ -406,6 +429,7 @@ impl Simulation {
             &self.geo,
             &self.material,
             &self.integration,
+            self.params.kinematics,
             &s.x,
             &s.d,
             &mut self.work.conj,
@@ -466,6 +490,7 @@ impl Simulation {
             &self.geo,
             &self.material,
             &self.integration,
+            self.params.kinematics,
             &s.x,
             &s.d,
             &mut self.work.conj,

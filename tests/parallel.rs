@@ -7,12 +7,13 @@ use shellsph::prelude::*;
 
 /// A clamped, pressure-loaded and tip-loaded plate with hourglass control and artificial
 /// viscosity, large enough (> several rayon chunks) that the parallel loops really split.
-fn loaded_plate(par: Parallelism) -> Simulation {
+fn loaded_plate(par: Parallelism, kinematics: Kinematics) -> Simulation {
     let cloud = shellsph::geometry::rectangle(1.0, 0.5, 60, 30).expect("geometry");
     let clamped = cloud.indices("edge_x0").expect("set").to_vec();
     let tip = cloud.indices("edge_x1").expect("set")[5];
     let params = SolverParams {
         parallelism: par,
+        kinematics,
         damping: 2.0,
         ..SolverParams::new()
     };
@@ -40,8 +41,18 @@ fn loaded_plate(par: Parallelism) -> Simulation {
 
 #[test]
 fn serial_and_rayon_runs_are_bit_identical() {
-    let mut serial = loaded_plate(Parallelism::Serial);
-    let mut rayon = loaded_plate(Parallelism::Rayon);
+    bit_identical(Kinematics::Finite);
+}
+
+/// The same with small-deformation kinematics (the other stress-pass law).
+#[test]
+fn serial_and_rayon_linear_runs_are_bit_identical() {
+    bit_identical(Kinematics::Linear);
+}
+
+fn bit_identical(kinematics: Kinematics) {
+    let mut serial = loaded_plate(Parallelism::Serial, kinematics);
+    let mut rayon = loaded_plate(Parallelism::Rayon, kinematics);
     assert!(serial.len() > 1000);
     let steps = 400;
     serial.run_steps(steps).expect("serial run");
