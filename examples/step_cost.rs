@@ -1,7 +1,7 @@
 //! Cost of the explicit step against size: the stand-alone program behind the speed and
 //! memory tables of docs/performance.md.
 //!
-//! `cargo run --release --features rayon --example step_cost -- SIDE STEPS [serial|rayon] [GAUSS]`
+//! `cargo run --release --features rayon --example step_cost -- SIDE STEPS [serial|rayon] [GAUSS] [finite|linear]`
 //!
 //! Builds the benchmark plate of `benches/step.rs` (`(SIDE+1)²` particles, edge `x = 0`
 //! clamped, dead pressure, default solver; `GAUSS` overrides `gauss_points`, 0 = exact
@@ -90,6 +90,9 @@ fn main() -> Result<()> {
     };
     if let Some(g) = args.get(4).and_then(|s| s.parse().ok()) {
         params.gauss_points = g;
+    }
+    if args.get(5).map(String::as_str) == Some("linear") {
+        params.kinematics = shellsph::material::Kinematics::Linear;
     }
     let base = vm_hwm_bytes().unwrap_or(0.0);
     let t0 = Instant::now();
