@@ -5,7 +5,7 @@
 //!
 //! Builds the benchmark plate of `benches/step.rs` (`(SIDE+1)²` particles, edge `x = 0`
 //! clamped, dead pressure, default solver; `GAUSS` overrides `gauss_points`, 0 = exact
-//! closed form), times the set-up, `STEPS` steps and the parts of one step (stress pass,
+//! closed form; `linear` selects `Kinematics::Linear`), times the set-up, `STEPS` steps and the parts of one step (stress pass,
 //! force pass, integrator: best wall time and mean CPU time of the main thread, which
 //! for a serial run is the cost free of other processes' load), and prints the peak resident set (VmHWM) per
 //! particle. Run one size per process so that VmHWM belongs to that size.
