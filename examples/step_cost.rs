@@ -1,11 +1,11 @@
 //! Cost of the explicit step against size: the stand-alone program behind the speed and
 //! memory tables of docs/performance.md.
 //!
-//! `cargo run --release --features rayon --example step_cost -- SIDE STEPS [serial|rayon] [GAUSS]`
+//! `cargo run --release --features rayon --example step_cost -- SIDE STEPS [serial|rayon] [GAUSS] [finite|linear]`
 //!
 //! Builds the benchmark plate of `benches/step.rs` (`(SIDE+1)²` particles, edge `x = 0`
 //! clamped, dead pressure, default solver; `GAUSS` overrides `gauss_points`, 0 = exact
-//! closed form), times the set-up, `STEPS` steps and the parts of one step (stress pass,
+//! closed form; `linear` selects `Kinematics::Linear`), times the set-up, `STEPS` steps and the parts of one step (stress pass,
 //! force pass, integrator: best wall time and mean CPU time of the main thread, which
 //! for a serial run is the cost free of other processes' load), and prints the peak resident set (VmHWM) per
 //! particle. Run one size per process so that VmHWM belongs to that size.
@@ -90,6 +90,9 @@ fn main() -> Result<()> {
     };
     if let Some(g) = args.get(4).and_then(|s| s.parse().ok()) {
         params.gauss_points = g;
+    }
+    if args.get(5).map(String::as_str) == Some("linear") {
+        params.kinematics = shellsph::material::Kinematics::Linear;
     }
     let base = vm_hwm_bytes().unwrap_or(0.0);
     let t0 = Instant::now();
