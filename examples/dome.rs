@@ -23,6 +23,9 @@ use shellsph::constraints::Dofs;
 use shellsph::geometry::sphere::spherical_sector_uniform;
 use shellsph::io::{PointField, PvdWriter};
 use shellsph::prelude::*;
+
+mod common;
+use common::{Options, picture};
 use shellsph::quasistatic::{QuasiStaticParams, solve};
 
 fn main() -> Result<()> {
@@ -123,74 +126,5 @@ fn main() -> Result<()> {
         &opts,
         "pinched hemisphere with an 18\u{b0} hole, quarter model, F = 2",
     )?;
-    Ok(())
-}
-
-/// Command line: `[dp] [--svg FILE] [--view X,Y,Z] [--mag M]`.
-struct Options {
-    dp: f64,
-    svg: String,
-    view: [f64; 3],
-    mag: f64,
-}
-
-impl Options {
-    fn parse(dp: f64, svg: &str, view: [f64; 3], mag: f64) -> Self {
-        let mut o = Self {
-            dp,
-            svg: svg.to_string(),
-            view,
-            mag,
-        };
-        let args: Vec<String> = std::env::args().skip(1).collect();
-        let mut k = 0;
-        while k < args.len() {
-            let value = args.get(k + 1).map(String::as_str).unwrap_or("");
-            match args[k].as_str() {
-                "--svg" => o.svg = value.to_string(),
-                "--view" => {
-                    let v: Vec<f64> = value.split(',').filter_map(|c| c.parse().ok()).collect();
-                    if let [x, y, z] = v[..] {
-                        o.view = [x, y, z];
-                    }
-                }
-                "--mag" => o.mag = value.parse().unwrap_or(mag),
-                a => {
-                    o.dp = a.parse().unwrap_or(dp);
-                    k += 1;
-                    continue;
-                }
-            }
-            k += 2;
-        }
-        o
-    }
-}
-
-/// Writes the final deformed shape as an SVG picture (feature `plot`).
-#[cfg(feature = "plot")]
-fn picture(sim: &Simulation, opts: &Options, title: &str) -> Result<()> {
-    use shellsph::io::{ShapeView, write_deformed_svg};
-    let xyz = |v: &[Vector3<f64>]| v.iter().map(|x| [x.x, x.y, x.z]).collect::<Vec<_>>();
-    let view = ShapeView::new(opts.view)
-        .magnification(opts.mag)
-        .title(title);
-    write_deformed_svg(
-        &opts.svg,
-        &xyz(&sim.reference().position),
-        &xyz(sim.positions()),
-        &view,
-    )?;
-    println!("wrote {}", opts.svg);
-    Ok(())
-}
-
-/// Without the `plot` feature there is no picture.
-#[cfg(not(feature = "plot"))]
-fn picture(_: &Simulation, opts: &Options, _: &str) -> Result<()> {
-    println!(
-        "the picture of the deformed shape ({}) needs `--features plot`",
-        opts.svg
-    );
     Ok(())
 }
