@@ -44,6 +44,19 @@ fn geometry(
     .expect("valid particle set")
 }
 
+/// `(∇f)_i = Σ_j V0_j (f_j − f_i) g_ij` with the stored weights, along `i`'s tangent axes.
+fn corrected_gradient(
+    geo: &ReferenceGeometry,
+    f: &impl Fn(&Vector3<f64>) -> f64,
+    i: usize,
+) -> Vector2<f64> {
+    let nb = &geo.neighbours;
+    nb.range(i).fold(Vector2::zeros(), |g, p| {
+        let j = nb.index[p] as usize;
+        g + (f(&geo.position[j]) - f(&geo.position[i])) * Vector2::new(nb.grad[p][0], nb.grad[p][1])
+    })
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(48))]
 
@@ -95,13 +108,8 @@ proptest! {
         let geo = geometry(&cloud, hdp, kernel, gradient);
         let a = Vector3::from(a);
         let f = |x: &Vector3<f64>| a.dot(x) + c;
-        let nb = &geo.neighbours;
         for i in 0..geo.len() {
-            let mut g = Vector2::zeros();
-            for p in nb.range(i) {
-                let j = nb.index[p] as usize;
-                g += (f(&geo.position[j]) - f(&geo.position[i])) * Vector2::new(nb.grad[p][0], nb.grad[p][1]);
-            }
+            let g = corrected_gradient(&geo, &f, i);
             let exact = Vector2::new(a.dot(&geo.e1[i]), a.dot(&geo.e2[i]));
             prop_assert!((g - exact).norm() <= 1e-9 * (1.0 + a.norm()), "particle {}: {} vs {}", i, g, exact);
         }
@@ -123,13 +131,8 @@ proptest! {
         cloud.jitter(jitter, seed);
         let geo = geometry(&cloud, hdp, kernel, GradientCorrection::Quadratic);
         let f = |x: &Vector3<f64>| a[0] * x.x + a[1] * x.y + q[0] * x.x * x.x + q[1] * x.x * x.y + q[2] * x.y * x.y;
-        let nb = &geo.neighbours;
         for i in 0..geo.len() {
-            let mut g = Vector2::zeros();
-            for p in nb.range(i) {
-                let j = nb.index[p] as usize;
-                g += (f(&geo.position[j]) - f(&geo.position[i])) * Vector2::new(nb.grad[p][0], nb.grad[p][1]);
-            }
+            let g = corrected_gradient(&geo, &f, i);
             let x = geo.position[i];
             let grad = Vector3::new(a[0] + 2.0 * q[0] * x.x + q[1] * x.y, a[1] + q[1] * x.x + 2.0 * q[2] * x.y, 0.0);
             let exact = Vector2::new(grad.dot(&geo.e1[i]), grad.dot(&geo.e2[i]));
