@@ -427,8 +427,8 @@ impl Simulation {
     }
 
     /// Evaluate all generalised forces at the current state into the work arrays.
-    pub(crate) fn evaluate_forces(&mut self) {
-        let par = self.params.parallelism;
+    /// Pass 1 of [`crate::forces`] at the current state, into the work arrays.
+    fn run_stress_pass(&mut self) {
         let s = &self.state;
         stress_pass(
             &self.geo,
@@ -439,18 +439,29 @@ impl Simulation {
             &s.d,
             &mut self.work.conj,
             &mut self.work.stress,
-            par,
+            self.params.parallelism,
         );
+    }
+
+    /// Pass 2 of [`crate::forces`] from the stored conjugates, into the work arrays.
+    fn run_force_pass(&mut self) {
         force_pass(
             &self.geo,
             self.params.force_form,
             &self.work.conj,
             &self.work.stress,
-            &s.d,
+            &self.state.d,
             &mut self.work.force,
             &mut self.work.torque,
-            par,
+            self.params.parallelism,
         );
+    }
+
+    pub(crate) fn evaluate_forces(&mut self) {
+        self.run_stress_pass();
+        self.run_force_pass();
+        let par = self.params.parallelism;
+        let s = &self.state;
         for l in &self.loads {
             let f = match self.load_factor {
                 Some(f) => f,
@@ -490,18 +501,7 @@ impl Simulation {
     /// work arrays. For benchmarks; leaves the forces stale until the next evaluation.
     #[doc(hidden)]
     pub fn stress_pass_now(&mut self) {
-        let s = &self.state;
-        stress_pass(
-            &self.geo,
-            &self.material,
-            &self.integration,
-            self.params.kinematics,
-            &s.x,
-            &s.d,
-            &mut self.work.conj,
-            &mut self.work.stress,
-            self.params.parallelism,
-        );
+        self.run_stress_pass();
         self.work.ready = false;
     }
 
@@ -509,17 +509,7 @@ impl Simulation {
     /// stresses, into the work arrays. For benchmarks.
     #[doc(hidden)]
     pub fn force_pass_now(&mut self) {
-        let s = &self.state;
-        force_pass(
-            &self.geo,
-            self.params.force_form,
-            &self.work.conj,
-            &self.work.stress,
-            &s.d,
-            &mut self.work.force,
-            &mut self.work.torque,
-            self.params.parallelism,
-        );
+        self.run_force_pass();
         self.work.ready = false;
     }
 
