@@ -49,6 +49,24 @@ fn axial_symmetry(cloud: &ParticleCloud, set: &str) -> Result<Constraint> {
     ))
 }
 
+/// The symmetry planes of a quarter-circle panel `θ ∈ [0, 90°]` about the x axis: the
+/// crown line `θ = 0` lies in the plane `y = 0` (shell normal `z`), the edge `θ = 90°` in
+/// `z = 0` (shell normal `y`).
+fn quarter_arc_symmetry(cloud: &ParticleCloud) -> Result<[Constraint; 2]> {
+    Ok([
+        Constraint::symmetry(
+            cloud.indices("edge_theta0")?.to_vec(),
+            Vector3::y(),
+            Vector3::z(),
+        ),
+        Constraint::symmetry(
+            cloud.indices("edge_theta1")?.to_vec(),
+            Vector3::z(),
+            Vector3::y(),
+        ),
+    ])
+}
+
 /// Solve a linear model at load factor `lambda` and return the probe value divided by it.
 fn linear_solve(
     sim: &mut Simulation,
@@ -144,6 +162,7 @@ pub fn pinched_cylinder(opts: &CaseOptions) -> Result<Vec<Measurement>> {
     let ((w, np, p), wall) = timed(|| {
         let cloud = cylindrical_panel(300.0, 300.0, 0.0, FRAC_PI_2, n_ax, n)?;
         let probe = cloud.indices("corner_x1_theta0")?[0];
+        let [crown, side] = quarter_arc_symmetry(&cloud)?;
         let b = SimulationBuilder::new()
             .params(opts.params.clone())
             .thickness(3.0)
@@ -153,16 +172,8 @@ pub fn pinched_cylinder(opts: &CaseOptions) -> Result<Vec<Measurement>> {
                 Vector3::x(),
             ))
             .constraint(axial_symmetry(&cloud, "edge_axial1")?)
-            .constraint(Constraint::symmetry(
-                cloud.indices("edge_theta0")?.to_vec(),
-                Vector3::y(),
-                Vector3::z(),
-            ))
-            .constraint(Constraint::symmetry(
-                cloud.indices("edge_theta1")?.to_vec(),
-                Vector3::z(),
-                Vector3::y(),
-            ))
+            .constraint(crown)
+            .constraint(side)
             .load(Load::PointForce {
                 particle: probe,
                 force: Vector3::new(0.0, 0.0, -0.25),
@@ -316,21 +327,14 @@ pub fn sze_pinched_semicylinder(opts: &CaseOptions) -> Result<Vec<Measurement>> 
     let start = std::time::Instant::now();
     let cloud = cylindrical_panel(r, l, 0.0, FRAC_PI_2, n_ax, n_arc)?;
     let probe = cloud.indices("corner_x1_theta0")?[0];
+    let [crown, side] = quarter_arc_symmetry(&cloud)?;
     let b = SimulationBuilder::new()
         .params(opts.params.clone())
         .thickness(0.03)
         .material(SaintVenantKirchhoff::new(2.0685e7, 0.3, 1.0)?)
         .constraint(Constraint::clamped(cloud.indices("edge_axial0")?.to_vec()))
-        .constraint(Constraint::symmetry(
-            cloud.indices("edge_theta0")?.to_vec(),
-            Vector3::y(),
-            Vector3::z(),
-        ))
-        .constraint(Constraint::symmetry(
-            cloud.indices("edge_theta1")?.to_vec(),
-            Vector3::z(),
-            Vector3::y(),
-        ))
+        .constraint(crown)
+        .constraint(side)
         .load(Load::PointForce {
             particle: probe,
             force: Vector3::new(0.0, 0.0, -1000.0),
