@@ -5,13 +5,13 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::Vector3;
-use shellsph::builder::SimulationBuilder;
-use shellsph::constraints::Constraint;
-use shellsph::effects::{ArtificialViscosity, HourglassControl, KelvinVoigtDamping};
-use shellsph::geometry::rectangle;
-use shellsph::loads::{Load, TimeFunction};
-use shellsph::material::SaintVenantKirchhoff;
-use shellsph::simulation::{Simulation, SolverParams};
+use shellsph::model::Constraint;
+use shellsph::model::rectangle;
+use shellsph::model::{ArtificialViscosity, HourglassControl, KelvinVoigtDamping};
+use shellsph::model::{Load, TimeFunction};
+use shellsph::shell::SaintVenantKirchhoff;
+use shellsph::solve::SimulationBuilder;
+use shellsph::solve::{Simulation, SolverParams};
 
 fn plate(extra: impl FnOnce(SimulationBuilder) -> SimulationBuilder, damping: f64) -> Simulation {
     let cloud = rectangle(1.0, 1.0, 100, 100).unwrap();

@@ -8,7 +8,7 @@ use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_m
 use shellsph::prelude::*;
 
 fn build(side: usize) -> Simulation {
-    let cloud = shellsph::geometry::rectangle(1.0, 1.0, side, side).expect("plate geometry");
+    let cloud = shellsph::model::rectangle(1.0, 1.0, side, side).expect("plate geometry");
     let clamped = cloud.indices("edge_x0").expect("edge set").to_vec();
     SimulationBuilder::new()
         .particles(cloud)

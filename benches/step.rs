@@ -22,7 +22,7 @@ fn plate(side: usize, par: Parallelism) -> Simulation {
 
 /// The plate of [`plate`] with the given solver parameters.
 fn plate_with(side: usize, params: SolverParams) -> Simulation {
-    let cloud = shellsph::geometry::rectangle(1.0, 1.0, side, side).expect("plate geometry");
+    let cloud = shellsph::model::rectangle(1.0, 1.0, side, side).expect("plate geometry");
     let clamped = cloud.indices("edge_x0").expect("edge set").to_vec();
     let mut sim = SimulationBuilder::new()
         .params(params)

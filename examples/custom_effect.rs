@@ -7,9 +7,9 @@
 //! `cargo run --release --example custom_effect`
 
 use nalgebra::Vector3;
-use shellsph::effects::{SetupContext, StepContext};
+use shellsph::model::{SetupContext, StepContext};
 use shellsph::prelude::*;
-use shellsph::quasistatic::{QuasiStaticParams, solve};
+use shellsph::solve::{QuasiStaticParams, solve};
 
 /// Winkler foundation under every particle.
 #[derive(Debug, Clone)]
@@ -65,7 +65,7 @@ impl Effect for WinklerFoundation {
 }
 
 fn centre_deflection(foundation: Option<f64>) -> Result<f64> {
-    let plate = shellsph::geometry::rectangle(1.0, 1.0, 20, 20)?;
+    let plate = shellsph::model::rectangle(1.0, 1.0, 20, 20)?;
     let centre = plate.indices("centre")?[0];
     let mut b = SimulationBuilder::new()
         .particles(plate.clone())

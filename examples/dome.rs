@@ -15,18 +15,18 @@
 //! direction `--view X,Y,Z`, displacement magnification `--mag M`; default: looking
 //! down the z axis, displacements × 40, which shows the equator pulled in at the inward
 //! load and pushed out at the outward one), see
-//! [`shellsph::io::svg`].
+//! [`shellsph::output`].
 
 use std::f64::consts::FRAC_PI_2;
 
-use shellsph::constraints::Dofs;
-use shellsph::geometry::sphere::spherical_sector_uniform;
-use shellsph::io::{PointField, PvdWriter};
+use shellsph::model::Dofs;
+use shellsph::model::spherical_sector_uniform;
+use shellsph::output::{PointField, PvdWriter};
 use shellsph::prelude::*;
 
 mod common;
 use common::{Options, picture};
-use shellsph::quasistatic::{QuasiStaticParams, solve};
+use shellsph::solve::{QuasiStaticParams, solve};
 
 fn main() -> Result<()> {
     let start = std::time::Instant::now();

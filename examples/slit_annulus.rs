@@ -1,7 +1,7 @@
 //! Slit annular plate (Sze et al. 2004, problem 3.3): an annulus Ri = 6, Ro = 10,
 //! t = 0.03, E = 21e6, ν = 0, cut along a radius; one face of the slit is clamped, the
 //! other carries a vertical line load up to 0.8 per unit length. The slit is a
-//! [`shellsph::cut::Cut`]: the particles sit on an annular sector `α ∈ [g, 2π − g]` with a
+//! [`shellsph::sph::Cut`]: the particles sit on an annular sector `α ∈ [g, 2π − g]` with a
 //! tiny gap `g`, and the pair filter removes every pair across the slit line `α = 0`.
 //! Prints the transverse deflections at the inner and outer rim of the loaded face along
 //! the load path (ABAQUS S4R reference at 0.8: W_A (Ri) 13.891, W_B (Ro) 17.528) and
@@ -12,18 +12,18 @@
 //! the end. A finer dp (e.g. 1.0) costs about twice as much. With `--features plot` the
 //! final shape is also drawn to `out/slit_annulus/slit_annulus_deformed.svg` (`--svg
 //! FILE`, view direction `--view X,Y,Z`, displacement magnification `--mag M`; default:
-//! an oblique view at true scale), see [`shellsph::io::svg`].
+//! an oblique view at true scale), see [`shellsph::output`].
 
 use std::f64::consts::TAU;
 
-use shellsph::cut::Cut;
-use shellsph::geometry::annulus::annulus_uniform;
-use shellsph::io::{PointField, PvdWriter};
+use shellsph::model::annulus_uniform;
+use shellsph::output::{PointField, PvdWriter};
 use shellsph::prelude::*;
+use shellsph::sph::Cut;
 
 mod common;
 use common::{Options, picture};
-use shellsph::quasistatic::{QuasiStaticParams, solve};
+use shellsph::solve::{QuasiStaticParams, solve};
 
 fn main() -> Result<()> {
     let start = std::time::Instant::now();

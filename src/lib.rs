@@ -2,49 +2,40 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
-// Layers, lowest first; each module imports only from those above it in this list.
-pub mod builder;
-pub mod cases;
-pub mod constraints;
-pub mod correction;
-pub mod cut;
-pub mod effects;
+// The layers, lowest first. A module imports only from its own layer and the layers
+// before it in this list (its tests may use anything); `tests/layers.rs` checks it.
+//
+//   error, parallel  the typed error and the serial/parallel loop helpers: usable by all
+//   sph              kernels, CSPM gradient correction, neighbour search, cuts
+//   shell            local frames, shell kinematics, the constitutive law, force passes
+//   model            particle geometry, loads, constraints, effects, follower pressure
+//   solve            simulation state, time integration, builder, quasi-static solver
+//   output           VTU/PVD, CSV, SVG pictures, probes
+//   scene            scene files (feature `serde`): schema, build, run, expectations
 pub mod error;
-pub mod forces;
-pub mod frame;
-pub mod geometry;
-pub mod integrator;
-pub mod io;
-pub mod kernel;
-pub mod kinematics;
-pub mod loads;
-pub mod material;
-pub mod neighbours;
-pub mod parallel;
-pub mod pressure;
-pub mod probes;
-pub mod quasistatic;
+pub mod model;
+pub mod output;
+pub(crate) mod parallel;
 #[cfg(feature = "serde")]
 pub mod scene;
-pub mod simulation;
+pub mod shell;
+pub mod solve;
+pub mod sph;
 
 pub use error::{Result, ShellError};
+pub use parallel::Parallelism;
 
 /// The names most programs need.
 pub mod prelude {
-    pub use crate::builder::SimulationBuilder;
-    pub use crate::constraints::{
-        Constraint, ConstraintFrame, Dofs, LinkedTranslation, PrescribedMotion,
-    };
-    pub use crate::effects::{ArtificialViscosity, Effect, HourglassControl, KelvinVoigtDamping};
     pub use crate::error::{Result, ShellError};
-    pub use crate::forces::ForceForm;
-    pub use crate::geometry::{ParticleCloud, ParticleSet};
-    pub use crate::kernel::KernelKind;
-    pub use crate::loads::{Load, TimeFunction};
-    pub use crate::material::{Kinematics, SaintVenantKirchhoff};
+    pub use crate::model::{
+        ArtificialViscosity, Constraint, ConstraintFrame, Dofs, Effect, FollowerPressure,
+        HourglassControl, KelvinVoigtDamping, LinkedTranslation, Load, ParticleCloud, ParticleSet,
+        PrescribedMotion, TimeFunction,
+    };
     pub use crate::parallel::Parallelism;
-    pub use crate::pressure::FollowerPressure;
-    pub use crate::simulation::{Simulation, SolverParams};
+    pub use crate::shell::{ForceForm, Kinematics, SaintVenantKirchhoff};
+    pub use crate::solve::{Simulation, SimulationBuilder, SolverParams};
+    pub use crate::sph::KernelKind;
     pub use nalgebra::Vector3;
 }

@@ -1,17 +1,17 @@
 //! Optional effects: energy behaviour, hourglass control, and "off costs nothing".
 
 use nalgebra::Vector3;
-use shellsph::builder::SimulationBuilder;
-use shellsph::constraints::Constraint;
-use shellsph::effects::{
+use shellsph::model::Constraint;
+use shellsph::model::rectangle;
+use shellsph::model::{
     ArtificialViscosity, Effect, HourglassControl, KelvinVoigtDamping, SetupContext, StepContext,
 };
-use shellsph::geometry::rectangle;
-use shellsph::kernel::KernelKind;
-use shellsph::material::SaintVenantKirchhoff;
-use shellsph::parallel::Parallelism;
-use shellsph::quasistatic::{QuasiStaticParams, solve};
-use shellsph::simulation::Simulation;
+use shellsph::shell::SaintVenantKirchhoff;
+use shellsph::solve::Parallelism;
+use shellsph::solve::Simulation;
+use shellsph::solve::SimulationBuilder;
+use shellsph::solve::{QuasiStaticParams, solve};
+use shellsph::sph::KernelKind;
 
 const N: usize = 16;
 
@@ -204,7 +204,7 @@ fn kelvin_voigt_is_exactly_dissipative_and_objective() {
 #[test]
 fn kelvin_voigt_leaves_static_answer_unchanged() {
     let solve_with = |kv: bool| {
-        let cloud = shellsph::geometry::rectangle_with_spacing(10.0, 1.0, 0.25).unwrap();
+        let cloud = shellsph::model::rectangle_with_spacing(10.0, 1.0, 0.25).unwrap();
         let root = cloud.indices("edge_x0").unwrap().to_vec();
         let tip = cloud.set("edge_x1").unwrap().clone();
         let mid = tip.indices[tip.len() / 2];
@@ -214,10 +214,10 @@ fn kelvin_voigt_leaves_static_answer_unchanged() {
             .material(SaintVenantKirchhoff::new(1.2e6, 0.0, 1.0).unwrap())
             .constraint(Constraint::clamped(root))
             .effect(HourglassControl::new(0.03).unwrap())
-            .load(shellsph::loads::Load::LineForce {
+            .load(shellsph::model::Load::LineForce {
                 set: tip,
                 force_per_length: Vector3::new(0.0, 0.0, 0.04),
-                time_function: shellsph::loads::TimeFunction::Constant,
+                time_function: shellsph::model::TimeFunction::Constant,
             });
         if kv {
             b = b.effect(KelvinVoigtDamping::new(3.5e-6).unwrap());

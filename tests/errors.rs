@@ -2,7 +2,7 @@
 
 use nalgebra::Vector3;
 use proptest::prelude::*;
-use shellsph::geometry::rectangle;
+use shellsph::model::rectangle;
 use shellsph::prelude::*;
 
 fn plate() -> ParticleCloud {

@@ -8,7 +8,7 @@ use shellsph::prelude::*;
 /// A clamped, pressure-loaded and tip-loaded plate with hourglass control and artificial
 /// viscosity, large enough (> several rayon chunks) that the parallel loops really split.
 fn loaded_plate(par: Parallelism, kinematics: Kinematics) -> Simulation {
-    let cloud = shellsph::geometry::rectangle(1.0, 0.5, 60, 30).expect("geometry");
+    let cloud = shellsph::model::rectangle(1.0, 0.5, 60, 30).expect("geometry");
     let clamped = cloud.indices("edge_x0").expect("set").to_vec();
     let tip = cloud.indices("edge_x1").expect("set")[5];
     let params = SolverParams {

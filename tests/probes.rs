@@ -1,9 +1,9 @@
 //! Probes record what they should and reject what does not exist.
 
-use shellsph::geometry::rectangle;
-use shellsph::io::csv::read_csv_file;
+use shellsph::model::rectangle;
+use shellsph::output::read_csv_file;
+use shellsph::output::{Probe, ProbeRecorder};
 use shellsph::prelude::*;
-use shellsph::probes::{Probe, ProbeRecorder};
 
 #[test]
 fn recorder_follows_a_falling_free_plate_and_writes_csv() {

@@ -3,12 +3,12 @@
 
 use nalgebra::{Rotation3, Vector2, Vector3};
 use proptest::prelude::*;
-use shellsph::correction::GradientCorrection;
-use shellsph::geometry::rectangle;
-use shellsph::kernel::{Kernel, KernelKind};
-use shellsph::kinematics::{ReferenceGeometry, ReferenceInput};
-use shellsph::neighbours::AllPairs;
+use shellsph::model::rectangle;
 use shellsph::prelude::*;
+use shellsph::shell::{ReferenceGeometry, ReferenceInput};
+use shellsph::sph::AllPairs;
+use shellsph::sph::GradientCorrection;
+use shellsph::sph::{Kernel, KernelKind};
 
 fn kernel_strategy() -> impl Strategy<Value = KernelKind> {
     prop_oneof![Just(KernelKind::WendlandC2), Just(KernelKind::CubicSpline)]

@@ -6,7 +6,7 @@
 //! load factor and counts in the residual's normalisation.
 
 use shellsph::prelude::*;
-use shellsph::quasistatic::{FireParams, QuasiStaticParams, Relaxation, solve};
+use shellsph::solve::{FireParams, QuasiStaticParams, Relaxation, solve};
 
 const L: f64 = 2.0;
 const T: f64 = 0.1;
@@ -21,7 +21,7 @@ fn cantilever() -> (Simulation, usize) {
 
 /// The cantilever with thickness `t` \[m\] and tip line force `q` \[N/m\].
 fn cantilever_of(t: f64, q: f64) -> (Simulation, usize) {
-    let cloud = shellsph::geometry::rectangle_with_spacing(L, 0.5, 0.1).expect("geometry");
+    let cloud = shellsph::model::rectangle_with_spacing(L, 0.5, 0.1).expect("geometry");
     let root = cloud.indices("edge_x0").expect("set").to_vec();
     let tip = cloud.set("edge_x1").expect("set").clone();
     let probe = tip.indices[tip.len() / 2];
@@ -153,7 +153,7 @@ fn measured_critical_step_bounds_the_stable_step() {
 /// A 1 m × 1 m plate (12 × 12 intervals, t = 0.02, E = 1e7) clamped all round under a
 /// follower pressure `p` alone (no `Load`).
 fn pressurised_plate(p: f64) -> (Simulation, usize) {
-    let c = shellsph::geometry::rectangle(1.0, 1.0, 12, 12).expect("geometry");
+    let c = shellsph::model::rectangle(1.0, 1.0, 12, 12).expect("geometry");
     let centre = c.indices("centre").expect("set")[0];
     let boundary = c.indices("boundary").expect("set").to_vec();
     let sim = SimulationBuilder::new()

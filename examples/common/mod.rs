@@ -52,7 +52,7 @@ impl Options {
 /// Writes the final deformed shape as an SVG picture (feature `plot`).
 #[cfg(feature = "plot")]
 pub fn picture(sim: &Simulation, opts: &Options, title: &str) -> Result<()> {
-    use shellsph::io::{ShapeView, write_deformed_svg};
+    use shellsph::output::{ShapeView, write_deformed_svg};
     let xyz = |v: &[Vector3<f64>]| v.iter().map(|x| [x.x, x.y, x.z]).collect::<Vec<_>>();
     let view = ShapeView::new(opts.view)
         .magnification(opts.mag)

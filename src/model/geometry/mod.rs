@@ -1,0 +1,253 @@
+//! Particle generators: where the particles sit on the reference mid-surface.
+//!
+//! Every generator returns a [`ParticleCloud`]: positions, unit normals and per-particle
+//! reference areas (the particle measure `V0` of the method, in m²), plus named
+//! [`ParticleSet`]s for edges and points of interest so that constraints, loads and probes
+//! are written by name. Edge sets carry tributary lengths (m) so that a line load in N/m
+//! is integrated exactly along the edge.
+//!
+//! Particles are placed *on* the boundary (node-at-edge), so essential boundary conditions
+//! act on the true boundary; boundary particles get the matching fraction of the interior
+//! area (half on an edge, a quarter at a right-angled corner), so the areas sum to the
+//! exact surface area.
+
+use std::collections::BTreeMap;
+
+use nalgebra::Vector3;
+
+use crate::error::{Result, ShellError};
+
+mod annulus;
+mod cylinder;
+mod mesh;
+mod sphere;
+mod twisted;
+
+pub use annulus::{annulus, annulus_uniform};
+pub use cylinder::{cylinder, cylindrical_panel, cylindrical_panel_with_spacing};
+pub use mesh::from_triangles;
+#[cfg(feature = "obj")]
+pub use mesh::read_obj;
+pub use sphere::{spherical_sector_uniform, spherical_zone, spherical_zone_uniform};
+pub use twisted::{twisted_strip, twisted_strip_with_spacing};
+
+/// A named set of particles, e.g. an edge, with optional tributary lengths.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct ParticleSet {
+    /// Particle indices into the cloud.
+    pub indices: Vec<usize>,
+    /// For edge sets: the length of edge \[m\] each particle stands for (same order as
+    /// `indices`); their sum is the edge length. `None` for point sets.
+    pub tributary_lengths: Option<Vec<f64>>,
+}
+
+impl ParticleSet {
+    /// A point set without tributary lengths.
+    pub fn points(indices: Vec<usize>) -> Self {
+        Self {
+            indices,
+            tributary_lengths: None,
+        }
+    }
+    /// An edge set with tributary lengths \[m\].
+    pub fn edge(indices: Vec<usize>, lengths: Vec<f64>) -> Self {
+        Self {
+            indices,
+            tributary_lengths: Some(lengths),
+        }
+    }
+    /// Number of particles in the set.
+    pub fn len(&self) -> usize {
+        self.indices.len()
+    }
+    /// Whether the set is empty.
+    pub fn is_empty(&self) -> bool {
+        self.indices.is_empty()
+    }
+}
+
+/// Particles on a reference mid-surface, ready for the builder.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct ParticleCloud {
+    /// Reference mid-surface positions `X` \[m\].
+    pub positions: Vec<Vector3<f64>>,
+    /// Unit reference normals `n0` (exact surface normals where the generator knows them).
+    pub normals: Vec<Vector3<f64>>,
+    /// Reference areas `V0` \[m²\] (sum = surface area).
+    pub areas: Vec<f64>,
+    /// Nominal particle spacing `dp` \[m\]; the smoothing length is `h = (h/dp) * dp`.
+    pub spacing: f64,
+    /// Named particle sets (edges, points of interest).
+    pub sets: BTreeMap<String, ParticleSet>,
+}
+
+impl ParticleCloud {
+    /// Number of particles.
+    pub fn len(&self) -> usize {
+        self.positions.len()
+    }
+    /// Whether the cloud is empty.
+    pub fn is_empty(&self) -> bool {
+        self.positions.is_empty()
+    }
+    /// The named set, or [`ShellError::NoSuchSet`].
+    pub fn set(&self, name: &str) -> Result<&ParticleSet> {
+        self.sets
+            .get(name)
+            .ok_or_else(|| ShellError::NoSuchSet(name.to_string()))
+    }
+    /// Indices of the named set, or [`ShellError::NoSuchSet`].
+    pub fn indices(&self, name: &str) -> Result<&[usize]> {
+        Ok(&self.set(name)?.indices)
+    }
+    /// Sum of the reference areas \[m²\].
+    pub fn total_area(&self) -> f64 {
+        self.areas.iter().sum()
+    }
+    /// Index of the particle nearest to `p` (reference configuration), `None` if empty.
+    pub fn nearest(&self, p: Vector3<f64>) -> Option<usize> {
+        self.positions
+            .iter()
+            .enumerate()
+            .min_by(|a, b| {
+                (a.1 - p)
+                    .norm_squared()
+                    .total_cmp(&(b.1 - p).norm_squared())
+            })
+            .map(|(i, _)| i)
+    }
+    /// Add (or replace) a named set.
+    pub fn insert_set(&mut self, name: impl Into<String>, set: ParticleSet) {
+        self.sets.insert(name.into(), set);
+    }
+    /// Displace every particle tangentially by a pseudo-random amount of at most
+    /// `fraction * spacing` (deterministic for a given `seed`), keeping particles flagged
+    /// in any edge set fixed so the boundary stays where it is. Normals and areas are kept:
+    /// this models irregular particle placement for robustness tests.
+    pub fn jitter(&mut self, fraction: f64, seed: u64) {
+        let mut on_edge = vec![false; self.len()];
+        for s in self.sets.values() {
+            if s.tributary_lengths.is_some() {
+                for &i in &s.indices {
+                    on_edge[i] = true;
+                }
+            }
+        }
+        let mut state = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
+        let mut next = move || {
+            // xorshift64*: deterministic, dependency-free
+            state ^= state >> 12;
+            state ^= state << 25;
+            state ^= state >> 27;
+            (state.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let amp = fraction * self.spacing;
+        for ((x, n), &edge) in self.positions.iter_mut().zip(&self.normals).zip(&on_edge) {
+            let (a, b) = (next() * 2.0 - 1.0, next() * 2.0 - 1.0);
+            if edge {
+                continue;
+            }
+            let (e1, e2) = crate::shell::tangent_basis(n);
+            *x += amp * (a * e1 + b * e2);
+        }
+    }
+}
+
+/// A flat rectangular plate or strip `[0, lx] × [0, ly]` in the plane `z = 0`, normal `+z`,
+/// on a regular grid of `nx × ny` intervals (so `(nx+1)(ny+1)` particles).
+///
+/// Named sets: `edge_x0`, `edge_x1` (the edges `x = 0`, `x = lx`), `edge_y0`, `edge_y1`,
+/// `boundary` (all edge particles once), `corners`, and `centre` (the particle nearest to
+/// the plate centre).
+pub fn rectangle(lx: f64, ly: f64, nx: usize, ny: usize) -> Result<ParticleCloud> {
+    if !(lx.is_finite() && lx > 0.0 && ly.is_finite() && ly > 0.0) {
+        return Err(ShellError::Geometry(format!(
+            "plate sides must be > 0, got {lx} × {ly}"
+        )));
+    }
+    if nx == 0 || ny == 0 {
+        return Err(ShellError::Geometry(
+            "a plate needs at least one interval each way".into(),
+        ));
+    }
+    let (dx, dy) = (lx / nx as f64, ly / ny as f64);
+    let idx = |i: usize, j: usize| j * (nx + 1) + i;
+    let mut c = ParticleCloud {
+        spacing: dx.min(dy),
+        ..Default::default()
+    };
+    for j in 0..=ny {
+        for i in 0..=nx {
+            let wx = if i == 0 || i == nx { 0.5 } else { 1.0 };
+            let wy = if j == 0 || j == ny { 0.5 } else { 1.0 };
+            c.positions
+                .push(Vector3::new(i as f64 * dx, j as f64 * dy, 0.0));
+            c.normals.push(Vector3::z());
+            c.areas.push(wx * wy * dx * dy);
+        }
+    }
+    let edge = |ids: Vec<usize>, d: f64| {
+        let n = ids.len();
+        let l = (0..n)
+            .map(|k| if k == 0 || k + 1 == n { 0.5 * d } else { d })
+            .collect();
+        ParticleSet::edge(ids, l)
+    };
+    c.insert_set("edge_x0", edge((0..=ny).map(|j| idx(0, j)).collect(), dy));
+    c.insert_set("edge_x1", edge((0..=ny).map(|j| idx(nx, j)).collect(), dy));
+    c.insert_set("edge_y0", edge((0..=nx).map(|i| idx(i, 0)).collect(), dx));
+    c.insert_set("edge_y1", edge((0..=nx).map(|i| idx(i, ny)).collect(), dx));
+    let mut b: Vec<usize> = (0..c.len())
+        .filter(|&k| {
+            let (i, j) = (k % (nx + 1), k / (nx + 1));
+            i == 0 || j == 0 || i == nx || j == ny
+        })
+        .collect();
+    b.sort_unstable();
+    c.insert_set("boundary", ParticleSet::points(b));
+    c.insert_set(
+        "corners",
+        ParticleSet::points(vec![idx(0, 0), idx(nx, 0), idx(0, ny), idx(nx, ny)]),
+    );
+    let centre = c
+        .nearest(Vector3::new(0.5 * lx, 0.5 * ly, 0.0))
+        .unwrap_or(0);
+    c.insert_set("centre", ParticleSet::points(vec![centre]));
+    Ok(c)
+}
+
+/// A rectangular grid with spacing as close as possible to `dp` \[m\] (at least one
+/// interval each way); see [`rectangle`].
+pub fn rectangle_with_spacing(lx: f64, ly: f64, dp: f64) -> Result<ParticleCloud> {
+    if !(dp.is_finite() && dp > 0.0) {
+        return Err(ShellError::Geometry(format!(
+            "spacing must be > 0, got {dp}"
+        )));
+    }
+    let nx = ((lx / dp).round() as usize).max(1);
+    let ny = ((ly / dp).round() as usize).max(1);
+    rectangle(lx, ly, nx, ny)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn plate_areas_sum_to_surface() {
+        let c = rectangle(2.0, 1.0, 8, 5).unwrap();
+        assert_eq!(c.len(), 9 * 6);
+        assert!((c.total_area() - 2.0).abs() < 1e-12);
+        let e = c.set("edge_x1").unwrap();
+        let l: f64 = e.tributary_lengths.as_ref().unwrap().iter().sum();
+        assert!((l - 1.0).abs() < 1e-12);
+        assert_eq!(c.set("boundary").unwrap().len(), 2 * 9 + 2 * 4);
+    }
+
+    #[test]
+    fn bad_plate_is_an_error() {
+        assert!(rectangle(0.0, 1.0, 2, 2).is_err());
+        assert!(rectangle(1.0, f64::NAN, 2, 2).is_err());
+        assert!(rectangle(1.0, 1.0, 0, 2).is_err());
+    }
+}

@@ -1,0 +1,180 @@
+//! External loads and their time functions.
+//!
+//! Every load is reduced at build time to a sparse list of nodal forces \[N\] and torques
+//! \[N·m\] (a line load in N/m becomes forces weighted by the tributary lengths of the
+//! edge particles, a pressure in Pa becomes `p V0 n0`, gravity `ρ t V0 g`), scaled at run
+//! time by its [`TimeFunction`] — or, in a quasi-static solve, by the load factor. A scene
+//! without a load therefore spends nothing on loads. Torques act on the rotational DOFs:
+//! their component along the current director (drilling) is dropped.
+
+use std::fmt;
+use std::sync::Arc;
+
+use nalgebra::Vector3;
+
+/// Scalar factor applied to a load as a function of time `t` \[s\].
+#[derive(Clone, Default)]
+pub enum TimeFunction {
+    /// `1` for all `t`.
+    #[default]
+    Constant,
+    /// Linear ramp from `0` at `t = 0` to `1` at `t = duration`, then `1`.
+    Ramp {
+        /// Ramp duration \[s\] (> 0).
+        duration: f64,
+    },
+    /// Smooth ramp `(1 - cos(π t / duration)) / 2` up to `duration`, then `1`
+    /// (no jump in the load rate: fewer transients).
+    SmoothRamp {
+        /// Ramp duration \[s\] (> 0).
+        duration: f64,
+    },
+    /// Any user function of time.
+    Custom(Arc<dyn Fn(f64) -> f64 + Send + Sync>),
+}
+
+impl fmt::Debug for TimeFunction {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Constant => write!(f, "Constant"),
+            Self::Ramp { duration } => write!(f, "Ramp {{ duration: {duration} }}"),
+            Self::SmoothRamp { duration } => write!(f, "SmoothRamp {{ duration: {duration} }}"),
+            Self::Custom(_) => write!(f, "Custom(..)"),
+        }
+    }
+}
+
+impl TimeFunction {
+    /// Wrap a closure.
+    pub fn custom(f: impl Fn(f64) -> f64 + Send + Sync + 'static) -> Self {
+        Self::Custom(Arc::new(f))
+    }
+    /// The factor at time `t` \[s\].
+    pub fn at(&self, t: f64) -> f64 {
+        match self {
+            Self::Constant => 1.0,
+            Self::Ramp { duration } => (t / duration).clamp(0.0, 1.0),
+            Self::SmoothRamp { duration } => {
+                let s = (t / duration).clamp(0.0, 1.0);
+                0.5 * (1.0 - (std::f64::consts::PI * s).cos())
+            }
+            Self::Custom(f) => f(t),
+        }
+    }
+}
+
+/// A load reduced to nodal forces and torques, scaled by a time function.
+#[derive(Debug, Clone)]
+pub struct NodalLoad {
+    /// A name for reports.
+    pub name: String,
+    /// Loaded particles.
+    pub particles: Vec<u32>,
+    /// Force on each listed particle at factor 1 \[N\].
+    pub force: Vec<Vector3<f64>>,
+    /// Torque on each listed particle at factor 1 \[N·m\] (empty if the load has none).
+    pub torque: Vec<Vector3<f64>>,
+    /// Time dependence.
+    pub time_function: TimeFunction,
+}
+
+impl NodalLoad {
+    /// Add `factor ×` this load into the force and torque accumulators. The torque's
+    /// component along the current director `d` is dropped (no drilling DOF).
+    pub fn accumulate(
+        &self,
+        factor: f64,
+        d: &[Vector3<f64>],
+        force: &mut [Vector3<f64>],
+        torque: &mut [Vector3<f64>],
+    ) {
+        for (k, &p) in self.particles.iter().enumerate() {
+            let i = p as usize;
+            force[i] += self.force[k] * factor;
+            if let Some(m) = self.torque.get(k) {
+                let m = m * factor;
+                torque[i] += m - d[i] * d[i].dot(&m);
+            }
+        }
+    }
+
+    /// Power of the load `Σ f·v + τ·ω` \[W\] at factor 1.
+    pub fn power(&self, v: &[Vector3<f64>], omega: &[Vector3<f64>]) -> f64 {
+        let mut p = 0.0;
+        for (k, &i) in self.particles.iter().enumerate() {
+            p += self.force[k].dot(&v[i as usize]);
+            if let Some(m) = self.torque.get(k) {
+                p += m.dot(&omega[i as usize]);
+            }
+        }
+        p
+    }
+}
+
+/// A load as the user states it; reduced to a [`NodalLoad`] by the builder.
+#[derive(Debug, Clone)]
+pub enum Load {
+    /// Force \[N\] on one particle.
+    PointForce {
+        /// Particle index.
+        particle: usize,
+        /// Global force vector \[N\].
+        force: Vector3<f64>,
+        /// Time dependence.
+        time_function: TimeFunction,
+    },
+    /// Force per unit length \[N/m\] along an edge set (which must carry tributary lengths).
+    LineForce {
+        /// The edge set.
+        set: crate::model::ParticleSet,
+        /// Global force per unit length \[N/m\].
+        force_per_length: Vector3<f64>,
+        /// Time dependence.
+        time_function: TimeFunction,
+    },
+    /// Moment \[N·m\] on one particle's rotational DOFs.
+    PointMoment {
+        /// Particle index.
+        particle: usize,
+        /// Global moment vector \[N·m\].
+        moment: Vector3<f64>,
+        /// Time dependence.
+        time_function: TimeFunction,
+    },
+    /// Moment per unit length \[N·m/m\] along an edge set.
+    LineMoment {
+        /// The edge set.
+        set: crate::model::ParticleSet,
+        /// Global moment per unit length \[N\].
+        moment_per_length: Vector3<f64>,
+        /// Time dependence.
+        time_function: TimeFunction,
+    },
+    /// Dead pressure \[Pa\] along the reference normal `n0` on the listed particles (all if
+    /// `None`): `f = p V0 n0`.
+    DeadPressure {
+        /// Pressure \[Pa\] (positive along `+n0`).
+        pressure: f64,
+        /// Particles (all if `None`).
+        particles: Option<Vec<usize>>,
+        /// Time dependence.
+        time_function: TimeFunction,
+    },
+    /// Gravity: `f = ρ t V0 g` on every particle.
+    Gravity {
+        /// Acceleration \[m/s²\].
+        acceleration: Vector3<f64>,
+        /// Time dependence.
+        time_function: TimeFunction,
+    },
+    /// Dead traction per unit reference area \[N/m²\] in a fixed global direction (e.g. a
+    /// self-weight given per area) on the listed particles (all if `None`).
+    SurfaceTraction {
+        /// Traction \[N/m²\].
+        traction: Vector3<f64>,
+        /// Particles (all if `None`).
+        particles: Option<Vec<usize>>,
+        /// Time dependence.
+        time_function: TimeFunction,
+    },
+}

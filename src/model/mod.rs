@@ -1,0 +1,25 @@
+//! Layer 3, the model: where the particles sit (generators and mesh input), what acts on
+//! them (loads, follower pressure, optional effects) and what holds them (constraints).
+
+mod constraints;
+mod effects;
+mod geometry;
+mod loads;
+mod pressure;
+
+pub(crate) use constraints::ResolvedConstraints;
+pub use constraints::{Constraint, ConstraintFrame, Dofs, LinkedTranslation, PrescribedMotion};
+pub use effects::{
+    ArtificialViscosity, Effect, HourglassControl, KelvinVoigtDamping, SetupContext, StepContext,
+};
+#[cfg(feature = "obj")]
+pub use geometry::read_obj;
+pub use geometry::{
+    ParticleCloud, ParticleSet, annulus, annulus_uniform, cylinder, cylindrical_panel,
+    cylindrical_panel_with_spacing, from_triangles, rectangle, rectangle_with_spacing,
+    spherical_sector_uniform, spherical_zone, spherical_zone_uniform, twisted_strip,
+    twisted_strip_with_spacing,
+};
+pub(crate) use loads::NodalLoad;
+pub use loads::{Load, TimeFunction};
+pub use pressure::{FollowerPressure, PressureScale};

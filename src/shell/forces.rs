@@ -1,0 +1,274 @@
+//! Internal forces and moments: the two discretisations of the equations of motion.
+//!
+//! Pass 1 computes, per particle, the deformation gradient, the resultants and from them
+//! the *generalised stresses* conjugate to the gradients `A = ∇x` and `D = ∇d`
+//! (see [`crate::shell`]): with `Ñ = N̂ Hᵀ`, `M̃ = M̂ Hᵀ` (3 × 3) and `K` split into its
+//! first two rows `K₁₂` and third row `k₃`,
+//!
+//! `Pa = Ñ₁₂ - M̃₁₂ K₁₂ᵀ`, `Pd = M̃₁₂`, `s = ñ₃ - M̃₁₂ k₃ᵀ`,
+//!
+//! so that the stored energy `Π = Σ_i V0_i Ψ_i` varies as
+//! `δΠ = Σ_i V0_i (Pa_i : δA_i + Pd_i : δD_i + s_i · δd_i)`.
+//!
+//! Pass 1 stores the conjugates the neighbours need, scaled by the particle's area,
+//! `V0 Pa` and `V0 Pd`, in one compact record per particle ([`Conjugates`], 96 B, the only
+//! per-neighbour stress data pass 2 reads); `s`, the energy and the global membrane
+//! gradient `F_m` (read by effects) go to a separate record ([`GeneralisedStress`]). The
+//! resultants `N̂`, `M̂` are not stored: [`particle_resultants`] recomputes them on demand.
+//!
+//! Pass 2 forms the nodal force `f` and the director force `G` (torque `τ = d × G`):
+//!
+//! * [`ForceForm::Symmetric`] — the exact variation of `Π` (Total Lagrangian symmetric
+//!   sum, Bonet–Lok / SPHinXsys): `f_i = V0_i (Pa_i σ_i - Σ_j V0_j Pa_j g_ji)`,
+//!   `G_i = V0_i (Pd_i σ_i - Σ_j V0_j Pd_j g_ji - s_i)`. Conserves linear and angular
+//!   momentum and energy (up to time integration); stiffness is symmetric. Computed as
+//!   `f_i = (V0 Pa)_i σ_i - Σ_j (V0 Pa)_j (V0_i g_ji)` with `V0_i g_ji` the stored gradient
+//!   of the reverse pair ([`crate::sph::Neighbours::grad_rev`]).
+//! * [`ForceForm::Collocation`] — the paper's strong form with CSPM divergence,
+//!   `f_i = V0_i Σ_j V0_j (Pa_j R_ji - Pa_i) g_ij`, `G_i = V0_i (Σ_j V0_j (Pd_j R_ji - Pd_i) g_ij - s_i)`,
+//!   `R_ji = [e1_j e2_j]ᵀ [e1_i e2_i]` carrying `j`'s tangent axes into `i`'s. First-order
+//!   consistent, not momentum conserving; see docs/theory.md for its stability.
+
+use nalgebra::{Matrix3, Matrix3x2, Vector2, Vector3};
+
+use crate::parallel::{Parallelism, for_each2};
+use crate::shell::ReferenceGeometry;
+use crate::shell::{Integration, Kinematics, Resultants, SaintVenantKirchhoff, resultants_linear};
+
+/// Which discretisation of the divergence the internal forces use.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash)]
+pub enum ForceForm {
+    /// Variationally consistent symmetric sum (the default: stable, conserving).
+    #[default]
+    Symmetric,
+    /// The paper's strong-form CSPM collocation.
+    Collocation,
+}
+
+/// The area-scaled stress conjugates of one particle that pass 2 gathers from
+/// neighbours (output of pass 1, 96 B): `V0 Pa` (`Pa` conjugate to `A = ∇x`, \[N·m\])
+/// and `V0 Pd` (`Pd` conjugate to `D = ∇d`, \[N·m²\]), packed per local axis `k` as
+/// `col[k] = [V0 Pa[:, k]; V0 Pd[:, k]]` so that pass 2 updates `[f; G]` with two
+/// 6-vector multiply-adds per neighbour.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Conjugates {
+    /// `[V0 Pa[:, k]; V0 Pd[:, k]]` for `k = 0, 1`.
+    pub col: [[f64; 6]; 2],
+}
+
+impl Conjugates {
+    /// `V0 Pa` \[N·m\].
+    pub fn pa(&self) -> Matrix3x2<f64> {
+        let c = &self.col;
+        Matrix3x2::new(c[0][0], c[1][0], c[0][1], c[1][1], c[0][2], c[1][2])
+    }
+    /// `V0 Pd` \[N·m²\].
+    pub fn pd(&self) -> Matrix3x2<f64> {
+        let c = &self.col;
+        Matrix3x2::new(c[0][3], c[1][3], c[0][4], c[1][4], c[0][5], c[1][5])
+    }
+}
+
+/// The per-particle outputs of pass 1 that only the particle itself (pass 2, effects,
+/// output) reads.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GeneralisedStress {
+    /// `s`, conjugate to `d` itself (transverse shear and curvature terms) \[N/m\].
+    pub s: Vector3<f64>,
+    /// Stored energy `V0 Ψ` of the particle \[J\].
+    pub energy: f64,
+    /// Mid-surface deformation gradient `F_m = [A | d] G0⁻¹` (global → global) \[-\].
+    pub fm: Matrix3<f64>,
+}
+
+impl Default for GeneralisedStress {
+    fn default() -> Self {
+        Self {
+            s: Vector3::zeros(),
+            energy: 0.0,
+            fm: Matrix3::identity(),
+        }
+    }
+}
+
+/// Resultants `N̂`, `M̂` and energy `Ψ` (per unit reference area, current global basis ×
+/// local reference axes) of particle `i` at positions `x` and directors `d`: the
+/// quantities pass 1 integrates, for output (not stored by the step), with the strain
+/// measure `kin` (for [`Kinematics::Linear`] `integ` is not used: the closed form
+/// [`resultants_linear`] is exact).
+#[allow(clippy::too_many_arguments)]
+pub fn particle_resultants(
+    geo: &ReferenceGeometry,
+    mat: &SaintVenantKirchhoff,
+    integ: &Integration,
+    kin: Kinematics,
+    x: &[Vector3<f64>],
+    d: &[Vector3<f64>],
+    i: usize,
+) -> Resultants {
+    let (fm, fb) = geo.deformation_gradient(i, x, d);
+    match kin {
+        Kinematics::Finite => integ.resultants(mat, &fm, &fb, geo.thickness[i]),
+        Kinematics::Linear => {
+            resultants_linear(mat, &reference_frame(geo, i), &fm, &fb, geo.thickness[i])
+        }
+    }
+}
+
+/// Columns `[e1, e2, n0]` of the reference frame `Q0` of particle `i`.
+#[inline(always)]
+fn reference_frame(geo: &ReferenceGeometry, i: usize) -> [[f64; 3]; 3] {
+    let (a, b, c) = (&geo.e1[i], &geo.e2[i], &geo.normal[i]);
+    [[a.x, a.y, a.z], [b.x, b.y, b.z], [c.x, c.y, c.z]]
+}
+
+/// Pass 1: deformation gradient → resultants → generalised stresses, per particle, into
+/// `conj` (gathered by pass 2) and `out` (own-slot data), with the strain measure `kin`
+/// (for [`Kinematics::Linear`] `integ` is not used). The choice is dispatched once per
+/// pass, not per particle.
+#[allow(clippy::too_many_arguments)]
+pub fn stress_pass(
+    geo: &ReferenceGeometry,
+    mat: &SaintVenantKirchhoff,
+    integ: &Integration,
+    kin: Kinematics,
+    x: &[Vector3<f64>],
+    d: &[Vector3<f64>],
+    conj: &mut [Conjugates],
+    out: &mut [GeneralisedStress],
+    par: Parallelism,
+) {
+    match kin {
+        Kinematics::Finite => stress_pass_with(geo, x, d, conj, out, par, |i, fm, fb| {
+            integ.resultants(mat, fm, fb, geo.thickness[i])
+        }),
+        Kinematics::Linear => stress_pass_with(geo, x, d, conj, out, par, |i, fm, fb| {
+            resultants_linear(mat, &reference_frame(geo, i), fm, fb, geo.thickness[i])
+        }),
+    }
+}
+
+/// [`stress_pass`] with the resultants of particle `i` given by `law(i, F̂_m, F̂_b)`.
+#[inline(always)]
+fn stress_pass_with<L>(
+    geo: &ReferenceGeometry,
+    x: &[Vector3<f64>],
+    d: &[Vector3<f64>],
+    conj: &mut [Conjugates],
+    out: &mut [GeneralisedStress],
+    par: Parallelism,
+    law: L,
+) where
+    L: Fn(usize, &Matrix3<f64>, &Matrix3<f64>) -> Resultants + Sync + Send,
+{
+    for_each2(par, conj, out, |i, c, o| {
+        let (fm, fb) = geo.deformation_gradient(i, x, d);
+        let r = law(i, &fm, &fb);
+        let h = &geo.metric[i];
+        let v = geo.area[i];
+        // Ñ = N̂ Hᵀ: column c = Σ_k N̂[:, k] H[c, k]; M̃₁₂ = first two columns of M̂ Hᵀ
+        let (n, m) = (&r.n.data.0, &r.m.data.0);
+        let mut nt = [[0.0f64; 3]; 3];
+        let mut m12 = [[0.0f64; 3]; 2];
+        for row in 0..3 {
+            for (c, col) in nt.iter_mut().enumerate() {
+                col[row] = n[0][row] * h[(c, 0)] + n[1][row] * h[(c, 1)] + n[2][row] * h[(c, 2)];
+            }
+            for (c, col) in m12.iter_mut().enumerate() {
+                col[row] = m[0][row] * h[(c, 0)] + m[1][row] * h[(c, 1)] + m[2][row] * h[(c, 2)];
+            }
+        }
+        // Pa = Ñ₁₂ - M̃₁₂ K₁₂ᵀ, s = ñ₃ - M̃₁₂ k₃ᵀ (K = 0 on a flat sheet)
+        let mut s = nt[2];
+        if !geo.flat {
+            let k = &geo.curvature[i];
+            for row in 0..3 {
+                for c in 0..2 {
+                    nt[c][row] -= m12[0][row] * k[(c, 0)] + m12[1][row] * k[(c, 1)];
+                }
+                s[row] -= m12[0][row] * k[(2, 0)] + m12[1][row] * k[(2, 1)];
+            }
+        }
+        let mut col = [[0.0f64; 6]; 2];
+        for k in 0..2 {
+            for row in 0..3 {
+                col[k][row] = nt[k][row] * v;
+                col[k][row + 3] = m12[k][row] * v;
+            }
+        }
+        *c = Conjugates { col };
+        // F_m (global → global) = F̂_m Q0ᵀ: column c = Σ_k F̂_m[:, k] Q0[c, k]
+        let q = [geo.e1[i], geo.e2[i], geo.normal[i]];
+        let f = &fm.data.0;
+        let mut fg = [[0.0f64; 3]; 3];
+        for (c, col) in fg.iter_mut().enumerate() {
+            for row in 0..3 {
+                col[row] = f[0][row] * q[0][c] + f[1][row] * q[1][c] + f[2][row] * q[2][c];
+            }
+        }
+        *o = GeneralisedStress {
+            s: Vector3::new(s[0], s[1], s[2]),
+            energy: r.energy * v,
+            fm: Matrix3::from_data(nalgebra::ArrayStorage(fg)),
+        };
+    });
+}
+
+/// Pass 2: nodal forces `f` \[N\] and torques `τ` \[N·m\] from the generalised stresses.
+/// Overwrites `force` and `torque`.
+#[allow(clippy::too_many_arguments)]
+pub fn force_pass(
+    geo: &ReferenceGeometry,
+    form: ForceForm,
+    conj: &[Conjugates],
+    stress: &[GeneralisedStress],
+    d: &[Vector3<f64>],
+    force: &mut [Vector3<f64>],
+    torque: &mut [Vector3<f64>],
+    par: Parallelism,
+) {
+    let nb = &geo.neighbours;
+    match form {
+        ForceForm::Symmetric => for_each2(par, force, torque, |i, f, t| {
+            // [f; G] = (V0 [Pa; Pd])_i σ_i - Σ_j (V0 [Pa; Pd])_j (V0_i g_ji) - [0; V0 s]
+            let ci = &conj[i].col;
+            let sig = geo.grad_sum[i];
+            let si = stress[i].s * geo.area[i];
+            let mut acc = [0.0f64; 6];
+            for c in 0..6 {
+                acc[c] = ci[0][c] * sig.x + ci[1][c] * sig.y;
+            }
+            let rg = nb.range(i);
+            for (&j, g) in nb.index[rg.clone()].iter().zip(&nb.grad_rev[rg]) {
+                let cj = &conj[j as usize].col;
+                for c in 0..6 {
+                    acc[c] -= cj[0][c] * g[0] + cj[1][c] * g[1];
+                }
+            }
+            *f = Vector3::new(acc[0], acc[1], acc[2]);
+            let gd = Vector3::new(acc[3] - si.x, acc[4] - si.y, acc[5] - si.z);
+            *t = d[i].cross(&gd);
+        }),
+        ForceForm::Collocation => for_each2(par, force, torque, |i, f, t| {
+            let ci = &conj[i];
+            let sig = geo.grad_sum[i];
+            let v = geo.area[i];
+            let mut fa = -(ci.pa() * (sig / v));
+            let mut gd = -(ci.pd() * (sig / v)) - stress[i].s;
+            let (e1i, e2i) = (geo.e1[i], geo.e2[i]);
+            for p in nb.range(i) {
+                let j = nb.index[p] as usize;
+                let g = Vector2::new(nb.grad[p][0], nb.grad[p][1]) / geo.area[j];
+                // g expressed along j's tangent axes: R_ji g
+                let gj = Vector2::new(
+                    geo.e1[j].dot(&e1i) * g.x + geo.e1[j].dot(&e2i) * g.y,
+                    geo.e2[j].dot(&e1i) * g.x + geo.e2[j].dot(&e2i) * g.y,
+                );
+                fa += conj[j].pa() * gj;
+                gd += conj[j].pd() * gj;
+            }
+            *f = fa * v;
+            *t = d[i].cross(&(gd * v));
+        }),
+    }
+}

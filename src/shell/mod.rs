@@ -1,0 +1,15 @@
+//! Layer 2, the shell: local frames, Reissner–Mindlin kinematics on the reference
+//! geometry, the Saint Venant–Kirchhoff law integrated through the thickness, and the two
+//! force passes (stresses, then nodal forces and torques).
+
+mod forces;
+mod frame;
+mod kinematics;
+mod material;
+
+pub(crate) use forces::{Conjugates, force_pass, particle_resultants, stress_pass};
+pub use forces::{ForceForm, GeneralisedStress};
+pub use frame::{frame_matrix, rotate, tangent_basis};
+pub use kinematics::{ReferenceGeometry, ReferenceInput};
+pub(crate) use material::resultants_linear;
+pub use material::{Integration, Kinematics, Resultants, SaintVenantKirchhoff};

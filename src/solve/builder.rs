@@ -1,0 +1,441 @@
+//! The builder: particles → material → constraints → loads → effects → [`Simulation`].
+
+use nalgebra::{UnitQuaternion, Vector3};
+
+use crate::error::{Result, ShellError};
+use crate::model::{Constraint, LinkedTranslation, ResolvedConstraints};
+use crate::model::{Effect, SetupContext};
+use crate::model::{Load, NodalLoad, TimeFunction};
+use crate::model::{ParticleCloud, ParticleSet};
+use crate::shell::{Integration, SaintVenantKirchhoff};
+use crate::shell::{ReferenceGeometry, ReferenceInput};
+use crate::solve::{Simulation, SolverParams, State, Work};
+use crate::sph::{AllPairs, PairFilter};
+
+/// Thickness of the shell: one value or one per particle.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Thickness {
+    /// The same thickness \[m\] everywhere.
+    Uniform(f64),
+    /// One thickness \[m\] per particle.
+    PerParticle(Vec<f64>),
+}
+
+/// Assembles a [`Simulation`] step by step; every input is checked in [`Self::build`].
+///
+/// ```
+/// use shellsph::prelude::*;
+/// let plate = shellsph::model::rectangle(1.0, 1.0, 10, 10)?;
+/// let edge = plate.indices("edge_x0")?.to_vec();
+/// let mut sim = SimulationBuilder::new()
+///     .particles(plate)
+///     .thickness(0.01)
+///     .material(SaintVenantKirchhoff::new(2.0e11, 0.3, 7800.0)?)
+///     .constraint(Constraint::clamped(edge))
+///     .load(Load::Gravity { acceleration: Vector3::new(0.0, 0.0, -9.81), time_function: TimeFunction::Constant })
+///     .build()?;
+/// sim.run_steps(10)?;
+/// # Ok::<(), shellsph::ShellError>(())
+/// ```
+#[derive(Debug, Default)]
+pub struct SimulationBuilder {
+    cloud: Option<ParticleCloud>,
+    thickness: Option<Thickness>,
+    material: Option<SaintVenantKirchhoff>,
+    params: SolverParams,
+    constraints: Vec<Constraint>,
+    links: Vec<LinkedTranslation>,
+    loads: Vec<(String, Load)>,
+    effects: Vec<Box<dyn Effect>>,
+    filter: Option<Box<dyn PairFilter>>,
+    time_step: Option<f64>,
+}
+
+impl std::fmt::Debug for dyn PairFilter {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "PairFilter")
+    }
+}
+
+impl SimulationBuilder {
+    /// An empty builder with default [`SolverParams`].
+    pub fn new() -> Self {
+        Self::default()
+    }
+    /// The particles (from a generator in [`crate::model`] or hand-made).
+    pub fn particles(mut self, cloud: ParticleCloud) -> Self {
+        self.cloud = Some(cloud);
+        self
+    }
+    /// Particles from plain arrays: positions \[m\], unit normals, areas \[m²\], and the
+    /// nominal spacing `dp` \[m\] that sets `h = h_over_dp · dp`.
+    pub fn particle_arrays(
+        self,
+        positions: Vec<Vector3<f64>>,
+        normals: Vec<Vector3<f64>>,
+        areas: Vec<f64>,
+        spacing: f64,
+    ) -> Self {
+        self.particles(ParticleCloud {
+            positions,
+            normals,
+            areas,
+            spacing,
+            sets: Default::default(),
+        })
+    }
+    /// Uniform thickness \[m\].
+    pub fn thickness(mut self, t: f64) -> Self {
+        self.thickness = Some(Thickness::Uniform(t));
+        self
+    }
+    /// Per-particle thickness \[m\].
+    pub fn thicknesses(mut self, t: Vec<f64>) -> Self {
+        self.thickness = Some(Thickness::PerParticle(t));
+        self
+    }
+    /// The material.
+    pub fn material(mut self, m: SaintVenantKirchhoff) -> Self {
+        self.material = Some(m);
+        self
+    }
+    /// Numerical parameters.
+    pub fn params(mut self, p: SolverParams) -> Self {
+        self.params = p;
+        self
+    }
+    /// Add a constraint.
+    pub fn constraint(mut self, c: Constraint) -> Self {
+        self.constraints.push(c);
+        self
+    }
+    /// Tie the translations of a set of particles along a direction together (the set
+    /// moves as one along it), e.g. a plate edge that may move in-plane but stays straight.
+    pub fn linked_translation(mut self, l: LinkedTranslation) -> Self {
+        self.links.push(l);
+        self
+    }
+    /// Add a load.
+    pub fn load(mut self, l: Load) -> Self {
+        let name = format!("load{}", self.loads.len());
+        self.loads.push((name, l));
+        self
+    }
+    /// Add an optional effect (artificial viscosity, ... or your own).
+    pub fn effect(mut self, e: impl Effect + 'static) -> Self {
+        self.effects.push(Box::new(e));
+        self
+    }
+    /// Remove interactions across a cut (see [`PairFilter`]).
+    pub fn pair_filter(mut self, f: impl PairFilter + 'static) -> Self {
+        self.filter = Some(Box::new(f));
+        self
+    }
+    /// Use this time step \[s\] instead of `safety ×` the critical estimate; an error at
+    /// build time if above the critical estimate.
+    pub fn time_step(mut self, dt: f64) -> Self {
+        self.time_step = Some(dt);
+        self
+    }
+
+    /// Check everything and build the simulation (neighbour search and CSPM run here,
+    /// once).
+    pub fn build(self) -> Result<Simulation> {
+        self.params.validate()?;
+        let cloud = self.cloud.ok_or(ShellError::NoParticles)?;
+        let n = cloud.len();
+        if n == 0 {
+            return Err(ShellError::NoParticles);
+        }
+        if !(cloud.spacing.is_finite() && cloud.spacing > 0.0) {
+            return Err(ShellError::InvalidParameter {
+                name: "spacing",
+                value: cloud.spacing,
+                reason: "must be finite and > 0",
+            });
+        }
+        let material = self.material.ok_or(ShellError::InvalidParameter {
+            name: "material",
+            value: f64::NAN,
+            reason: "a material must be given",
+        })?;
+        material.validate()?;
+        let thickness = match self.thickness {
+            None => {
+                return Err(ShellError::InvalidParameter {
+                    name: "thickness",
+                    value: f64::NAN,
+                    reason: "a thickness must be given",
+                });
+            }
+            Some(Thickness::Uniform(t)) => vec![t; n],
+            Some(Thickness::PerParticle(t)) => t,
+        };
+        let h = self.params.h_over_dp * cloud.spacing;
+        let kernel = self.params.kernel;
+        let filter: &dyn PairFilter = match &self.filter {
+            Some(f) => f.as_ref(),
+            None => &AllPairs,
+        };
+        let geo = ReferenceGeometry::new(
+            &ReferenceInput {
+                positions: &cloud.positions,
+                normals: &cloud.normals,
+                areas: &cloud.areas,
+                thickness: &thickness,
+                h,
+                max_condition: self.params.max_condition,
+                gradient: self.params.gradient,
+            },
+            &kernel,
+            filter,
+        )?;
+        let rho = material.density;
+        let mass: Vec<f64> = (0..n)
+            .map(|i| rho * geo.thickness[i] * geo.area[i])
+            .collect();
+        let constraints = ResolvedConstraints::resolve_with_links(
+            &self.constraints,
+            &self.links,
+            &geo.position,
+            &mass,
+        )?;
+        let mut loads = Vec::with_capacity(self.loads.len());
+        for (name, l) in self.loads {
+            loads.push(resolve_load(name, l, &geo, &material)?);
+        }
+        let mut effects = self.effects;
+        let ctx = SetupContext {
+            geometry: &geo,
+            material: &material,
+            kernel: &kernel,
+        };
+        for e in effects.iter_mut() {
+            e.init(&ctx)?;
+        }
+        let alpha = self.params.rotary_inertia_scaling;
+        let inv_mass = mass.iter().map(|m| 1.0 / m).collect();
+        let inv_inertia = (0..n)
+            .map(|i| 1.0 / (alpha * rho * geo.thickness[i].powi(3) / 12.0 * geo.area[i]))
+            .collect();
+        let state = State {
+            time: 0.0,
+            step: 0,
+            x: geo.position.clone(),
+            v: vec![Vector3::zeros(); n],
+            rotation: vec![UnitQuaternion::identity(); n],
+            d: geo.normal.clone(),
+            omega: vec![Vector3::zeros(); n],
+        };
+        let work = Work::new(n);
+        let integration = Integration::from_points(self.params.gauss_points)?;
+        let mut sim = Simulation {
+            geo,
+            material,
+            params: self.params,
+            integration,
+            state,
+            work,
+            loads,
+            constraints,
+            effects,
+            inv_mass,
+            inv_inertia,
+            dt: 0.0,
+            load_factor: None,
+            external_work: 0.0,
+            external_power: 0.0,
+            sets: cloud.sets,
+        };
+        let dt = sim.params.time_step_safety * sim.critical_time_step();
+        sim.dt = dt;
+        if let Some(user) = self.time_step {
+            sim.set_time_step(user)?;
+        }
+        Ok(sim)
+    }
+}
+
+/// Check every index of a load against the particle count.
+fn check_particles(ids: &[usize], n: usize) -> Result<Vec<u32>> {
+    ids.iter().map(|&i| check_particle(i, n)).collect()
+}
+
+fn check_particle(i: usize, n: usize) -> Result<u32> {
+    if i >= n {
+        Err(ShellError::NoSuchParticle {
+            what: "load",
+            particle: i,
+            count: n,
+        })
+    } else {
+        Ok(i as u32)
+    }
+}
+
+fn check_vec(v: &Vector3<f64>, name: &'static str) -> Result<()> {
+    if v.iter().all(|c| c.is_finite()) {
+        Ok(())
+    } else {
+        Err(ShellError::InvalidParameter {
+            name,
+            value: f64::NAN,
+            reason: "must be finite",
+        })
+    }
+}
+
+fn edge_weights(set: &ParticleSet) -> Result<&[f64]> {
+    let l = set
+        .tributary_lengths
+        .as_deref()
+        .ok_or(ShellError::InvalidParameter {
+            name: "line load set",
+            value: f64::NAN,
+            reason: "a line load needs an edge set with tributary lengths",
+        })?;
+    if l.len() != set.indices.len() {
+        return Err(ShellError::LengthMismatch {
+            field: "tributary_lengths",
+            found: l.len(),
+            expected: set.indices.len(),
+        });
+    }
+    Ok(l)
+}
+
+fn check_tf(tf: &TimeFunction) -> Result<()> {
+    match tf {
+        TimeFunction::Ramp { duration } | TimeFunction::SmoothRamp { duration }
+            if !(duration.is_finite() && *duration > 0.0) =>
+        {
+            Err(ShellError::InvalidParameter {
+                name: "ramp duration",
+                value: *duration,
+                reason: "must be finite and > 0",
+            })
+        }
+        _ => Ok(()),
+    }
+}
+
+fn resolve_load(
+    name: String,
+    load: Load,
+    geo: &ReferenceGeometry,
+    mat: &SaintVenantKirchhoff,
+) -> Result<NodalLoad> {
+    let n = geo.len();
+    let all = |p: Option<Vec<usize>>| p.unwrap_or_else(|| (0..n).collect());
+    let mk = |particles: Vec<u32>,
+              force: Vec<Vector3<f64>>,
+              torque: Vec<Vector3<f64>>,
+              tf: TimeFunction| {
+        check_tf(&tf)?;
+        Ok(NodalLoad {
+            name: name.clone(),
+            particles,
+            force,
+            torque,
+            time_function: tf,
+        })
+    };
+    match load {
+        Load::PointForce {
+            particle,
+            force,
+            time_function,
+        } => {
+            check_vec(&force, "force")?;
+            mk(
+                vec![check_particle(particle, n)?],
+                vec![force],
+                vec![],
+                time_function,
+            )
+        }
+        Load::PointMoment {
+            particle,
+            moment,
+            time_function,
+        } => {
+            check_vec(&moment, "moment")?;
+            mk(
+                vec![check_particle(particle, n)?],
+                vec![Vector3::zeros()],
+                vec![moment],
+                time_function,
+            )
+        }
+        Load::LineForce {
+            set,
+            force_per_length,
+            time_function,
+        } => {
+            check_vec(&force_per_length, "force_per_length")?;
+            let l = edge_weights(&set)?;
+            let p = check_particles(&set.indices, n)?;
+            mk(
+                p,
+                l.iter().map(|w| force_per_length * *w).collect(),
+                vec![],
+                time_function,
+            )
+        }
+        Load::LineMoment {
+            set,
+            moment_per_length,
+            time_function,
+        } => {
+            check_vec(&moment_per_length, "moment_per_length")?;
+            let l = edge_weights(&set)?;
+            let p = check_particles(&set.indices, n)?;
+            mk(
+                p,
+                vec![Vector3::zeros(); l.len()],
+                l.iter().map(|w| moment_per_length * *w).collect(),
+                time_function,
+            )
+        }
+        Load::DeadPressure {
+            pressure,
+            particles,
+            time_function,
+        } => {
+            if !pressure.is_finite() {
+                return Err(ShellError::InvalidParameter {
+                    name: "pressure",
+                    value: pressure,
+                    reason: "must be finite",
+                });
+            }
+            let p = check_particles(&all(particles), n)?;
+            let f = p
+                .iter()
+                .map(|&i| geo.normal[i as usize] * (pressure * geo.area[i as usize]))
+                .collect();
+            mk(p, f, vec![], time_function)
+        }
+        Load::Gravity {
+            acceleration,
+            time_function,
+        } => {
+            check_vec(&acceleration, "acceleration")?;
+            let p: Vec<u32> = (0..n as u32).collect();
+            let f = (0..n)
+                .map(|i| acceleration * (mat.density * geo.thickness[i] * geo.area[i]))
+                .collect();
+            mk(p, f, vec![], time_function)
+        }
+        Load::SurfaceTraction {
+            traction,
+            particles,
+            time_function,
+        } => {
+            check_vec(&traction, "traction")?;
+            let p = check_particles(&all(particles), n)?;
+            let f = p.iter().map(|&i| traction * geo.area[i as usize]).collect();
+            mk(p, f, vec![], time_function)
+        }
+    }
+}

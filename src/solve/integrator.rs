@@ -1,0 +1,83 @@
+//! Explicit central-difference (velocity-Verlet, kick–drift–kick) time integration and
+//! the stable time-step estimate.
+//!
+//! `v^{n+1/2} = e^{-c Δt/2} v^n + Δt/2 · f^n/m`, `x^{n+1} = x^n + Δt v^{n+1/2}`,
+//! forces at `n+1`, `v^{n+1} = e^{-c Δt/2} v^{n+1/2} + Δt/2 · f^{n+1}/m`; the same for the
+//! angular velocity `ω` (torque over rotary inertia `I = α ρ t³/12 V0`) with the
+//! orientation updated as `R^{n+1} = exp(Δt [ω^{n+1/2}]×) R^n` and the drilling part of `ω`
+//! (along `d`) removed. Without damping (`c = 0`) this is exactly the central-difference
+//! scheme of METHOD.md §7; the exponential factor makes mass-proportional damping
+//! unconditionally stable.
+
+use std::f64::consts::PI;
+
+use nalgebra::{UnitQuaternion, Vector3};
+
+use super::state::State;
+use crate::parallel::{Parallelism, for_each, for_each2};
+use crate::shell::SaintVenantKirchhoff;
+
+/// The kick: `v ← e^{-c h} v + h f/m`, `ω ← e^{-c h} ω + h τ/I` with the drilling part of
+/// `ω` (along `d`) removed, for a half step `h` \[s\], damping `c` \[1/s\], forces and
+/// torques `(f, τ)` and inverse masses and rotary inertias `(1/m, 1/I)`. The caller applies
+/// the constraints afterwards.
+pub(crate) fn kick(
+    par: Parallelism,
+    damping: f64,
+    h: f64,
+    s: &mut State,
+    (force, torque): (&[Vector3<f64>], &[Vector3<f64>]),
+    (inv_m, inv_i): (&[f64], &[f64]),
+) {
+    let decay = (-damping * h).exp();
+    for_each(par, &mut s.v, |i, v| {
+        *v = *v * decay + force[i] * (h * inv_m[i])
+    });
+    let d = &s.d;
+    for_each(par, &mut s.omega, |i, o| {
+        let om = *o * decay + torque[i] * (h * inv_i[i]);
+        *o = om - d[i] * d[i].dot(&om);
+    });
+}
+
+/// The drift: `x ← x + Δt v`, `R ← exp(Δt [ω]×) R` (renormalised), `d ← R n0` for a step
+/// `Δt` \[s\] and reference normals `n0`.
+pub(crate) fn drift(par: Parallelism, dt: f64, s: &mut State, n0: &[Vector3<f64>]) {
+    let v = &s.v;
+    for_each(par, &mut s.x, |i, x| *x += v[i] * dt);
+    let om = &s.omega;
+    for_each2(par, &mut s.rotation, &mut s.d, |i, q, d| {
+        *q = UnitQuaternion::from_scaled_axis(om[i] * dt) * *q;
+        q.renormalize_fast();
+        *d = *q * n0[i];
+    });
+}
+
+/// The two bounds of METHOD.md §7 for smoothing length `h` \[m\], thinnest thickness `t`
+/// \[m\] and rotary-inertia scale `α` (≥ 1):
+///
+/// * membrane: `Δt_m = h / c`, `c = sqrt(E / (ρ (1 - ν²)))`,
+/// * bending/shear: `Δt_b = h / c / sqrt(2 + (π²/12)(1 - ν)(1 + 1.5 (h/t)² / α))`,
+///
+/// returned as `(Δt_m, Δt_b)` \[s\]. The rotary inertia `α ρ t³/12` enters only the
+/// `(h/t)²` term, which comes from the rotational DOFs.
+pub fn time_step_bounds(h: f64, t: f64, mat: &SaintVenantKirchhoff, alpha: f64) -> (f64, f64) {
+    let c = mat.wave_speed();
+    let nu = mat.poisson_ratio;
+    let dtm = h / c;
+    let r = h / t;
+    let dtb = dtm / (2.0 + PI * PI / 12.0 * (1.0 - nu) * (1.0 + 1.5 * r * r / alpha)).sqrt();
+    (dtm, dtb)
+}
+
+/// The critical time step estimate `min(Δt_m, Δt_b)` \[s\]; see [`time_step_bounds`].
+pub fn critical_time_step(h: f64, t: f64, mat: &SaintVenantKirchhoff, alpha: f64) -> f64 {
+    let (a, b) = time_step_bounds(h, t, mat, alpha);
+    a.min(b)
+}
+
+/// The rotary-inertia scale that balances the rotational bound with the translational
+/// one: `α = 1.5 (h/t)²` (never below 1). With it, `Δt_b = Δt_m / sqrt(2 + (π²/6)(1 - ν))`.
+pub fn balanced_rotary_scaling(h: f64, t: f64) -> f64 {
+    (1.5 * (h / t) * (h / t)).max(1.0)
+}

@@ -1,0 +1,19 @@
+//! Layer 4, solving: the solver parameters, the evolving state, explicit central-difference
+//! time integration with its stable time step, the simulation, its builder and the
+//! quasi-static (dynamic relaxation) solver.
+
+mod builder;
+mod integrator;
+mod params;
+mod quasistatic;
+mod simulation;
+mod state;
+
+pub use crate::parallel::Parallelism;
+pub use builder::{SimulationBuilder, Thickness};
+pub use integrator::{balanced_rotary_scaling, critical_time_step, time_step_bounds};
+pub use params::SolverParams;
+pub use quasistatic::{FireParams, LoadPathPoint, QuasiStaticParams, Relaxation, solve};
+pub use simulation::Simulation;
+pub use state::State;
+pub(crate) use state::Work;

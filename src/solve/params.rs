@@ -1,0 +1,123 @@
+//! The solver's numerical parameters and their validation.
+
+use crate::error::{Result, ShellError};
+use crate::parallel::Parallelism;
+use crate::shell::{ForceForm, Kinematics};
+use crate::sph::{GradientCorrection, KernelKind};
+
+/// Numerical parameters of the solver, each with a documented, measured default
+/// (see docs/theory.md and docs/accuracy.md).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SolverParams {
+    /// Smoothing kernel. Default: Wendland C2.
+    pub kernel: KernelKind,
+    /// Smoothing length over particle spacing, `h / dp` \[-\]. Default 1.3 (support 2.6 dp).
+    pub h_over_dp: f64,
+    /// Through-thickness integration of the resultants: `0` = the exact closed form of
+    /// [`crate::shell::resultants_exact`] (the result of 3 Gauss points, to round-off),
+    /// `1..=5` = that many Gauss–Legendre points. Default 0 (exact: as accurate as 3 points
+    /// and measured as cheap as 2, docs/performance.md).
+    pub gauss_points: usize,
+    /// Strain measure of the constitutive law. Default [`Kinematics::Finite`]
+    /// (Green–Lagrange, `P = F̂ S`). [`Kinematics::Linear`] uses the small-deformation
+    /// strain `ε = sym(Q0ᵀF̂) - I`, `P = Q0 S` with the closed-form resultants of
+    /// [`crate::shell::resultants_linear`]: `N̂ = t Q0 S0` \[N/m\],
+    /// `M̂ = t³/12 Q0 S1` \[N\]; valid only for small displacements and rotations, and
+    /// requires `gauss_points = 0` (the closed form is exact). Cost: docs/performance.md.
+    pub kinematics: Kinematics,
+    /// Discretisation of the divergence. Default [`ForceForm::Symmetric`].
+    pub force_form: ForceForm,
+    /// Rotary-inertia scale `α` \[-\] (≥ 1): rotary inertia is `α ρ t³/12`. Default 1
+    /// (physical). Values > 1 lift the bending time-step bound at an accuracy cost in
+    /// dynamics; statics are unaffected.
+    pub rotary_inertia_scaling: f64,
+    /// Time step as a fraction of the critical estimate \[-\]. Default 0.5.
+    pub time_step_safety: f64,
+    /// Largest accepted CSPM condition number. Default 1e3.
+    pub max_condition: f64,
+    /// Kernel-gradient correction. Default [`GradientCorrection::Cspm`].
+    pub gradient: GradientCorrection,
+    /// Mass-proportional damping coefficient `c` \[1/s\] on translations and rotations.
+    /// Default 0 (off).
+    pub damping: f64,
+    /// How per-particle loops run. Default serial.
+    pub parallelism: Parallelism,
+}
+
+impl Default for SolverParams {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl SolverParams {
+    /// The defaults listed on each field.
+    pub fn new() -> Self {
+        Self {
+            kernel: KernelKind::WendlandC2,
+            h_over_dp: 1.3,
+            gauss_points: 0,
+            kinematics: Kinematics::Finite,
+            force_form: ForceForm::Symmetric,
+            rotary_inertia_scaling: 1.0,
+            time_step_safety: 0.5,
+            max_condition: crate::sph::DEFAULT_MAX_CONDITION,
+            gradient: GradientCorrection::Cspm,
+            damping: 0.0,
+            parallelism: Parallelism::Serial,
+        }
+    }
+
+    /// Check ranges.
+    pub fn validate(&self) -> Result<()> {
+        let bad = |name, value, reason| {
+            Err(ShellError::InvalidParameter {
+                name,
+                value,
+                reason,
+            })
+        };
+        if !(self.h_over_dp.is_finite() && self.h_over_dp >= 0.8 && self.h_over_dp <= 3.0) {
+            return bad("h_over_dp", self.h_over_dp, "must lie in [0.8, 3]");
+        }
+        if self.gauss_points > 5 {
+            return bad(
+                "gauss_points",
+                self.gauss_points as f64,
+                "must be 0 (exact) or 1..=5",
+            );
+        }
+        if self.kinematics == Kinematics::Linear && self.gauss_points != 0 {
+            return bad(
+                "gauss_points",
+                self.gauss_points as f64,
+                "must be 0 with linear kinematics (the closed form is exact)",
+            );
+        }
+        if !(self.rotary_inertia_scaling.is_finite() && self.rotary_inertia_scaling >= 1.0) {
+            return bad(
+                "rotary_inertia_scaling",
+                self.rotary_inertia_scaling,
+                "must be finite and >= 1",
+            );
+        }
+        if !(self.time_step_safety > 0.0 && self.time_step_safety <= 1.0) {
+            return bad(
+                "time_step_safety",
+                self.time_step_safety,
+                "must lie in (0, 1]",
+            );
+        }
+        if !(self.max_condition.is_finite() && self.max_condition >= 1.0) {
+            return bad(
+                "max_condition",
+                self.max_condition,
+                "must be finite and >= 1",
+            );
+        }
+        if !(self.damping.is_finite() && self.damping >= 0.0) {
+            return bad("damping", self.damping, "must be finite and >= 0");
+        }
+        Ok(())
+    }
+}

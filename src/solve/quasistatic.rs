@@ -1,0 +1,639 @@
+//! Quasi-static solutions by dynamic relaxation: the load is stepped through the levels of
+//! a load path and at each level the damped explicit dynamics is run until the
+//! out-of-balance force has died out. Measured costs of every option: docs/quasistatic.md.
+//!
+//! Stop rule (METHOD.md §8): a level has converged when the relative residual of the free
+//! DOFs, [`Simulation::residual`] (normalised by the loads *and* the effect-borne loads,
+//! e.g. a follower pressure), is below `tolerance` **and** the kinetic energy is below
+//! `kinetic_tolerance ×` the strain energy — never on a displacement plateau alone.
+//!
+//! Four relaxation schemes ([`Relaxation`]):
+//! * `Viscous` — plain mass-proportional damping `c` (the baseline; `c ≈ 2 ω₁` is
+//!   critical for the lowest mode, which the user must know), at `time_step_safety ×` the
+//!   a-priori critical step;
+//! * `AdaptiveViscous` — mass-proportional damping `c = 2 ω_R` from the Rayleigh quotient
+//!   of the current secant stiffness along the displacement of the level (Underwood's
+//!   adaptive dynamic relaxation), at `max_time_step_factor ×` the critical step;
+//! * `Kinetic` — undamped motion, all velocities zeroed at every kinetic-energy peak;
+//! * `Fire` — the FIRE scheme (Bitzek et al. 2006; parameters [`FireParams`]) in
+//!   mass-weighted coordinates: velocities are steered toward the force while the power
+//!   `f·v` stays positive, and zeroed (with a shorter step) when it turns negative; the step
+//!   grows back up to `max_time_step_factor ×` the critical step.
+//!
+//! Statics do not depend on the inertia, so by default the rotary inertia is balanced
+//! against the translational one ([`crate::solve::balanced_rotary_scaling`], times
+//! `rotary_inertia_factor`), which lifts the bending bound on the time step; the
+//! simulation's own scaling is restored afterwards. The critical step is measured by power
+//! iteration (`measured_critical_step`). Optionally each level after the first starts from
+//! a linear extrapolation of the two previous converged states (`predictor`) when that
+//! lowers the residual.
+
+use std::time::Instant;
+
+use nalgebra::{UnitQuaternion, Vector3};
+
+use crate::error::{Result, ShellError};
+use crate::solve::Simulation;
+use crate::solve::balanced_rotary_scaling;
+
+/// The relaxation scheme.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Relaxation {
+    /// Mass-proportional damping with a fixed coefficient `c` \[1/s\] at
+    /// `time_step_safety ×` the a-priori critical step (plain viscous dynamic relaxation).
+    Viscous {
+        /// Damping coefficient \[1/s\].
+        coefficient: f64,
+    },
+    /// Adaptive viscous dynamic relaxation (Underwood 1983): mass-proportional damping
+    /// `c = 2 ω_R` \[1/s\], re-evaluated every step from the Rayleigh quotient of the
+    /// secant stiffness along the displacement `u = q - q₀` since the start of the level,
+    /// `ω_R² = uᵀ(f(q₀) - f(q)) / uᵀ M u` (translations and rotation vectors; `f` the total
+    /// generalised force, so `f(q₀) - f(q) = K u` for a linear model). Near convergence
+    /// `u` is dominated by the slowest mode and `c → 2 ω₁`, critical damping, without the
+    /// user knowing `ω₁`. The step is `max_time_step_factor ×` the critical step.
+    AdaptiveViscous,
+    /// Kinetic damping: velocities zeroed at kinetic-energy peaks.
+    Kinetic,
+    /// FIRE with the parameters [`QuasiStaticParams::fire`] (the default).
+    Fire,
+}
+
+/// Parameters of the FIRE scheme (Bitzek et al. 2006; Guénolé et al. 2020 "FIRE 2.0").
+///
+/// After every step, with power `P = f·v` (forces and torques against velocities and
+/// angular velocities):
+/// * `P > 0`: `ṽ ← (1 - a) ṽ + a |ṽ| f̃/|f̃|` in mass-weighted coordinates (`ṽ = M^½ v`,
+///   `f̃ = M^-½ f`); after more than `n_min` consecutive such steps `Δt ← min(f_inc Δt,
+///   Δt_max)` and `a ← f_alpha a`;
+/// * `P ≤ 0`: velocities zeroed, `a ← alpha0`, `Δt ← max(f_dec Δt, Δt_min)` (FIRE 2.0 with
+///   `initial_delay`: not during the first `n_min` steps of a level), and with
+///   `half_step_back` the positions and rotations are moved back by `Δt/2` times the
+///   velocities first (FIRE 2.0's correction of the overshoot).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FireParams {
+    /// Positive-power steps before the step may grow, `N_min` \[-\].
+    pub n_min: u32,
+    /// Step growth factor `f_inc` \[-\] (> 1).
+    pub f_inc: f64,
+    /// Step reduction factor `f_dec` \[-\] in (0, 1).
+    pub f_dec: f64,
+    /// Initial mixing parameter `α₀` \[-\] in (0, 1).
+    pub alpha0: f64,
+    /// Mixing decay `f_α` \[-\] in (0, 1].
+    pub f_alpha: f64,
+    /// No step reduction during the first `n_min` steps of a level (FIRE 2.0).
+    pub initial_delay: bool,
+    /// Move back half a step on negative power (FIRE 2.0).
+    pub half_step_back: bool,
+}
+
+impl Default for FireParams {
+    fn default() -> Self {
+        Self::bitzek2006()
+    }
+}
+
+impl FireParams {
+    /// The original parameters: `N_min = 5`, `f_inc = 1.1`, `f_dec = 0.5`, `α₀ = 0.1`,
+    /// `f_α = 0.99`, no FIRE 2.0 corrections.
+    pub fn bitzek2006() -> Self {
+        Self {
+            n_min: 5,
+            f_inc: 1.1,
+            f_dec: 0.5,
+            alpha0: 0.1,
+            f_alpha: 0.99,
+            initial_delay: false,
+            half_step_back: false,
+        }
+    }
+    /// FIRE 2.0 (Guénolé et al. 2020): `N_delay = 20`, `f_inc = 1.1`, `f_dec = 0.5`,
+    /// `α₀ = 0.25`, `f_α = 0.99`, initial delay and half step back.
+    pub fn fire2() -> Self {
+        Self {
+            n_min: 20,
+            f_inc: 1.1,
+            f_dec: 0.5,
+            alpha0: 0.25,
+            f_alpha: 0.99,
+            initial_delay: true,
+            half_step_back: true,
+        }
+    }
+    fn validate(&self) -> Result<()> {
+        let bad = |name, value, reason| {
+            Err(ShellError::InvalidParameter {
+                name,
+                value,
+                reason,
+            })
+        };
+        if !(self.f_inc > 1.0 && self.f_inc.is_finite()) {
+            return bad("fire.f_inc", self.f_inc, "must be finite and > 1");
+        }
+        if !(self.f_dec > 0.0 && self.f_dec < 1.0) {
+            return bad("fire.f_dec", self.f_dec, "must lie in (0, 1)");
+        }
+        if !(self.alpha0 > 0.0 && self.alpha0 < 1.0) {
+            return bad("fire.alpha0", self.alpha0, "must lie in (0, 1)");
+        }
+        if !(self.f_alpha > 0.0 && self.f_alpha <= 1.0) {
+            return bad("fire.f_alpha", self.f_alpha, "must lie in (0, 1]");
+        }
+        Ok(())
+    }
+}
+
+/// Parameters of a quasi-static solve.
+#[derive(Debug, Clone, PartialEq)]
+pub struct QuasiStaticParams {
+    /// Relative residual at which a level has converged \[-\]. Default 1e-5.
+    pub tolerance: f64,
+    /// Kinetic energy at convergence, relative to the strain energy \[-\]. Default 1e-8.
+    pub kinetic_tolerance: f64,
+    /// Step budget per load level. Default 2,000,000.
+    pub max_steps_per_level: u64,
+    /// Steps between residual checks. Default 50.
+    pub check_interval: u64,
+    /// Relaxation scheme. Default [`Relaxation::Fire`].
+    pub relaxation: Relaxation,
+    /// FIRE parameters (used with [`Relaxation::Fire`]). Default
+    /// [`FireParams::bitzek2006`].
+    pub fire: FireParams,
+    /// Balance the rotary inertia against the translational one during the solve:
+    /// `α = rotary_inertia_factor × 1.5 (h/t)²` (never below the simulation's own `α`).
+    /// Default `true`.
+    pub balance_rotary_inertia: bool,
+    /// Multiplier on the balanced rotary-inertia scale \[-\] (> 0; the scale in force never
+    /// drops below the simulation's own). Default 1.
+    pub rotary_inertia_factor: f64,
+    /// FIRE and adaptive viscous: (largest) time step as a fraction of the critical step
+    /// \[-\]. Default 0.9.
+    pub max_time_step_factor: f64,
+    /// Measure the critical step `2/ω_max` of the model (with the rotary inertia in force
+    /// during the solve) by power iteration ([`Simulation::estimate_max_frequency`], 60
+    /// products, about 60 steps' worth of work) at the start of the solve, and use
+    /// `min(measured, 1.5 × estimate)` instead of the a-priori estimate
+    /// [`Simulation::critical_time_step`] as the critical step bounding FIRE's and adaptive
+    /// viscous relaxation's step (the estimate is conservative by ≈ 25 % on flat strips,
+    /// see docs/performance.md). The measurement is about the undeformed state; FIRE's step
+    /// reduction on negative power handles stiffening. Not used by plain
+    /// [`Relaxation::Viscous`]. Default `true`.
+    pub measured_critical_step: bool,
+    /// Start each level after the first from the linear extrapolation of the two previous
+    /// converged states (the initial state counts as the state at `λ = 0` when it is
+    /// undeformed and the first level is not 0): `q = q_k + s (q_k - q_{k-1})`,
+    /// `s = (λ - λ_k)/(λ_k - λ_{k-1})`, rotations `R = exp(s log(R_k R_{k-1}ᵀ)) R_k`; the
+    /// prediction is kept only if its residual is below that of the previous converged
+    /// state. Default `false`: on the Sze strips the extrapolated states carry large
+    /// membrane and shear residuals (≈ 10⁴ × the load) and are rejected, and accepting them
+    /// always cost 8 % more steps (docs/quasistatic.md).
+    pub predictor: bool,
+}
+
+impl Default for QuasiStaticParams {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl QuasiStaticParams {
+    /// The defaults listed on each field.
+    pub fn new() -> Self {
+        Self {
+            tolerance: 1e-5,
+            kinetic_tolerance: 1e-8,
+            max_steps_per_level: 2_000_000,
+            check_interval: 50,
+            relaxation: Relaxation::Fire,
+            fire: FireParams::bitzek2006(),
+            balance_rotary_inertia: true,
+            rotary_inertia_factor: 1.0,
+            max_time_step_factor: 0.9,
+            measured_critical_step: true,
+            predictor: false,
+        }
+    }
+    /// Plain viscous dynamic relaxation, the baseline of docs/quasistatic.md: fixed
+    /// damping `c` \[1/s\] (critical for the lowest mode at `c = 2 ω₁`), physical rotary
+    /// inertia, the a-priori step at `time_step_safety`, no predictor.
+    pub fn plain_viscous(coefficient: f64) -> Self {
+        Self {
+            relaxation: Relaxation::Viscous { coefficient },
+            balance_rotary_inertia: false,
+            measured_critical_step: false,
+            predictor: false,
+            ..Self::new()
+        }
+    }
+    fn validate(&self) -> Result<()> {
+        let bad = |name, value, reason| {
+            Err(ShellError::InvalidParameter {
+                name,
+                value,
+                reason,
+            })
+        };
+        if !(self.tolerance > 0.0 && self.tolerance.is_finite()) {
+            return bad("tolerance", self.tolerance, "must be finite and > 0");
+        }
+        if !(self.kinetic_tolerance > 0.0 && self.kinetic_tolerance.is_finite()) {
+            return bad(
+                "kinetic_tolerance",
+                self.kinetic_tolerance,
+                "must be finite and > 0",
+            );
+        }
+        if self.check_interval == 0 {
+            return bad("check_interval", 0.0, "must be >= 1");
+        }
+        if !(self.max_time_step_factor > 0.0 && self.max_time_step_factor <= 1.0) {
+            return bad(
+                "max_time_step_factor",
+                self.max_time_step_factor,
+                "must lie in (0, 1]",
+            );
+        }
+        if !(self.rotary_inertia_factor.is_finite() && self.rotary_inertia_factor > 0.0) {
+            return bad(
+                "rotary_inertia_factor",
+                self.rotary_inertia_factor,
+                "must be finite and > 0",
+            );
+        }
+        if let Relaxation::Viscous { coefficient } = self.relaxation {
+            if !(coefficient.is_finite() && coefficient > 0.0) {
+                return bad(
+                    "coefficient",
+                    coefficient,
+                    "viscous damping must be finite and > 0",
+                );
+            }
+        }
+        self.fire.validate()
+    }
+}
+
+/// One converged point of the load path.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LoadPathPoint {
+    /// Load factor `λ` (loads are `λ ×` their nominal value).
+    pub load_factor: f64,
+    /// Steps spent on this level.
+    pub steps: u64,
+    /// Relative residual reached.
+    pub residual: f64,
+    /// Kinetic energy at convergence \[J\].
+    pub kinetic_energy: f64,
+    /// Strain energy at convergence \[J\].
+    pub strain_energy: f64,
+    /// Wall time spent on this level \[s\].
+    pub wall_s: f64,
+    /// Whether the level started from the predictor's extrapolation.
+    pub predicted: bool,
+}
+
+/// Solve for static equilibrium at each load factor of `levels` in turn (each level
+/// starts from the previous one, or from the predictor), calling `observer` after each
+/// converged level. The load factor replaces the time functions of the loads and is
+/// handed to the effects ([`crate::model::StepContext::load_factor`]).
+///
+/// Returns [`ShellError::NotConverged`] if a level exhausts its step budget, and
+/// [`ShellError::Diverged`] if the solution blows up.
+pub fn solve(
+    sim: &mut Simulation,
+    levels: &[f64],
+    params: &QuasiStaticParams,
+    mut observer: impl FnMut(&Simulation, &LoadPathPoint),
+) -> Result<Vec<LoadPathPoint>> {
+    params.validate()?;
+    for &l in levels {
+        if !l.is_finite() {
+            return Err(ShellError::InvalidParameter {
+                name: "load factor",
+                value: l,
+                reason: "must be finite",
+            });
+        }
+    }
+    let saved_alpha = sim.params.rotary_inertia_scaling;
+    let saved_dt = sim.dt;
+    let saved_damping = sim.params.damping;
+    let saved_factor = sim.load_factor;
+    if params.balance_rotary_inertia {
+        let t_min = sim
+            .geo
+            .thickness
+            .iter()
+            .cloned()
+            .fold(f64::INFINITY, f64::min);
+        let alpha = (params.rotary_inertia_factor * balanced_rotary_scaling(sim.geo.h, t_min))
+            .max(saved_alpha);
+        sim.set_rotary_scaling(alpha)?;
+    }
+    let result = solve_levels(sim, levels, params, &mut observer);
+    // restore the dynamic set-up whatever happened
+    if params.balance_rotary_inertia {
+        sim.set_rotary_scaling(saved_alpha)?;
+    }
+    sim.dt = saved_dt;
+    sim.params.damping = saved_damping;
+    sim.set_load_factor(saved_factor);
+    sim.stop_motion();
+    result
+}
+
+/// A converged configuration: load factor, positions, orientations.
+struct Snapshot {
+    load_factor: f64,
+    x: Vec<Vector3<f64>>,
+    rotation: Vec<UnitQuaternion<f64>>,
+}
+
+impl Snapshot {
+    fn of(sim: &Simulation, load_factor: f64) -> Self {
+        Self {
+            load_factor,
+            x: sim.state.x.clone(),
+            rotation: sim.state.rotation.clone(),
+        }
+    }
+    /// Put this configuration into the simulation (at rest).
+    fn restore(&self, sim: &mut Simulation) {
+        sim.state.x.clone_from(&self.x);
+        sim.state.rotation.clone_from(&self.rotation);
+        for i in 0..sim.len() {
+            sim.state.d[i] = sim.state.rotation[i] * sim.geo.normal[i];
+        }
+        sim.stop_motion();
+        sim.work.ready = false;
+    }
+}
+
+/// Move the simulation to the linear extrapolation to `lambda` of the last two snapshots
+/// if that lowers the residual; returns whether it did.
+fn predict(sim: &mut Simulation, history: &[Snapshot], lambda: f64) -> bool {
+    let [a, b] = match history {
+        [.., a, b] => [a, b],
+        _ => return false,
+    };
+    let span = b.load_factor - a.load_factor;
+    if span == 0.0 {
+        return false;
+    }
+    let s = (lambda - b.load_factor) / span;
+    let r_current = sim.residual();
+    let current = Snapshot::of(sim, b.load_factor);
+    for i in 0..sim.len() {
+        sim.state.x[i] = b.x[i] + (b.x[i] - a.x[i]) * s;
+        let step = b.rotation[i] * a.rotation[i].inverse();
+        let q = UnitQuaternion::from_scaled_axis(step.scaled_axis() * s) * b.rotation[i];
+        sim.state.rotation[i] = q;
+        sim.state.d[i] = q * sim.geo.normal[i];
+    }
+    sim.stop_motion();
+    sim.work.ready = false;
+    let r_pred = sim.residual();
+    if r_pred.is_finite() && r_pred < r_current {
+        true
+    } else {
+        current.restore(sim);
+        false
+    }
+}
+
+/// Whether the simulation is in its reference configuration.
+fn undeformed(sim: &Simulation) -> bool {
+    let s = &sim.state;
+    (0..sim.len()).all(|i| s.x[i] == sim.geo.position[i] && s.d[i] == sim.geo.normal[i])
+}
+
+fn solve_levels(
+    sim: &mut Simulation,
+    levels: &[f64],
+    params: &QuasiStaticParams,
+    observer: &mut impl FnMut(&Simulation, &LoadPathPoint),
+) -> Result<Vec<LoadPathPoint>> {
+    let mut path = Vec::with_capacity(levels.len());
+    let estimate = sim.critical_time_step();
+    let plain = matches!(params.relaxation, Relaxation::Viscous { .. });
+    let dt_crit = if params.measured_critical_step && !plain {
+        let w = sim.estimate_max_frequency(60)?;
+        if w > 0.0 {
+            (2.0 / w).min(1.5 * estimate)
+        } else {
+            estimate
+        }
+    } else {
+        estimate
+    };
+    let dt0 = sim.params.time_step_safety * estimate;
+    let dt_max = params.max_time_step_factor * dt_crit;
+    let mut history: Vec<Snapshot> = Vec::new();
+    if params.predictor && undeformed(sim) && levels.first().is_some_and(|&l| l != 0.0) {
+        history.push(Snapshot::of(sim, 0.0));
+    }
+    let mut adaptive = AdaptiveDamping::default();
+    for &lambda in levels {
+        let start = Instant::now();
+        sim.set_load_factor(Some(lambda));
+        sim.stop_motion();
+        let predicted = params.predictor && predict(sim, &history, lambda);
+        sim.dt = match params.relaxation {
+            Relaxation::Viscous { .. } => dt0,
+            Relaxation::AdaptiveViscous => dt_max,
+            Relaxation::Kinetic | Relaxation::Fire => dt0.min(dt_max),
+        };
+        sim.params.damping = match params.relaxation {
+            Relaxation::Viscous { coefficient } => coefficient,
+            _ => 0.0,
+        };
+        if params.relaxation == Relaxation::AdaptiveViscous {
+            adaptive.start(sim);
+        }
+        let mut fire = Fire::new(params.fire, dt0.min(dt_max), dt_max);
+        let mut ke_prev = 0.0;
+        let mut steps = 0u64;
+        loop {
+            sim.step()?;
+            steps += 1;
+            match params.relaxation {
+                Relaxation::Viscous { .. } => {}
+                Relaxation::AdaptiveViscous => adaptive.update(sim),
+                Relaxation::Kinetic => {
+                    let ke = sim.kinetic_energy();
+                    if ke < ke_prev {
+                        sim.stop_motion();
+                        ke_prev = 0.0;
+                    } else {
+                        ke_prev = ke;
+                    }
+                }
+                Relaxation::Fire => fire.update(sim),
+            }
+            if steps % params.check_interval == 0 {
+                let r = sim.residual();
+                if !r.is_finite() {
+                    return Err(ShellError::Diverged {
+                        step: sim.state.step,
+                        time: sim.state.time,
+                        particle: 0,
+                    });
+                }
+                if r < params.tolerance {
+                    let ke = sim.kinetic_energy();
+                    let se = sim.strain_energy();
+                    if ke <= params.kinetic_tolerance * se.abs().max(f64::MIN_POSITIVE) {
+                        let p = LoadPathPoint {
+                            load_factor: lambda,
+                            steps,
+                            residual: r,
+                            kinetic_energy: ke,
+                            strain_energy: se,
+                            wall_s: start.elapsed().as_secs_f64(),
+                            predicted,
+                        };
+                        observer(sim, &p);
+                        path.push(p);
+                        break;
+                    }
+                }
+                if steps >= params.max_steps_per_level {
+                    return Err(ShellError::NotConverged {
+                        load_factor: lambda,
+                        steps,
+                        residual: r,
+                        tolerance: params.tolerance,
+                    });
+                }
+            }
+        }
+        if params.predictor {
+            history.push(Snapshot::of(sim, lambda));
+            if history.len() > 2 {
+                history.remove(0);
+            }
+        }
+    }
+    Ok(path)
+}
+
+/// State of [`Relaxation::AdaptiveViscous`]: the configuration and the generalised
+/// forces at the start of the level.
+#[derive(Default)]
+struct AdaptiveDamping {
+    x0: Vec<Vector3<f64>>,
+    q0: Vec<UnitQuaternion<f64>>,
+    f0: Vec<Vector3<f64>>,
+    t0: Vec<Vector3<f64>>,
+}
+
+impl AdaptiveDamping {
+    fn start(&mut self, sim: &mut Simulation) {
+        let _ = sim.strain_energy(); // forces at the start of the level
+        self.x0.clone_from(&sim.state.x);
+        self.q0.clone_from(&sim.state.rotation);
+        self.f0.clone_from(&sim.work.force);
+        self.t0.clone_from(&sim.work.torque);
+        sim.params.damping = 0.0;
+    }
+    /// `c = 2 sqrt(uᵀ(f₀ - f) / uᵀMu)`; unchanged while the quotient is not positive.
+    fn update(&mut self, sim: &mut Simulation) {
+        let s = &sim.state;
+        let (f, t) = (&sim.work.force, &sim.work.torque);
+        let (mut num, mut den) = (0.0, 0.0);
+        for i in 0..sim.len() {
+            if sim.inv_mass[i] == 0.0 {
+                continue;
+            }
+            let u = s.x[i] - self.x0[i];
+            let th = (s.rotation[i] * self.q0[i].inverse()).scaled_axis();
+            num += u.dot(&(self.f0[i] - f[i])) + th.dot(&(self.t0[i] - t[i]));
+            den += u.norm_squared() / sim.inv_mass[i] + th.norm_squared() / sim.inv_inertia[i];
+        }
+        if num > 0.0 && den > 0.0 {
+            sim.params.damping = 2.0 * (num / den).sqrt();
+        }
+    }
+}
+
+/// FIRE state.
+struct Fire {
+    p: FireParams,
+    alpha: f64,
+    positive_steps: u32,
+    steps: u64,
+    dt_max: f64,
+    dt_min: f64,
+}
+
+impl Fire {
+    fn new(p: FireParams, dt0: f64, dt_max: f64) -> Self {
+        Self {
+            p,
+            alpha: p.alpha0,
+            positive_steps: 0,
+            steps: 0,
+            dt_max,
+            dt_min: 0.02 * dt0,
+        }
+    }
+
+    /// Mass-weighted FIRE velocity update after a step.
+    fn update(&mut self, sim: &mut Simulation) {
+        self.steps += 1;
+        let n = sim.len();
+        let (f, t) = (&sim.work.force, &sim.work.torque);
+        let s = &sim.state;
+        let mut power = 0.0;
+        let mut v2 = 0.0; // |ṽ|² = Σ m v² + I ω²
+        let mut f2 = 0.0; // |f̃|² = Σ f²/m + τ²/I
+        for i in 0..n {
+            if sim.inv_mass[i] == 0.0 {
+                continue;
+            }
+            power += f[i].dot(&s.v[i]) + t[i].dot(&s.omega[i]);
+            v2 += s.v[i].norm_squared() / sim.inv_mass[i]
+                + s.omega[i].norm_squared() / sim.inv_inertia[i];
+            f2 += f[i].norm_squared() * sim.inv_mass[i] + t[i].norm_squared() * sim.inv_inertia[i];
+        }
+        if power > 0.0 {
+            if f2 > 0.0 {
+                let a = self.alpha;
+                let scale = a * (v2 / f2).sqrt();
+                let st = &mut sim.state;
+                for i in 0..n {
+                    st.v[i] = st.v[i] * (1.0 - a) + f[i] * (scale * sim.inv_mass[i]);
+                    let w = st.omega[i] * (1.0 - a) + t[i] * (scale * sim.inv_inertia[i]);
+                    st.omega[i] = w - st.d[i] * st.d[i].dot(&w);
+                }
+                let time = st.time;
+                sim.constraints.apply(time, &mut st.v, &mut st.omega, &st.d);
+            }
+            self.positive_steps += 1;
+            if self.positive_steps > self.p.n_min {
+                sim.dt = (sim.dt * self.p.f_inc).min(self.dt_max);
+                self.alpha *= self.p.f_alpha;
+            }
+        } else {
+            self.positive_steps = 0;
+            if self.p.half_step_back {
+                let h = 0.5 * sim.dt;
+                let st = &mut sim.state;
+                for i in 0..n {
+                    st.x[i] -= st.v[i] * h;
+                    let q = UnitQuaternion::from_scaled_axis(-st.omega[i] * h) * st.rotation[i];
+                    st.rotation[i] = q;
+                    st.d[i] = q * sim.geo.normal[i];
+                }
+                sim.work.ready = false;
+            }
+            if !(self.p.initial_delay && self.steps <= u64::from(self.p.n_min)) {
+                sim.dt = (sim.dt * self.p.f_dec).max(self.dt_min);
+            }
+            self.alpha = self.p.alpha0;
+            sim.stop_motion();
+        }
+    }
+}

@@ -1,0 +1,762 @@
+//! The simulation: reference data, evolving state, and the explicit step.
+
+use std::ops::ControlFlow;
+
+use nalgebra::{UnitQuaternion, Vector3};
+
+use super::integrator::{self, critical_time_step};
+use super::params::SolverParams;
+use super::state::{State, Work};
+use crate::error::{Result, ShellError};
+use crate::model::{Effect, NodalLoad, ResolvedConstraints, StepContext};
+use crate::shell::{
+    Conjugates, GeneralisedStress, Integration, ReferenceGeometry, Resultants,
+    SaintVenantKirchhoff, force_pass, particle_resultants, stress_pass,
+};
+
+/// A shell simulation built by [`crate::solve::SimulationBuilder`].
+#[derive(Debug)]
+pub struct Simulation {
+    pub(crate) geo: ReferenceGeometry,
+    pub(crate) material: SaintVenantKirchhoff,
+    pub(crate) params: SolverParams,
+    pub(crate) integration: Integration,
+    pub(crate) state: State,
+    pub(crate) work: Work,
+    pub(crate) loads: Vec<NodalLoad>,
+    pub(crate) constraints: ResolvedConstraints,
+    pub(crate) effects: Vec<Box<dyn Effect>>,
+    pub(crate) inv_mass: Vec<f64>,
+    pub(crate) inv_inertia: Vec<f64>,
+    pub(crate) dt: f64,
+    pub(crate) load_factor: Option<f64>,
+    pub(crate) external_work: f64,
+    pub(crate) external_power: f64,
+    pub(crate) sets: std::collections::BTreeMap<String, crate::model::ParticleSet>,
+}
+
+impl Simulation {
+    /// Number of particles.
+    pub fn len(&self) -> usize {
+        self.geo.len()
+    }
+    /// Whether there are no particles (never true for a built simulation).
+    pub fn is_empty(&self) -> bool {
+        self.geo.is_empty()
+    }
+    /// Reference geometry (never changes).
+    pub fn reference(&self) -> &ReferenceGeometry {
+        &self.geo
+    }
+    /// The material.
+    pub fn material(&self) -> &SaintVenantKirchhoff {
+        &self.material
+    }
+    /// Solver parameters in force.
+    pub fn params(&self) -> &SolverParams {
+        &self.params
+    }
+    /// Names ([`Effect::name`]) of the enabled effects, in the order they were added to the
+    /// builder, which is the order in which they act every step. Empty when none is on.
+    pub fn effect_names(&self) -> Vec<&str> {
+        self.effects.iter().map(|e| e.name()).collect()
+    }
+    /// Names of the loads, in the order they were added to the builder.
+    pub fn load_names(&self) -> Vec<&str> {
+        self.loads.iter().map(|l| l.name.as_str()).collect()
+    }
+    /// The current state.
+    pub fn state(&self) -> &State {
+        &self.state
+    }
+    /// Simulated time \[s\].
+    pub fn time(&self) -> f64 {
+        self.state.time
+    }
+    /// Steps taken.
+    pub fn steps(&self) -> u64 {
+        self.state.step
+    }
+    /// Time step in use \[s\].
+    pub fn time_step(&self) -> f64 {
+        self.dt
+    }
+    /// Named particle sets carried over from the geometry.
+    pub fn set(&self, name: &str) -> Result<&crate::model::ParticleSet> {
+        self.sets
+            .get(name)
+            .ok_or_else(|| ShellError::NoSuchSet(name.to_string()))
+    }
+    /// Thinnest particle \[m\].
+    fn min_thickness(&self) -> f64 {
+        self.geo
+            .thickness
+            .iter()
+            .cloned()
+            .fold(f64::INFINITY, f64::min)
+    }
+    /// Critical time-step estimate `min(Δt_m, Δt_b)` \[s\] of METHOD.md §7 for the current
+    /// rotary-inertia scaling; the stable limit a user step is checked against.
+    pub fn critical_time_step(&self) -> f64 {
+        critical_time_step(
+            self.geo.h,
+            self.min_thickness(),
+            &self.material,
+            self.rotary_scaling(),
+        )
+    }
+    /// The rotary-inertia scale `α` currently in force.
+    pub fn rotary_scaling(&self) -> f64 {
+        let i = 0;
+        let phys = self.material.density * self.geo.thickness[i].powi(3) / 12.0 * self.geo.area[i];
+        1.0 / (self.inv_inertia[i] * phys)
+    }
+    /// Set the time step \[s\]; [`ShellError::TimeStepTooLarge`] above the critical estimate.
+    pub fn set_time_step(&mut self, dt: f64) -> Result<()> {
+        let stable = self.critical_time_step();
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(ShellError::InvalidParameter {
+                name: "time_step",
+                value: dt,
+                reason: "must be finite and > 0",
+            });
+        }
+        if dt > stable {
+            return Err(ShellError::TimeStepTooLarge {
+                requested: dt,
+                stable,
+            });
+        }
+        self.dt = dt;
+        Ok(())
+    }
+    /// Set the mass-proportional damping coefficient \[1/s\].
+    pub fn set_damping(&mut self, c: f64) -> Result<()> {
+        if !(c.is_finite() && c >= 0.0) {
+            return Err(ShellError::InvalidParameter {
+                name: "damping",
+                value: c,
+                reason: "must be finite and >= 0",
+            });
+        }
+        self.params.damping = c;
+        Ok(())
+    }
+    /// Set the rotary-inertia scale `α ≥ 1` (rotary inertia `α ρ t³/12 V0`); the time step
+    /// is reset to `safety ×` the new critical estimate.
+    pub fn set_rotary_scaling(&mut self, alpha: f64) -> Result<()> {
+        if !(alpha.is_finite() && alpha >= 1.0) {
+            return Err(ShellError::InvalidParameter {
+                name: "rotary_inertia_scaling",
+                value: alpha,
+                reason: "must be finite and >= 1",
+            });
+        }
+        let rho = self.material.density;
+        for i in 0..self.len() {
+            let t = self.geo.thickness[i];
+            self.inv_inertia[i] = 1.0 / (alpha * rho * t * t * t / 12.0 * self.geo.area[i]);
+        }
+        self.params.rotary_inertia_scaling = alpha;
+        self.dt = self.params.time_step_safety * self.critical_time_step();
+        Ok(())
+    }
+    /// Override every load's time function by a fixed load factor (quasi-static solves);
+    /// `None` restores the time functions.
+    pub fn set_load_factor(&mut self, factor: Option<f64>) {
+        self.load_factor = factor;
+        self.work.ready = false;
+    }
+    /// Current positions \[m\].
+    pub fn positions(&self) -> &[Vector3<f64>] {
+        &self.state.x
+    }
+    /// Current velocities \[m/s\].
+    pub fn velocities(&self) -> &[Vector3<f64>] {
+        &self.state.v
+    }
+    /// Current directors.
+    pub fn directors(&self) -> &[Vector3<f64>] {
+        &self.state.d
+    }
+    /// Displacement `x - X` of particle `i` \[m\].
+    pub fn displacement(&self, i: usize) -> Result<Vector3<f64>> {
+        if i >= self.len() {
+            return Err(ShellError::NoSuchParticle {
+                what: "probe",
+                particle: i,
+                count: self.len(),
+            });
+        }
+        Ok(self.state.x[i] - self.geo.position[i])
+    }
+    /// Generalised stresses of the last force evaluation (`s`, energy, `F_m`).
+    pub fn stresses(&self) -> &[GeneralisedStress] {
+        &self.work.stress
+    }
+    /// Area-scaled stress conjugates `V0 Pa`, `V0 Pd` of the last force evaluation.
+    pub fn conjugates(&self) -> &[Conjugates] {
+        &self.work.conj
+    }
+    /// Resultants `N̂` \[N/m\], `M̂` \[N\] and energy `Ψ` \[J/m²\] of every particle at
+    /// the current state (see [`crate::shell::Resultants`]), computed on demand (the
+    /// step does not store them).
+    pub fn resultants(&self) -> Vec<Resultants> {
+        let s = &self.state;
+        (0..self.len())
+            .map(|i| {
+                particle_resultants(
+                    &self.geo,
+                    &self.material,
+                    &self.integration,
+                    self.params.kinematics,
+                    &s.x,
+                    &s.d,
+                    i,
+                )
+            })
+            .collect()
+    }
+    /// The through-thickness integration in force.
+    pub fn integration(&self) -> &Integration {
+        &self.integration
+    }
+    /// Total generalised force (internal + external + effects) of the last evaluation:
+    /// forces \[N\] and torques \[N·m\].
+    pub fn generalised_forces(&self) -> (&[Vector3<f64>], &[Vector3<f64>]) {
+        (&self.work.force, &self.work.torque)
+    }
+    /// Kinetic energy `Σ ½ m v² + ½ I ω²` \[J\].
+    pub fn kinetic_energy(&self) -> f64 {
+        let s = &self.state;
+        (0..self.len())
+            .map(|i| {
+                0.5 * (s.v[i].norm_squared() / self.inv_mass[i]
+                    + s.omega[i].norm_squared() / self.inv_inertia[i])
+            })
+            .sum()
+    }
+    /// Stored strain energy `Σ V0 Ψ` \[J\] of the last force evaluation.
+    pub fn strain_energy(&mut self) -> f64 {
+        self.ensure_forces();
+        self.work.stress.iter().map(|s| s.energy).sum()
+    }
+    /// Work done by the external loads since the start \[J\] (trapezoidal in time).
+    pub fn external_work(&self) -> f64 {
+        self.external_work
+    }
+
+    fn ensure_forces(&mut self) {
+        if !self.work.ready {
+            self.evaluate_forces();
+            self.external_power = self.load_power();
+        }
+    }
+
+    fn load_scale(&self, load: &NodalLoad) -> f64 {
+        match self.load_factor {
+            Some(f) => f,
+            None => load.time_function.at(self.state.time),
+        }
+    }
+
+    fn load_power(&self) -> f64 {
+        self.loads
+            .iter()
+            .map(|l| self.load_scale(l) * l.power(&self.state.v, &self.state.omega))
+            .sum()
+    }
+
+    /// Evaluate all generalised forces at the current state into the work arrays.
+    /// Pass 1 of [`crate::shell`] at the current state, into the work arrays.
+    fn run_stress_pass(&mut self) {
+        let s = &self.state;
+        stress_pass(
+            &self.geo,
+            &self.material,
+            &self.integration,
+            self.params.kinematics,
+            &s.x,
+            &s.d,
+            &mut self.work.conj,
+            &mut self.work.stress,
+            self.params.parallelism,
+        );
+    }
+
+    /// Pass 2 of [`crate::shell`] from the stored conjugates, into the work arrays.
+    fn run_force_pass(&mut self) {
+        force_pass(
+            &self.geo,
+            self.params.force_form,
+            &self.work.conj,
+            &self.work.stress,
+            &self.state.d,
+            &mut self.work.force,
+            &mut self.work.torque,
+            self.params.parallelism,
+        );
+    }
+
+    pub(crate) fn evaluate_forces(&mut self) {
+        self.run_stress_pass();
+        self.run_force_pass();
+        let par = self.params.parallelism;
+        let s = &self.state;
+        for l in &self.loads {
+            let f = match self.load_factor {
+                Some(f) => f,
+                None => l.time_function.at(s.time),
+            };
+            l.accumulate(f, &s.d, &mut self.work.force, &mut self.work.torque);
+        }
+        if !self.effects.is_empty() {
+            let ctx = StepContext {
+                geometry: &self.geo,
+                material: &self.material,
+                x: &s.x,
+                v: &s.v,
+                d: &s.d,
+                omega: &s.omega,
+                stress: &self.work.stress,
+                time: s.time,
+                load_factor: self.load_factor,
+                parallelism: par,
+            };
+            for e in &self.effects {
+                e.accumulate(&ctx, &mut self.work.force, &mut self.work.torque);
+            }
+        }
+        self.work.ready = true;
+    }
+
+    /// Re-evaluate all generalised forces (stress pass, force pass, loads, effects) at the
+    /// current state, without stepping. For benchmarks and diagnostics; the result is what
+    /// [`Self::generalised_forces`] returns.
+    #[cfg(feature = "bench-internals")]
+    #[doc(hidden)]
+    pub fn evaluate_forces_now(&mut self) {
+        self.evaluate_forces();
+    }
+
+    /// Only the stress pass (pass 1 of [`crate::shell`]) at the current state, into the
+    /// work arrays. For benchmarks; leaves the forces stale until the next evaluation.
+    #[cfg(feature = "bench-internals")]
+    #[doc(hidden)]
+    pub fn stress_pass_now(&mut self) {
+        self.run_stress_pass();
+        self.work.ready = false;
+    }
+
+    /// Only the force pass (pass 2 of [`crate::shell`]) from the stored generalised
+    /// stresses, into the work arrays. For benchmarks.
+    #[cfg(feature = "bench-internals")]
+    #[doc(hidden)]
+    pub fn force_pass_now(&mut self) {
+        self.run_force_pass();
+        self.work.ready = false;
+    }
+
+    /// Only the integrator: half kick, drift and half kick of one step of size
+    /// [`Self::time_step`] with the stored forces (no force evaluation, time not advanced).
+    /// For benchmarks.
+    #[cfg(feature = "bench-internals")]
+    #[doc(hidden)]
+    pub fn integrate_now(&mut self) {
+        self.ensure_forces();
+        let dt = self.dt;
+        self.kick(0.5 * dt);
+        self.drift(dt);
+        self.kick(0.5 * dt);
+    }
+
+    /// Project a velocity-like field `(u, w)` onto the free DOFs: the linear part of the
+    /// constraint map (prescribed motions removed).
+    fn project_free(&self, u: &mut [Vector3<f64>], w: &mut [Vector3<f64>]) {
+        let n = self.len();
+        let (mut zu, mut zw) = (vec![Vector3::zeros(); n], vec![Vector3::zeros(); n]);
+        let (t, d) = (self.state.time, &self.state.d);
+        self.constraints.apply(t, u, w, d);
+        self.constraints.apply(t, &mut zu, &mut zw, d);
+        for i in 0..n {
+            u[i] -= zu[i];
+            w[i] -= zw[i];
+            w[i] -= d[i] * d[i].dot(&w[i]);
+        }
+    }
+
+    /// Largest natural angular frequency `ω_max` \[rad/s\] of the constrained, discretised
+    /// model linearised about the current state, by power iteration on `M⁻¹K`:
+    ///
+    /// `K u ≈ -(f(q + ε u) - f(q)) / ε` (a directional difference of the total generalised
+    /// force: internal forces, loads and effects; velocities are held fixed), with `u` a
+    /// field of translations and rotation vectors, `M` the lumped translational masses and
+    /// (scaled) rotary inertias in force, projected onto the free DOFs after every product.
+    /// The estimate is the Rayleigh quotient `ω² = uᵀKu / uᵀMu` of the last iterate, a
+    /// lower bound of the true `ω_max²` that converges from below; `iterations` (≥ 1,
+    /// e.g. 60) products are taken. The state is restored afterwards. The explicit central
+    /// difference scheme is stable for `Δt < 2/ω_max` (undamped), so
+    /// `2 / estimate_max_frequency()` is a measured critical step to compare with
+    /// [`Self::critical_time_step`].
+    ///
+    /// Errors: [`ShellError::InvalidParameter`] for `iterations == 0`, and
+    /// [`ShellError::Diverged`] if a force evaluation turns non-finite.
+    pub fn estimate_max_frequency(&mut self, iterations: usize) -> Result<f64> {
+        if iterations == 0 {
+            return Err(ShellError::InvalidParameter {
+                name: "iterations",
+                value: 0.0,
+                reason: "must be >= 1",
+            });
+        }
+        let n = self.len();
+        self.ensure_forces();
+        let (f0, t0) = (self.work.force.clone(), self.work.torque.clone());
+        let (x0, q0, d0) = (
+            self.state.x.clone(),
+            self.state.rotation.clone(),
+            self.state.d.clone(),
+        );
+        // deterministic, well-mixed start vector (a hash of the index)
+        let hash = |i: usize, k: usize| {
+            let mut z = (i as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)
+                ^ (k as u64).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+            z = (z ^ (z >> 30)).wrapping_mul(0x94D0_49BB_1331_11EB);
+            ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let h = self.geo.h;
+        let mut u: Vec<Vector3<f64>> = (0..n)
+            .map(|i| Vector3::new(hash(i, 0), hash(i, 1), hash(i, 2)))
+            .collect();
+        let mut w: Vec<Vector3<f64>> = (0..n)
+            .map(|i| Vector3::new(hash(i, 3), hash(i, 4), hash(i, 5)) / h)
+            .collect();
+        self.project_free(&mut u, &mut w);
+        let mnorm = |s: &Self, u: &[Vector3<f64>], w: &[Vector3<f64>]| -> f64 {
+            (0..n)
+                .map(|i| {
+                    u[i].norm_squared() / s.inv_mass[i] + w[i].norm_squared() / s.inv_inertia[i]
+                })
+                .sum::<f64>()
+                .sqrt()
+        };
+        let mut omega2 = 0.0;
+        let mut result = Ok(());
+        for _ in 0..iterations {
+            let norm = mnorm(self, &u, &w);
+            if !(norm > 0.0 && norm.is_finite()) {
+                break;
+            }
+            u.iter_mut().for_each(|v| *v /= norm);
+            w.iter_mut().for_each(|v| *v /= norm);
+            // perturbation small against the smoothing length and against one radian
+            let umax = (0..n)
+                .map(|i| u[i].norm().max(w[i].norm() * h))
+                .fold(0.0, f64::max);
+            let eps = 1e-7 * h / umax;
+            for i in 0..n {
+                self.state.x[i] = x0[i] + u[i] * eps;
+                let q = UnitQuaternion::from_scaled_axis(w[i] * eps) * q0[i];
+                self.state.rotation[i] = q;
+                self.state.d[i] = q * self.geo.normal[i];
+            }
+            self.evaluate_forces();
+            let (f1, t1) = (&self.work.force, &self.work.torque);
+            // b = M⁻¹ K u
+            let mut bu: Vec<Vector3<f64>> = (0..n)
+                .map(|i| -(f1[i] - f0[i]) * (self.inv_mass[i] / eps))
+                .collect();
+            let mut bw: Vec<Vector3<f64>> = (0..n)
+                .map(|i| -(t1[i] - t0[i]) * (self.inv_inertia[i] / eps))
+                .collect();
+            if !bu
+                .iter()
+                .chain(bw.iter())
+                .all(|v| v.iter().all(|c| c.is_finite()))
+            {
+                result = Err(ShellError::Diverged {
+                    step: self.state.step,
+                    time: self.state.time,
+                    particle: 0,
+                });
+                break;
+            }
+            self.state.d.clone_from(&d0);
+            self.project_free(&mut bu, &mut bw);
+            // Rayleigh quotient uᵀ M b / uᵀ M u with |u|_M = 1
+            omega2 = (0..n)
+                .map(|i| {
+                    u[i].dot(&bu[i]) / self.inv_mass[i] + w[i].dot(&bw[i]) / self.inv_inertia[i]
+                })
+                .sum::<f64>();
+            u = bu;
+            w = bw;
+        }
+        self.state.x = x0;
+        self.state.rotation = q0;
+        self.state.d = d0;
+        self.work.ready = false;
+        result?;
+        Ok(omega2.max(0.0).sqrt())
+    }
+
+    /// `v += h f/m`, `ω += h τ/I` with damping decay, drilling removed, constraints applied
+    /// ([`integrator::kick`]).
+    fn kick(&mut self, h: f64) {
+        let s = &mut self.state;
+        integrator::kick(
+            self.params.parallelism,
+            self.params.damping,
+            h,
+            s,
+            (&self.work.force, &self.work.torque),
+            (&self.inv_mass, &self.inv_inertia),
+        );
+        self.constraints.apply(s.time, &mut s.v, &mut s.omega, &s.d);
+    }
+
+    /// `x += Δt v`, `R = exp(Δt ω) R`, `d = R n0` ([`integrator::drift`]).
+    fn drift(&mut self, dt: f64) {
+        integrator::drift(
+            self.params.parallelism,
+            dt,
+            &mut self.state,
+            &self.geo.normal,
+        );
+    }
+
+    /// One explicit central-difference step of size [`Self::time_step`].
+    ///
+    /// Returns [`ShellError::Diverged`] (and leaves the state as it is) if any position
+    /// became non-finite.
+    pub fn step(&mut self) -> Result<()> {
+        self.ensure_forces();
+        let dt = self.dt;
+        let p0 = self.external_power;
+        self.kick(0.5 * dt);
+        self.drift(dt);
+        self.state.time += dt;
+        self.state.step += 1;
+        self.evaluate_forces();
+        self.kick(0.5 * dt);
+        if !self.loads.is_empty() {
+            self.external_power = self.load_power();
+            self.external_work += 0.5 * dt * (p0 + self.external_power);
+        }
+        self.check_finite()
+    }
+
+    fn check_finite(&self) -> Result<()> {
+        let s = &self.state;
+        let sum: f64 = s.x.iter().map(|x| x.x + x.y + x.z).sum::<f64>()
+            + s.omega.iter().map(|w| w.x + w.y + w.z).sum::<f64>();
+        if sum.is_finite() {
+            return Ok(());
+        }
+        let particle = (0..self.len())
+            .find(|&i| {
+                !(s.x[i].iter().all(|c| c.is_finite()) && s.omega[i].iter().all(|c| c.is_finite()))
+            })
+            .unwrap_or(0);
+        Err(ShellError::Diverged {
+            step: s.step,
+            time: s.time,
+            particle,
+        })
+    }
+
+    /// Take `n` steps.
+    pub fn run_steps(&mut self, n: u64) -> Result<()> {
+        for _ in 0..n {
+            self.step()?;
+        }
+        Ok(())
+    }
+
+    /// Step until the time reaches `t_end` \[s\] (the last step is not shortened), calling
+    /// `observer` after every step; the observer may stop the run early with
+    /// `ControlFlow::Break(())`.
+    pub fn run_until(
+        &mut self,
+        t_end: f64,
+        mut observer: impl FnMut(&Simulation) -> ControlFlow<()>,
+    ) -> Result<()> {
+        while self.state.time < t_end - 1e-12 * self.dt {
+            self.step()?;
+            if observer(self).is_break() {
+                break;
+            }
+        }
+        Ok(())
+    }
+
+    /// Step for `duration` \[s\] of simulated time; see [`Self::run_until`].
+    pub fn run_for(
+        &mut self,
+        duration: f64,
+        observer: impl FnMut(&Simulation) -> ControlFlow<()>,
+    ) -> Result<()> {
+        let t = self.state.time + duration;
+        self.run_until(t, observer)
+    }
+
+    /// Check that particle `i` exists and that the vector given for it is finite.
+    fn check_particle_input(
+        &self,
+        i: usize,
+        value: &Vector3<f64>,
+        what: &'static str,
+    ) -> Result<()> {
+        if i >= self.len() {
+            return Err(ShellError::NoSuchParticle {
+                what,
+                particle: i,
+                count: self.len(),
+            });
+        }
+        if !value.iter().all(|c| c.is_finite()) {
+            return Err(ShellError::NonFinite {
+                particle: i,
+                field: what,
+            });
+        }
+        Ok(())
+    }
+
+    /// Set the velocity of particle `i` \[m/s\] (initial conditions); constraints apply at the
+    /// next step.
+    pub fn set_velocity(&mut self, i: usize, v: Vector3<f64>) -> Result<()> {
+        self.check_particle_input(i, &v, "velocity")?;
+        self.state.v[i] = v;
+        self.work.ready = false;
+        Ok(())
+    }
+
+    /// Set the angular velocity of particle `i`'s director \[rad/s\] (initial conditions);
+    /// the component along the director (drilling) is dropped.
+    pub fn set_angular_velocity(&mut self, i: usize, w: Vector3<f64>) -> Result<()> {
+        self.check_particle_input(i, &w, "angular velocity")?;
+        let d = self.state.d[i];
+        self.state.omega[i] = w - d * d.dot(&w);
+        self.work.ready = false;
+        Ok(())
+    }
+
+    /// Move particle `i` to `x` \[m\] (initial perturbations); forces are re-evaluated.
+    pub fn set_position(&mut self, i: usize, x: Vector3<f64>) -> Result<()> {
+        self.check_particle_input(i, &x, "position")?;
+        self.state.x[i] = x;
+        self.work.ready = false;
+        Ok(())
+    }
+
+    /// Rotate particle `i`'s orientation by the rotation vector `theta` \[rad\] (initial
+    /// perturbations); forces are re-evaluated.
+    pub fn rotate_particle(&mut self, i: usize, theta: Vector3<f64>) -> Result<()> {
+        self.check_particle_input(i, &theta, "rotation")?;
+        let q = UnitQuaternion::from_scaled_axis(theta) * self.state.rotation[i];
+        self.state.rotation[i] = q;
+        self.state.d[i] = q * self.geo.normal[i];
+        self.work.ready = false;
+        Ok(())
+    }
+
+    /// Zero all velocities and angular velocities.
+    pub fn stop_motion(&mut self) {
+        self.state.v.iter_mut().for_each(|v| *v = Vector3::zeros());
+        self.state
+            .omega
+            .iter_mut()
+            .for_each(|w| *w = Vector3::zeros());
+    }
+
+    /// Relative residual of static equilibrium on the free DOFs:
+    /// `sqrt(Σ|f|² + Σ|τ/h|²) / sqrt(Σ|f_ext|² + Σ|τ_ext/h|²)` with `h` the smoothing
+    /// length (torques over a kernel length have the units of force) and `f_ext`, `τ_ext`
+    /// the loads plus the external loads of the effects ([`Effect::external_load`], e.g. a
+    /// follower pressure) at the current state and load factor. Returns the absolute
+    /// residual when no load acts.
+    pub fn residual(&mut self) -> f64 {
+        self.ensure_forces();
+        let h = self.geo.h;
+        let mut f = self.work.force.clone();
+        let mut t = self.work.torque.clone();
+        self.constraints
+            .project_forces(&mut f, &mut t, &self.state.d);
+        let r2: f64 = f.iter().map(|v| v.norm_squared()).sum::<f64>()
+            + t.iter().map(|v| v.norm_squared()).sum::<f64>() / (h * h);
+        let (mut fe, mut te) = (
+            vec![Vector3::zeros(); self.len()],
+            vec![Vector3::zeros(); self.len()],
+        );
+        for l in &self.loads {
+            l.accumulate(self.load_scale(l), &self.state.d, &mut fe, &mut te);
+        }
+        if !self.effects.is_empty() {
+            let s = &self.state;
+            let ctx = StepContext {
+                geometry: &self.geo,
+                material: &self.material,
+                x: &s.x,
+                v: &s.v,
+                d: &s.d,
+                omega: &s.omega,
+                stress: &self.work.stress,
+                time: s.time,
+                load_factor: self.load_factor,
+                parallelism: self.params.parallelism,
+            };
+            for e in &self.effects {
+                e.external_load(&ctx, &mut fe, &mut te);
+            }
+        }
+        self.constraints
+            .project_forces(&mut fe, &mut te, &self.state.d);
+        let e2: f64 = fe.iter().map(|v| v.norm_squared()).sum::<f64>()
+            + te.iter().map(|v| v.norm_squared()).sum::<f64>() / (h * h);
+        if e2 > 0.0 {
+            (r2 / e2).sqrt()
+        } else {
+            r2.sqrt()
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::prelude::*;
+
+    /// The on-demand resultants reproduce the step's energies, with every integration.
+    #[test]
+    fn resultants_on_demand_match_the_step() {
+        for g in [0, 2, 3] {
+            let cloud = crate::model::rectangle(1.0, 0.2, 20, 4).unwrap();
+            let root = cloud.indices("edge_x0").unwrap().to_vec();
+            let params = SolverParams {
+                gauss_points: g,
+                ..SolverParams::new()
+            };
+            let mut sim = SimulationBuilder::new()
+                .params(params)
+                .particles(cloud)
+                .thickness(0.02)
+                .material(SaintVenantKirchhoff::new(1e6, 0.3, 1.0).unwrap())
+                .constraint(Constraint::clamped(root))
+                .load(Load::DeadPressure {
+                    pressure: -5.0,
+                    particles: None,
+                    time_function: TimeFunction::Constant,
+                })
+                .build()
+                .unwrap();
+            sim.run_steps(50).unwrap();
+            let total = sim.strain_energy();
+            assert!(total > 0.0);
+            let r = sim.resultants();
+            let from: f64 = (0..sim.len())
+                .map(|i| r[i].energy * sim.reference().area[i])
+                .sum();
+            assert!((from - total).abs() <= 1e-12 * total, "gauss {g}");
+        }
+    }
+}

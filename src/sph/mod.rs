@@ -1,0 +1,17 @@
+//! Layer 1, SPH on the reference mid-surface: smoothing kernels normalised on a 2-D sheet,
+//! the CSPM kernel-gradient correction, the neighbour search with its corrected
+//! gradients, and cuts (slits, cracks) that hide pairs from each other.
+
+mod correction;
+mod cut;
+mod kernel;
+mod neighbours;
+
+pub use correction::GradientCorrection;
+pub(crate) use correction::{
+    DEFAULT_MAX_CONDITION, correction_matrix, quadratic_max_condition, quadratic_weights,
+};
+pub use cut::{Cut, Cuts};
+pub use kernel::{CubicSpline, Kernel, KernelKind, WendlandC2};
+pub use neighbours::{AllPairs, Neighbours, PairFilter};
+pub(crate) use neighbours::{SearchInput, gradient_sums};

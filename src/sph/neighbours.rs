@@ -1,0 +1,259 @@
+//! Neighbour search on the reference configuration and the compact pair list.
+//!
+//! In a Total Lagrangian scheme neighbourhoods never change, so the search runs exactly
+//! once, with a kiddo 6 [`ImmutableKdTree`] (which, unlike the mutable tree, copes with
+//! flat point sets such as a plate). Pairs are stored in compressed-sparse-row form:
+//! particle `i`'s neighbours are `index[offsets[i]..offsets[i+1]]`, sorted, self excluded.
+//! Per pair the list keeps the *volume-weighted corrected kernel gradients* in both
+//! directions, `grad[p] = V0_j g_ij` (in `i`'s tangent frame) and
+//! `grad_rev[p] = V0_i g_ji` (the reverse pair's `grad`, in `j`'s tangent frame, stored in
+//! `i`'s row so that the force pass reads it sequentially). That is all the force passes
+//! need: nothing about neighbours is recomputed at run time. (Reference
+//! pair distances, needed only when effects are set up, are `|X_j - X_i|`.)
+//! A [`PairFilter`] removes pairs, e.g. across a slit or crack.
+
+use kiddo::{ImmutableKdTree, SquaredEuclidean};
+use nalgebra::{Matrix2, Vector2, Vector3};
+
+use crate::error::{Result, ShellError};
+use crate::sph::Kernel;
+use crate::sph::{
+    GradientCorrection, correction_matrix, quadratic_max_condition, quadratic_weights,
+};
+
+/// Decides whether two particles interact. Called once per candidate pair during set-up,
+/// always with `i < j`, with reference positions. Must be symmetric in meaning.
+pub trait PairFilter: Send + Sync {
+    /// `true` if particles `i` and `j` at reference positions `xi`, `xj` interact.
+    fn interacts(&self, i: usize, j: usize, xi: &Vector3<f64>, xj: &Vector3<f64>) -> bool;
+}
+
+/// The filter that keeps every pair.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct AllPairs;
+
+impl PairFilter for AllPairs {
+    fn interacts(&self, _: usize, _: usize, _: &Vector3<f64>, _: &Vector3<f64>) -> bool {
+        true
+    }
+}
+
+impl<F> PairFilter for F
+where
+    F: Fn(usize, usize, &Vector3<f64>, &Vector3<f64>) -> bool + Send + Sync,
+{
+    fn interacts(&self, i: usize, j: usize, xi: &Vector3<f64>, xj: &Vector3<f64>) -> bool {
+        self(i, j, xi, xj)
+    }
+}
+
+/// Input of the neighbour set-up: reference geometry of every particle.
+#[derive(Debug, Clone, Copy)]
+pub struct SearchInput<'a> {
+    /// Reference positions `X` \[m\].
+    pub positions: &'a [Vector3<f64>],
+    /// Reference tangents `e1` of each particle's frame.
+    pub e1: &'a [Vector3<f64>],
+    /// Reference tangents `e2` of each particle's frame.
+    pub e2: &'a [Vector3<f64>],
+    /// Particle areas `V0` \[m²\].
+    pub areas: &'a [f64],
+    /// Smoothing length `h` \[m\] (support radius is `kernel.support() * h`).
+    pub h: f64,
+    /// Largest accepted condition number of the CSPM moment matrix (the quadratic
+    /// correction accepts its square, see [`quadratic_max_condition`]).
+    pub max_condition: f64,
+    /// How the kernel gradient is corrected.
+    pub gradient: GradientCorrection,
+    /// Distance \[m\] below which two particles count as duplicates.
+    pub duplicate_tolerance: f64,
+}
+
+/// Compact (CSR) neighbour list with corrected gradients, built once.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Neighbours {
+    /// Row offsets, `len = n + 1`.
+    pub offsets: Vec<usize>,
+    /// Neighbour indices, sorted within each row.
+    pub index: Vec<u32>,
+    /// `V0_j g_ij` [1/m · m² = m] in the tangent frame of the row particle `i`.
+    pub grad: Vec<[f64; 2]>,
+    /// For pair `p = (i, j)`, the reverse pair's gradient `V0_i g_ji` \[m\] (in `j`'s
+    /// tangent frame): `grad[q]` with `q` the position of `i` in `j`'s row.
+    pub grad_rev: Vec<[f64; 2]>,
+    /// Per particle, the CSPM correction `B_i` (2 × 2).
+    pub correction: Vec<Matrix2<f64>>,
+}
+
+impl Neighbours {
+    /// Number of particles.
+    pub fn len(&self) -> usize {
+        self.offsets.len() - 1
+    }
+    /// Whether there are no particles.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+    /// Total number of (directed) pairs.
+    pub fn pair_count(&self) -> usize {
+        self.index.len()
+    }
+    /// Pair range of particle `i`.
+    pub fn range(&self, i: usize) -> std::ops::Range<usize> {
+        self.offsets[i]..self.offsets[i + 1]
+    }
+    /// Neighbour indices of particle `i`.
+    pub fn of(&self, i: usize) -> &[u32] {
+        &self.index[self.range(i)]
+    }
+    /// Bytes held by the list.
+    pub fn memory_bytes(&self) -> usize {
+        self.offsets.len() * 8
+            + self.index.len() * (4 + 16 + 16)
+            + self.correction.len() * std::mem::size_of::<Matrix2<f64>>()
+    }
+
+    /// Run the search and the CSPM correction.
+    ///
+    /// Errors: non-finite coordinates ([`ShellError::NonFinite`]), coincident particles
+    /// ([`ShellError::DuplicateParticles`]), and particles whose correction matrix is
+    /// singular or ill-conditioned ([`ShellError::IllConditioned`]).
+    pub fn build(
+        input: &SearchInput<'_>,
+        kernel: &dyn Kernel,
+        filter: &dyn PairFilter,
+    ) -> Result<Self> {
+        let x = input.positions;
+        let n = x.len();
+        if n == 0 {
+            return Err(ShellError::NoParticles);
+        }
+        for (i, p) in x.iter().enumerate() {
+            if !p.iter().all(|c| c.is_finite()) {
+                return Err(ShellError::NonFinite {
+                    particle: i,
+                    field: "position",
+                });
+            }
+        }
+        let radius = kernel.support_radius(input.h);
+        let pts: Vec<[f64; 3]> = x.iter().map(|p| [p.x, p.y, p.z]).collect();
+        let tree: ImmutableKdTree<f64, 3> = ImmutableKdTree::new_from_slice(&pts)
+            .map_err(|e| ShellError::Geometry(format!("k-d tree construction failed: {e:?}")))?;
+        let r2 = radius * radius;
+        let mut offsets = Vec::with_capacity(n + 1);
+        offsets.push(0usize);
+        let mut index: Vec<u32> = Vec::new();
+        let mut distance = Vec::new();
+        let mut row: Vec<(u32, f64)> = Vec::new();
+        for (i, pi) in pts.iter().enumerate() {
+            row.clear();
+            let found = tree
+                .query(pi)
+                .within::<SquaredEuclidean<f64>>(r2)
+                .unsorted()
+                .execute();
+            for item in found {
+                let j = item.item as usize;
+                if j == i {
+                    continue;
+                }
+                let d = item.distance.sqrt();
+                if d <= input.duplicate_tolerance {
+                    let (a, b) = (i.min(j), i.max(j));
+                    return Err(ShellError::DuplicateParticles { a, b, distance: d });
+                }
+                if d >= radius {
+                    continue;
+                }
+                let (a, b) = (i.min(j), i.max(j));
+                if filter.interacts(a, b, &x[a], &x[b]) {
+                    row.push((j as u32, d));
+                }
+            }
+            row.sort_unstable_by_key(|p| p.0);
+            index.extend(row.iter().map(|p| p.0));
+            distance.extend(row.iter().map(|p| p.1));
+            offsets.push(index.len());
+        }
+        // the search structures are not needed any more: free them before the CSPM arrays
+        drop(tree);
+        drop(pts);
+        index.shrink_to_fit();
+
+        // corrected gradients V0_j g_ij per pair (local frame), and the CSPM B_i per particle
+        let mut correction = Vec::with_capacity(n);
+        let mut g = vec![[0.0; 2]; index.len()];
+        let tangential = |i: usize, j: usize| {
+            let dx = x[j] - x[i];
+            Vector2::new(input.e1[i].dot(&dx), input.e2[i].dot(&dx))
+        };
+        let grad_w = |i: usize, j: usize, r: f64| {
+            // ∇_i W(|X_i - X_j|) = W'(r) (X_i - X_j)/r, projected on i's tangent plane
+            -kernel.dw_dr(r, input.h) / r * tangential(i, j)
+        };
+        let mut fit: Vec<(Vector2<f64>, f64)> = Vec::new();
+        for i in 0..n {
+            let rg = offsets[i]..offsets[i + 1];
+            let pairs = rg.clone().map(|p| {
+                let j = index[p] as usize;
+                (tangential(i, j), input.areas[j], grad_w(i, j, distance[p]))
+            });
+            let b = correction_matrix(i, pairs, input.max_condition)?;
+            for p in rg.clone() {
+                let j = index[p] as usize;
+                let gij = b * grad_w(i, j, distance[p]) * input.areas[j];
+                g[p] = [gij.x, gij.y];
+            }
+            if input.gradient == GradientCorrection::Quadratic {
+                fit.clear();
+                fit.extend(rg.clone().map(|p| {
+                    let j = index[p] as usize;
+                    let w = input.areas[j] * kernel.w(distance[p], input.h);
+                    (tangential(i, j), w)
+                }));
+                quadratic_weights(
+                    i,
+                    &fit,
+                    input.h,
+                    quadratic_max_condition(input.max_condition),
+                    &mut g[rg],
+                )?;
+            }
+            correction.push(b);
+        }
+        drop(distance);
+        // reverse pairs: look up j's row entry for i
+        let mut grad_rev = vec![[0.0; 2]; index.len()];
+        for i in 0..n {
+            for p in offsets[i]..offsets[i + 1] {
+                let j = index[p] as usize;
+                let row_j = &index[offsets[j]..offsets[j + 1]];
+                let q = offsets[j]
+                    + row_j
+                        .binary_search(&(i as u32))
+                        .map_err(|_| ShellError::Geometry("pair filter is not symmetric".into()))?;
+                grad_rev[p] = g[q];
+            }
+        }
+        Ok(Self {
+            offsets,
+            index,
+            grad: g,
+            grad_rev,
+            correction,
+        })
+    }
+}
+
+/// Sum of the weighted gradients `σ_i = Σ_j V0_j g_ij` per particle (zero in the interior
+/// of a regular grid, non-zero near edges).
+pub fn gradient_sums(nb: &Neighbours) -> Vec<Vector2<f64>> {
+    (0..nb.len())
+        .map(|i| {
+            nb.grad[nb.range(i)]
+                .iter()
+                .fold(Vector2::zeros(), |s, g| s + Vector2::new(g[0], g[1]))
+        })
+        .collect()
+}

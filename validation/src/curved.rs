@@ -1,0 +1,371 @@
+//! Curved shells and general geometry: BENCHMARKS.md 2.1–2.5.
+//!
+//! Every case is built from the geometry generators, the material, constraints and loads
+//! only. Linear cases are solved at a load factor `λ` small enough that geometric
+//! non-linearity does not enter (each case states its `λ`; the displacement is divided by
+//! it) but not so small that the residual reaches round-off (a relative residual of 1e-5
+//! at `λ = 1e-3` is below the round-off floor of a stiff model); the
+//! large-deflection case follows a load path of several levels. `CaseOptions.refinement`
+//! scales the number of intervals in every direction.
+
+use std::f64::consts::FRAC_PI_2;
+
+use nalgebra::Vector3;
+
+use super::{CaseOptions, Measurement, timed};
+use shellsph::error::Result;
+use shellsph::model::Constraint;
+use shellsph::model::HourglassControl;
+use shellsph::model::cylindrical_panel;
+use shellsph::model::twisted_strip;
+use shellsph::model::{Load, TimeFunction};
+use shellsph::model::{ParticleCloud, rectangle};
+use shellsph::shell::SaintVenantKirchhoff;
+use shellsph::solve::Simulation;
+use shellsph::solve::SimulationBuilder;
+use shellsph::solve::{LoadPathPoint, solve};
+
+fn intervals(base: usize, opts: &CaseOptions) -> usize {
+    ((base as f64 * opts.refinement).round() as usize).max(1)
+}
+
+fn with_hourglass(b: SimulationBuilder, opts: &CaseOptions) -> Result<SimulationBuilder> {
+    Ok(if opts.hourglass > 0.0 {
+        b.effect(HourglassControl::new(opts.hourglass)?)
+    } else {
+        b
+    })
+}
+
+/// Symmetry on the axial edge `x = const` of a cylindrical panel: the plane normal is `x`,
+/// the shell normals follow the arc.
+fn axial_symmetry(cloud: &ParticleCloud, set: &str) -> Result<Constraint> {
+    let ids = cloud.indices(set)?.to_vec();
+    let normals: Vec<_> = ids.iter().map(|&i| cloud.normals[i]).collect();
+    Ok(Constraint::symmetry_per_particle(
+        ids,
+        Vector3::x(),
+        &normals,
+    ))
+}
+
+/// The symmetry planes of a quarter-circle panel `θ ∈ [0, 90°]` about the x axis: the
+/// crown line `θ = 0` lies in the plane `y = 0` (shell normal `z`), the edge `θ = 90°` in
+/// `z = 0` (shell normal `y`).
+fn quarter_arc_symmetry(cloud: &ParticleCloud) -> Result<[Constraint; 2]> {
+    Ok([
+        Constraint::symmetry(
+            cloud.indices("edge_theta0")?.to_vec(),
+            Vector3::y(),
+            Vector3::z(),
+        ),
+        Constraint::symmetry(
+            cloud.indices("edge_theta1")?.to_vec(),
+            Vector3::z(),
+            Vector3::y(),
+        ),
+    ])
+}
+
+/// Solve a linear model at load factor `lambda` and return the probe value divided by it.
+fn linear_solve(
+    sim: &mut Simulation,
+    lambda: f64,
+    opts: &CaseOptions,
+    probe: impl Fn(&Simulation) -> f64,
+) -> Result<(f64, LoadPathPoint)> {
+    let path = solve(sim, &[lambda], &opts.quasi_static, |_, _| {})?;
+    Ok((probe(sim) / lambda, path[0].clone()))
+}
+
+#[allow(clippy::too_many_arguments)]
+fn measurement(
+    case: &str,
+    quantity: impl Into<String>,
+    reference: f64,
+    measured: f64,
+    particles: usize,
+    steps: u64,
+    wall_s: f64,
+    source: &'static str,
+) -> Measurement {
+    Measurement {
+        case: case.into(),
+        quantity: quantity.into(),
+        reference,
+        measured,
+        particles,
+        steps,
+        wall_s,
+        source,
+    }
+}
+
+/// 2.1 Scordelis–Lo roof, quarter model `x ∈ [0, L/2]`, `θ ∈ [0, 40°]` (R = 25, L = 50,
+/// t = 0.25, E = 4.32e8, ν = 0): rigid diaphragm at `x = 0` (`u_y = u_z = 0`), symmetry at
+/// `x = L/2` and on the crown line `θ = 0`, free edge `θ = 40°`; self-weight 90 per unit
+/// area along `−z`, solved at `λ = 0.1`. Vertical deflection at the mid-point of the free edge against 0.3024.
+/// Refinement 1: 32 arc × 46 axial intervals (1,551 particles).
+pub fn scordelis_lo(opts: &CaseOptions) -> Result<Vec<Measurement>> {
+    let n_arc = intervals(32, opts);
+    let arc = 25.0 * 40f64.to_radians();
+    let n_ax = ((25.0 / (arc / n_arc as f64)).round() as usize).max(1);
+    let ((w, n, p), wall) = timed(|| {
+        let cloud = cylindrical_panel(25.0, 25.0, 0.0, 40f64.to_radians(), n_ax, n_arc)?;
+        let probe = cloud.indices("corner_x1_theta1")?[0];
+        let b = SimulationBuilder::new()
+            .params(opts.params.clone())
+            .thickness(0.25)
+            .material(SaintVenantKirchhoff::new(4.32e8, 0.0, 1.0)?)
+            .constraint(Constraint::rigid_diaphragm(
+                cloud.indices("edge_axial0")?.to_vec(),
+                Vector3::x(),
+            ))
+            .constraint(axial_symmetry(&cloud, "edge_axial1")?)
+            .constraint(Constraint::symmetry(
+                cloud.indices("edge_theta0")?.to_vec(),
+                Vector3::y(),
+                Vector3::z(),
+            ))
+            .load(Load::SurfaceTraction {
+                traction: Vector3::new(0.0, 0.0, -90.0),
+                particles: None,
+                time_function: TimeFunction::Constant,
+            })
+            .particles(cloud);
+        let mut sim = with_hourglass(b, opts)?.build()?;
+        let (w, p) = linear_solve(&mut sim, 0.1, opts, |s| {
+            -s.displacement(probe).map(|u| u.z).unwrap_or(f64::NAN)
+        })?;
+        Ok((w, sim.len(), p))
+    })?;
+    Ok(vec![measurement(
+        "scordelis_lo",
+        "-W_free_edge_mid",
+        0.3024,
+        w,
+        n,
+        p.steps,
+        wall,
+        "Belytschko et al. 1985 (shear-flexible value)",
+    )])
+}
+
+/// 2.2 Pinched cylinder with rigid end diaphragms, octant `x ∈ [0, L/2]`, `θ ∈ [0, 90°]`
+/// (R = 300, L = 600, t = 3, E = 3e6, ν = 0.3): diaphragm at `x = 0`, symmetry at
+/// `x = L/2`, `θ = 0` (crown) and `θ = 90°`; radial load `P/4 = 0.25` inward at the crown
+/// of the mid-length section (`λ = 1`, the response is linear at P = 1). Radial displacement under the load against 1.8248e-5.
+/// Refinement 1: 48 arc × 31 axial intervals (1,568 particles).
+pub fn pinched_cylinder(opts: &CaseOptions) -> Result<Vec<Measurement>> {
+    let n = intervals(48, opts);
+    let n_ax = ((300.0 / (300.0 * FRAC_PI_2 / n as f64)).round() as usize).max(1);
+    let ((w, np, p), wall) = timed(|| {
+        let cloud = cylindrical_panel(300.0, 300.0, 0.0, FRAC_PI_2, n_ax, n)?;
+        let probe = cloud.indices("corner_x1_theta0")?[0];
+        let [crown, side] = quarter_arc_symmetry(&cloud)?;
+        let b = SimulationBuilder::new()
+            .params(opts.params.clone())
+            .thickness(3.0)
+            .material(SaintVenantKirchhoff::new(3.0e6, 0.3, 1.0)?)
+            .constraint(Constraint::rigid_diaphragm(
+                cloud.indices("edge_axial0")?.to_vec(),
+                Vector3::x(),
+            ))
+            .constraint(axial_symmetry(&cloud, "edge_axial1")?)
+            .constraint(crown)
+            .constraint(side)
+            .load(Load::PointForce {
+                particle: probe,
+                force: Vector3::new(0.0, 0.0, -0.25),
+                time_function: TimeFunction::Constant,
+            })
+            .particles(cloud);
+        let mut sim = with_hourglass(b, opts)?.build()?;
+        let (w, p) = linear_solve(&mut sim, 1.0, opts, |s| {
+            -s.displacement(probe).map(|u| u.z).unwrap_or(f64::NAN)
+        })?;
+        Ok((w, sim.len(), p))
+    })?;
+    Ok(vec![measurement(
+        "pinched_cylinder",
+        "-W_load_point",
+        1.8248e-5,
+        w,
+        np,
+        p.steps,
+        wall,
+        "Lindberg, Olson & Cowper series, 164.24 P/(E t)",
+    )])
+}
+
+/// 2.3 MacNeal–Harder twisted beam, t = 0.32 (L = 12, width 1.1, 90° twist, E = 29e6,
+/// ν = 0.22), root clamped, unit tip force spread uniformly over the tip edge, in each of
+/// the two root directions: tip-centre displacement along the load against 5.424e-3
+/// (load along the root thickness direction `z`) and 1.754e-3 (along the root width
+/// direction `y`); `λ = 1`. Refinement 1: 8 × 87 intervals (792 particles).
+pub fn twisted_beam(opts: &CaseOptions) -> Result<Vec<Measurement>> {
+    let nw = 2 * intervals(4, opts);
+    let nl = ((12.0 / (1.1 / nw as f64)).round() as usize).max(1);
+    let mut out = Vec::new();
+    for (dir, reference, q) in [
+        (Vector3::z(), 5.424e-3, "W_tip (load along root z)"),
+        (Vector3::y(), 1.754e-3, "V_tip (load along root y)"),
+    ] {
+        let ((w, np, p), wall) = timed(|| {
+            let cloud = twisted_strip(12.0, 1.1, FRAC_PI_2, nl, nw)?;
+            let probe = cloud.indices("tip_centre")?[0];
+            let tip = cloud.set("tip")?.clone();
+            let b = SimulationBuilder::new()
+                .params(opts.params.clone())
+                .thickness(0.32)
+                .material(SaintVenantKirchhoff::new(29.0e6, 0.22, 1.0)?)
+                .constraint(Constraint::clamped(cloud.indices("root")?.to_vec()))
+                .load(Load::LineForce {
+                    set: tip,
+                    force_per_length: dir / 1.1,
+                    time_function: TimeFunction::Constant,
+                })
+                .particles(cloud);
+            let mut sim = with_hourglass(b, opts)?.build()?;
+            let (w, p) = linear_solve(&mut sim, 1.0, opts, |s| {
+                s.displacement(probe)
+                    .map(|u| u.dot(&dir))
+                    .unwrap_or(f64::NAN)
+            })?;
+            Ok((w, sim.len(), p))
+        })?;
+        out.push(measurement(
+            "twisted_beam",
+            q,
+            reference,
+            w,
+            np,
+            p.steps,
+            wall,
+            "MacNeal & Harder 1985",
+        ));
+    }
+    Ok(out)
+}
+
+/// 2.4 MacNeal–Harder straight cantilever (L = 6, width 0.2, t = 0.1, E = 1e7, ν = 0.3),
+/// root clamped, unit tip force spread over the tip edge: displacement along the load of
+/// the tip-edge centre for extension (3.0e-5), in-plane shear (0.1081) and out-of-plane
+/// shear (0.4321), at `λ = 0.1`.
+///
+/// Refinement 1: 4 × 120 intervals (605 particles) for extension and out-of-plane shear,
+/// 8 × 240 (2,169 particles) for in-plane shear. In-plane shear bends the strip in its own
+/// plane, and the nodal quadrature of that bending energy across the width, `Σ V0 y²`
+/// with trapezoidal edge areas, overstates `∫ y² dA` by `2/n²` for `n` intervals across
+/// (+12.5 % at n = 4, +3.1 % at n = 8): this quantity needs the width resolved, and it
+/// needs [`GradientCorrection::Quadratic`](shellsph::sph::GradientCorrection): with
+/// first-order CSPM the edge fibres' strain is under-read and in-plane bending is 35.6 %
+/// too flexible at n = 4. The case runs with `opts.params` as given (the validation test
+/// and the scene file select the second-order correction).
+pub fn macneal_harder_straight(opts: &CaseOptions) -> Result<Vec<Measurement>> {
+    let mut out = Vec::new();
+    for (dir, across, reference, q) in [
+        (Vector3::x(), 4, 3.0e-5, "U_tip extension"),
+        (Vector3::y(), 8, 0.1081, "V_tip in-plane shear"),
+        (Vector3::z(), 4, 0.4321, "W_tip out-of-plane shear"),
+    ] {
+        let nw = intervals(across, opts);
+        let nl = 30 * nw;
+        let ((w, np, p), wall) = timed(|| {
+            let cloud = rectangle(6.0, 0.2, nl, nw)?;
+            let tip = cloud.set("edge_x1")?.clone();
+            let b = SimulationBuilder::new()
+                .params(opts.params.clone())
+                .thickness(0.1)
+                .material(SaintVenantKirchhoff::new(1.0e7, 0.3, 1.0)?)
+                .constraint(Constraint::clamped(cloud.indices("edge_x0")?.to_vec()))
+                .load(Load::LineForce {
+                    set: tip.clone(),
+                    force_per_length: dir / 0.2,
+                    time_function: TimeFunction::Constant,
+                })
+                .particles(cloud);
+            let mut sim = with_hourglass(b, opts)?.build()?;
+            let centre = tip.indices[tip.len() / 2];
+            let (w, p) = linear_solve(&mut sim, 0.1, opts, |s| {
+                s.displacement(centre)
+                    .map(|u| u.dot(&dir))
+                    .unwrap_or(f64::NAN)
+            })?;
+            Ok((w, sim.len(), p))
+        })?;
+        out.push(measurement(
+            "macneal_harder_straight",
+            q,
+            reference,
+            w,
+            np,
+            p.steps,
+            wall,
+            "MacNeal & Harder 1985",
+        ));
+    }
+    Ok(out)
+}
+
+/// 2.5 Sze 3.7 pinched semi-cylinder, isotropic, set ii (R = 1.016, L = 3.048, t = 0.03,
+/// E = 2.0685e7, ν = 0.3), half model `θ ∈ [0, 90°]`: end `x = 0` clamped, end `x = L`
+/// free, crown line `θ = 0` a symmetry plane, straight edge `θ = 90°` a symmetry plane
+/// (`u_z = 0`, rotation about `x` fixed); downward force `P/2` (Pmax = 2000) at the crown
+/// of the free end. `−W` at `P/Pmax = 0.25, 0.5, 1` against ABAQUS S4R (Sze et al. 2004).
+/// Refinement 1: 48 arc × 92 axial intervals (4,557 particles); load path of 5 levels
+/// (13 levels give the same answers to 4 digits at 32 arc intervals). The response at
+/// `P/Pmax = 0.25` sits on the steep part of the load–deflection curve and converges
+/// from above at about first order: +13.7 % at 16 arc intervals, +6.0 % at 32, +4.0 % at
+/// 48, +2.6 % at 80 (0.5 and 1.0: +2.9 / +3.0 % at 32, +1.8 / +1.9 % at 48).
+pub fn sze_pinched_semicylinder(opts: &CaseOptions) -> Result<Vec<Measurement>> {
+    let (r, l) = (1.016, 3.048);
+    let n_arc = intervals(48, opts);
+    let n_ax = ((l / (r * FRAC_PI_2 / n_arc as f64)).round() as usize).max(1);
+    let levels = [0.1, 0.25, 0.5, 0.75, 1.0];
+    let reference = [(0.25, 0.48537), (0.5, 1.32653), (1.0, 1.71505)];
+    let start = std::time::Instant::now();
+    let cloud = cylindrical_panel(r, l, 0.0, FRAC_PI_2, n_ax, n_arc)?;
+    let probe = cloud.indices("corner_x1_theta0")?[0];
+    let [crown, side] = quarter_arc_symmetry(&cloud)?;
+    let b = SimulationBuilder::new()
+        .params(opts.params.clone())
+        .thickness(0.03)
+        .material(SaintVenantKirchhoff::new(2.0685e7, 0.3, 1.0)?)
+        .constraint(Constraint::clamped(cloud.indices("edge_axial0")?.to_vec()))
+        .constraint(crown)
+        .constraint(side)
+        .load(Load::PointForce {
+            particle: probe,
+            force: Vector3::new(0.0, 0.0, -1000.0),
+            time_function: TimeFunction::Constant,
+        })
+        .particles(cloud);
+    let mut sim = with_hourglass(b, opts)?.build()?;
+    let mut out = Vec::new();
+    let mut wall = start.elapsed().as_secs_f64();
+    let mut steps = 0;
+    solve(&mut sim, &levels, &opts.quasi_static, |s, p| {
+        wall += p.wall_s;
+        steps += p.steps;
+        if let Some(&(lf, rf)) = reference
+            .iter()
+            .find(|(lf, _)| (lf - p.load_factor).abs() < 1e-12)
+        {
+            let w = -s.displacement(probe).map(|u| u.z).unwrap_or(f64::NAN);
+            out.push(measurement(
+                "sze_3_7_pinched_semicylinder",
+                format!("-W@P/Pmax={lf}"),
+                rf,
+                w,
+                s.len(),
+                steps,
+                wall,
+                "ABAQUS S4R 40x40 (Sze et al. 2004), set ii",
+            ));
+            wall = 0.0;
+            steps = 0;
+        }
+    })?;
+    Ok(out)
+}

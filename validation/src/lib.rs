@@ -1,0 +1,188 @@
+//! Published benchmark cases, ready to run: the same definitions serve the validation
+//! tests, the `validate` example and the accuracy/cost sweep.
+//!
+//! Each case builds its model from geometry, material, constraints and loads only, runs
+//! it (quasi-static or dynamic) and returns [`Measurement`]s: the measured value next to
+//! the external reference from `BENCHMARKS.md`. A reference value is only ever compared
+//! against, never fed to the solver.
+
+use std::time::Instant;
+
+use shellsph::error::Result;
+use shellsph::solve::QuasiStaticParams;
+use shellsph::solve::SolverParams;
+
+pub mod curved;
+pub mod plates;
+pub mod strips;
+
+/// Options shared by all cases: resolution and numerical choices.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CaseOptions {
+    /// Resolution factor [-]: `1` is the case's validated default, `2` halves the spacing.
+    pub refinement: f64,
+    /// Solver parameters (kernel, h/dp, Gauss points, force form, ...).
+    pub params: SolverParams,
+    /// Hourglass-control coefficient `c_hg` \[-\] (0 = off); see
+    /// [`shellsph::model::HourglassControl`].
+    pub hourglass: f64,
+    /// Quasi-static solver parameters.
+    pub quasi_static: QuasiStaticParams,
+}
+
+impl Default for CaseOptions {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl CaseOptions {
+    /// Validated defaults: refinement 1, default solver, `c_hg = 0.03`.
+    pub fn new() -> Self {
+        Self {
+            refinement: 1.0,
+            params: SolverParams::new(),
+            hourglass: 0.03,
+            quasi_static: QuasiStaticParams::new(),
+        }
+    }
+    /// The same options at another refinement.
+    pub fn refined(&self, refinement: f64) -> Self {
+        Self {
+            refinement,
+            ..self.clone()
+        }
+    }
+}
+
+/// One measured quantity of a case against its reference.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Measurement {
+    /// Case name, e.g. `"sze_3_1_end_shear"`.
+    pub case: String,
+    /// Quantity, e.g. `"W_tip@P/Pmax=0.5"`.
+    pub quantity: String,
+    /// External reference value.
+    pub reference: f64,
+    /// Measured value.
+    pub measured: f64,
+    /// Number of particles.
+    pub particles: usize,
+    /// Steps taken for this quantity (the load level or the dynamic run).
+    pub steps: u64,
+    /// Wall time \[s\] for this quantity (set-up included for the first level).
+    pub wall_s: f64,
+    /// Where the reference comes from.
+    pub source: &'static str,
+}
+
+impl Measurement {
+    /// Relative error `(measured - reference) / |reference|`.
+    pub fn rel_error(&self) -> f64 {
+        (self.measured - self.reference) / self.reference.abs()
+    }
+    /// One JSON object (no external serialiser needed).
+    pub fn to_json(&self) -> String {
+        format!(
+            "{{\"case\":\"{}\",\"quantity\":\"{}\",\"reference\":{:e},\"measured\":{:e},\"rel_error\":{:e},\"particles\":{},\"steps\":{},\"wall_s\":{:.3}}}",
+            self.case,
+            self.quantity,
+            self.reference,
+            self.measured,
+            self.rel_error(),
+            self.particles,
+            self.steps,
+            self.wall_s
+        )
+    }
+}
+
+/// A named case: a function from options to measurements.
+#[derive(Clone, Copy)]
+pub struct Case {
+    /// Name.
+    pub name: &'static str,
+    /// What it checks.
+    pub description: &'static str,
+    /// Runs it.
+    pub run: fn(&CaseOptions) -> Result<Vec<Measurement>>,
+}
+
+impl std::fmt::Debug for Case {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Case({})", self.name)
+    }
+}
+
+/// Every case of this module, in the order of BENCHMARKS.md.
+pub fn all() -> Vec<Case> {
+    vec![
+        Case {
+            name: "cantilever_small_load",
+            description: "1.1 strip, small end shear vs Timoshenko beam",
+            run: strips::cantilever_small_load,
+        },
+        Case {
+            name: "sze_3_1_end_shear",
+            description: "Sze 3.1 cantilever under end shear, large deflection",
+            run: strips::sze_end_shear,
+        },
+        Case {
+            name: "sze_3_2_roll_up",
+            description: "Sze 3.2 cantilever rolled up by an end moment",
+            run: strips::sze_roll_up,
+        },
+        Case {
+            name: "cantilever_frequency",
+            description: "1.6 cantilever strip, first bending frequency",
+            run: strips::cantilever_frequency,
+        },
+        Case {
+            name: "plate_ssss_uniform",
+            description: "1.3 SSSS square plate, uniform load",
+            run: plates::ssss_uniform,
+        },
+        Case {
+            name: "plate_cccc_uniform",
+            description: "1.3 CCCC square plate, uniform load",
+            run: plates::cccc_uniform,
+        },
+        Case {
+            name: "plate_large_deflection",
+            description: "1.4 SS square plate, large deflection",
+            run: plates::large_deflection,
+        },
+        Case {
+            name: "scordelis_lo",
+            description: "2.1 Scordelis-Lo roof, quarter model, self-weight",
+            run: curved::scordelis_lo,
+        },
+        Case {
+            name: "pinched_cylinder",
+            description: "2.2 pinched cylinder with end diaphragms, octant",
+            run: curved::pinched_cylinder,
+        },
+        Case {
+            name: "twisted_beam",
+            description: "2.3 MacNeal-Harder twisted beam, t = 0.32, both loads",
+            run: curved::twisted_beam,
+        },
+        Case {
+            name: "macneal_harder_straight",
+            description: "2.4 MacNeal-Harder straight cantilever, three tip loads",
+            run: curved::macneal_harder_straight,
+        },
+        Case {
+            name: "sze_3_7_pinched_semicylinder",
+            description: "2.5 Sze 3.7 pinched semi-cylinder, large deflection",
+            run: curved::sze_pinched_semicylinder,
+        },
+    ]
+}
+
+/// Time a closure.
+pub(crate) fn timed<T>(f: impl FnOnce() -> Result<T>) -> Result<(T, f64)> {
+    let t = Instant::now();
+    let v = f()?;
+    Ok((v, t.elapsed().as_secs_f64()))
+}

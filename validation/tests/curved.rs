@@ -1,0 +1,252 @@
+//! Curved shells: validation cases (BENCHMARKS.md 2.1–2.5), rest-state and rigid-motion
+//! checks on irregular curved particle sets, and the slit filter. Run in release.
+
+use std::f64::consts::{FRAC_PI_2, TAU};
+
+use nalgebra::{Rotation3, Unit, Vector3};
+use shellsph::model::annulus_uniform;
+use shellsph::model::cylindrical_panel;
+use shellsph::model::spherical_zone;
+use shellsph::prelude::*;
+use shellsph::sph::Cut;
+use shellsph::sph::GradientCorrection;
+use shellsph_validation::{CaseOptions, Measurement, curved};
+
+fn check(ms: &[Measurement], tol: f64) {
+    for m in ms {
+        println!("{}", m.to_json());
+    }
+    for m in ms {
+        assert!(
+            m.rel_error().abs() <= tol,
+            "{} {}: {} vs {} ({:+.2} %)",
+            m.case,
+            m.quantity,
+            m.measured,
+            m.reference,
+            100.0 * m.rel_error()
+        );
+    }
+}
+
+#[test]
+fn scordelis_lo_within_3_percent() {
+    check(&curved::scordelis_lo(&CaseOptions::new()).unwrap(), 0.03);
+}
+
+#[test]
+fn pinched_cylinder_within_5_percent() {
+    check(
+        &curved::pinched_cylinder(&CaseOptions::new()).unwrap(),
+        0.05,
+    );
+}
+
+#[test]
+fn twisted_beam_within_3_percent() {
+    check(&curved::twisted_beam(&CaseOptions::new()).unwrap(), 0.03);
+}
+
+/// Extension, in-plane and out-of-plane shear with the second-order gradient correction
+/// (in-plane at 8 intervals across the width, the others at 4; see the case's
+/// documentation).
+#[test]
+fn macneal_harder_straight_within_3_percent() {
+    let mut opts = CaseOptions::new();
+    opts.params.gradient = GradientCorrection::Quadratic;
+    check(&curved::macneal_harder_straight(&opts).unwrap(), 0.03);
+}
+
+/// With first-order CSPM the in-plane shear is far too flexible (the edge fibres' strain
+/// is under-read); the test pins that the default is what the documentation says.
+#[test]
+fn macneal_harder_in_plane_shear_is_too_flexible_with_first_order_cspm() {
+    let ms = curved::macneal_harder_straight(&CaseOptions::new().refined(0.5)).unwrap();
+    let m = ms.iter().find(|m| m.quantity.contains("in-plane")).unwrap();
+    println!("{} ({:+.2} %)", m.to_json(), 100.0 * m.rel_error());
+    assert!(m.rel_error() > 0.2, "{:+.2} %", 100.0 * m.rel_error());
+}
+
+/// Sze 3.7 at 4,557 particles (48 arc intervals) along a 5-level load path.
+#[test]
+fn sze_3_7_within_5_percent() {
+    check(
+        &curved::sze_pinched_semicylinder(&CaseOptions::new()).unwrap(),
+        0.05,
+    );
+}
+
+/// Largest |force| and |torque|/h over all particles after one force evaluation.
+fn max_forces(sim: &mut Simulation) -> (f64, f64) {
+    let _ = sim.strain_energy();
+    let h = sim.reference().h;
+    let (f, t) = sim.generalised_forces();
+    let fm = f.iter().map(|v| v.norm()).fold(0.0, f64::max);
+    let tm = t.iter().map(|v| v.norm() / h).fold(0.0, f64::max);
+    (fm, tm)
+}
+
+fn free_model(cloud: ParticleCloud, t: f64, e: f64) -> Simulation {
+    SimulationBuilder::new()
+        .particles(cloud)
+        .thickness(t)
+        .material(SaintVenantKirchhoff::new(e, 0.3, 1.0).unwrap())
+        .effect(HourglassControl::new(0.03).unwrap())
+        .build()
+        .unwrap()
+}
+
+/// At rest: zero internal force; after 500 steps nothing has moved. Then a rigid large
+/// rotation + translation of every particle: internal forces stay at round-off.
+fn rest_and_rigid_motion(cloud: ParticleCloud, t: f64) {
+    let e = 1e7;
+    let scale = e * t * cloud.spacing; // a force of unit strain over one particle
+    let n = cloud.len();
+    let mut sim = free_model(cloud, t, e);
+    let (f0, t0) = max_forces(&mut sim);
+    assert!(
+        f0 < 1e-9 * scale && t0 < 1e-9 * scale,
+        "rest state: |f| {f0:e}, |t|/h {t0:e} vs {scale:e}"
+    );
+    sim.run_steps(500).unwrap();
+    let umax = (0..n)
+        .map(|i| sim.displacement(i).unwrap().norm())
+        .fold(0.0, f64::max);
+    assert!(umax < 1e-12 * sim.reference().h, "moved by {umax:e}");
+    let axis = Vector3::new(0.3, -1.0, 0.7).normalize();
+    let angle = 2.0; // rad, about 115 degrees
+    let r = Rotation3::from_axis_angle(&Unit::new_normalize(axis), angle);
+    let shift = Vector3::new(1.0, 2.0, -3.0);
+    for i in 0..n {
+        let x0 = sim.reference().position[i];
+        sim.set_position(i, r * x0 + shift).unwrap();
+        sim.rotate_particle(i, axis * angle).unwrap();
+    }
+    let (f1, t1) = max_forces(&mut sim);
+    assert!(
+        f1 < 1e-8 * scale && t1 < 1e-8 * scale,
+        "rigid motion: |f| {f1:e}, |t|/h {t1:e} vs {scale:e}"
+    );
+}
+
+#[test]
+fn hemisphere_lat_long_grid_at_rest_and_under_rigid_motion() {
+    // lat/long grid: ring spacing shrinks towards the pole, neighbourhoods are irregular
+    let c = spherical_zone(10.0, 0.0, FRAC_PI_2, 0.0, TAU, 12, 40).unwrap();
+    rest_and_rigid_motion(c, 0.1);
+}
+
+#[test]
+fn jittered_cylinder_panel_at_rest_and_under_rigid_motion() {
+    let mut c = cylindrical_panel(5.0, 6.0, -0.6, 0.6, 20, 20).unwrap();
+    c.jitter(0.25, 7);
+    rest_and_rigid_motion(c, 0.05);
+}
+
+#[test]
+fn slit_annulus_builds_and_no_pair_crosses_the_slit() {
+    let g = 1e-3;
+    let c = annulus_uniform(6.0, 10.0, g, TAU - g, 0.5).unwrap();
+    let cut = Cut::slit(
+        Vector3::new(5.0, 0.0, 0.0),
+        Vector3::new(11.0, 0.0, 0.0),
+        Vector3::z(),
+        1.0,
+    )
+    .unwrap();
+    let x = c.positions.clone();
+    let sim = SimulationBuilder::new()
+        .particles(c)
+        .thickness(0.03)
+        .material(SaintVenantKirchhoff::new(21e6, 0.0, 1.0).unwrap())
+        .pair_filter(cut)
+        .build()
+        .unwrap();
+    let nb = &sim.reference().neighbours;
+    let mut kept_across_other_side = 0;
+    for i in 0..x.len() {
+        for &j in nb.of(i) {
+            let j = j as usize;
+            let straddles = (x[i].y > 0.0) != (x[j].y > 0.0);
+            if straddles {
+                assert!(
+                    x[i].x < 0.0 && x[j].x < 0.0,
+                    "pair {i}-{j} crosses the slit"
+                );
+                kept_across_other_side += 1;
+            }
+        }
+    }
+    assert!(
+        kept_across_other_side > 0,
+        "pairs across y = 0 away from the slit must be kept"
+    );
+}
+
+#[test]
+fn follower_and_dead_pressure_agree_at_small_load() {
+    use shellsph::model::FollowerPressure;
+    use shellsph::model::rectangle;
+    use shellsph::solve::{QuasiStaticParams, solve};
+    let p = 1e-3; // tiny: the clamped plate (L/t = 50) deflects ~1e-4 t
+    let build = |follower: bool| {
+        let c = rectangle(1.0, 1.0, 12, 12).unwrap();
+        let centre = c.indices("centre").unwrap()[0];
+        let mut b = SimulationBuilder::new()
+            .thickness(0.02)
+            .material(SaintVenantKirchhoff::new(1e7, 0.3, 1.0).unwrap())
+            .constraint(Constraint::clamped(c.indices("boundary").unwrap().to_vec()))
+            .effect(HourglassControl::new(0.03).unwrap());
+        let area_norm = c.areas.iter().map(|a| a * a).sum::<f64>().sqrt();
+        b = if follower {
+            b.effect(FollowerPressure::new(p, None, TimeFunction::Constant).unwrap())
+        } else {
+            b.load(Load::DeadPressure {
+                pressure: p,
+                particles: None,
+                time_function: TimeFunction::Constant,
+            })
+        };
+        (b.particles(c).build().unwrap(), centre, area_norm)
+    };
+    let (mut dead, centre, _) = build(false);
+    solve(&mut dead, &[1.0], &QuasiStaticParams::new(), |_, _| {}).unwrap();
+    let (mut fol, _, _) = build(true);
+    // the follower pressure counts as an external load in the residual: same relative
+    // tolerance as for the dead pressure
+    solve(&mut fol, &[1.0], &QuasiStaticParams::new(), |_, _| {}).unwrap();
+    let (wd, wf) = (
+        dead.displacement(centre).unwrap().z,
+        fol.displacement(centre).unwrap().z,
+    );
+    assert!(
+        wd > 0.0,
+        "dead pressure along +z must lift the plate: {wd:e}"
+    );
+    assert!(
+        ((wf - wd) / wd).abs() < 1e-3,
+        "follower {wf:e} vs dead {wd:e}"
+    );
+}
+
+/// Convergence table (not part of the suite): `CURVED_CASE=<name> CURVED_REFINEMENTS=1,2
+/// cargo test --release --test curved convergence -- --ignored --nocapture`.
+#[test]
+#[ignore = "sweep: run on demand"]
+fn convergence() {
+    let name = std::env::var("CURVED_CASE").unwrap_or_else(|_| "scordelis_lo".into());
+    let refs = std::env::var("CURVED_REFINEMENTS").unwrap_or_else(|_| "1,2".into());
+    let case = shellsph_validation::all()
+        .into_iter()
+        .find(|c| c.name == name)
+        .expect("no such case");
+    for r in refs.split(',').filter_map(|s| s.trim().parse::<f64>().ok()) {
+        for m in (case.run)(&CaseOptions::new().refined(r)).unwrap() {
+            println!(
+                "refinement {r}: {} ({:+.2} %)",
+                m.to_json(),
+                100.0 * m.rel_error()
+            );
+        }
+    }
+}

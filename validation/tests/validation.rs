@@ -1,0 +1,95 @@
+//! Validation against BENCHMARKS.md §1 (straight strips and flat plates), in release.
+//!
+//! Every number compared here is an external reference (closed form, series or ABAQUS
+//! S4R); none of them is an input of the solver. Tolerances are those of the issue.
+
+use shellsph_validation::{CaseOptions, Measurement, plates, strips};
+
+fn check(ms: &[Measurement], tol: f64) {
+    assert!(!ms.is_empty());
+    for m in ms {
+        println!("{}", m.to_json());
+        assert!(
+            m.measured.is_finite(),
+            "{} {}: not finite",
+            m.case,
+            m.quantity
+        );
+        assert!(
+            m.rel_error().abs() <= tol,
+            "{} {}: measured {} vs reference {} ({:+.2} %, tolerance {} %)",
+            m.case,
+            m.quantity,
+            m.measured,
+            m.reference,
+            100.0 * m.rel_error(),
+            100.0 * tol
+        );
+    }
+}
+
+#[test]
+fn cantilever_small_load_matches_timoshenko_within_2_percent() {
+    check(
+        &strips::cantilever_small_load(&CaseOptions::new()).unwrap(),
+        0.02,
+    );
+}
+
+#[test]
+fn sze_3_1_end_shear_within_3_percent() {
+    let ms = strips::sze_end_shear(&CaseOptions::new()).unwrap();
+    assert_eq!(ms.len(), 6, "-U and W at three load levels");
+    check(&ms, 0.03);
+}
+
+#[test]
+fn sze_3_2_roll_up_within_3_percent_and_closes_the_circle() {
+    let ms = strips::sze_roll_up(&CaseOptions::new()).unwrap();
+    assert_eq!(ms.len(), 5);
+    // the last measurement is 1 + |tip - root|/L: within 0.03 L of the root
+    check(&ms, 0.03);
+}
+
+#[test]
+fn cantilever_first_frequency_within_2_percent() {
+    check(
+        &strips::cantilever_frequency(&CaseOptions::new()).unwrap(),
+        0.02,
+    );
+}
+
+#[test]
+fn ssss_plate_uniform_load_within_3_percent() {
+    check(&plates::ssss_uniform(&CaseOptions::new()).unwrap(), 0.03);
+}
+
+#[test]
+fn cccc_plate_uniform_load_within_3_percent() {
+    check(&plates::cccc_uniform(&CaseOptions::new()).unwrap(), 0.03);
+}
+
+#[test]
+fn large_deflection_plate_within_5_percent() {
+    check(
+        &plates::large_deflection(&CaseOptions::new()).unwrap(),
+        0.05,
+    );
+}
+
+/// A result at one resolution proves little: the SSSS plate error must shrink under
+/// refinement (METHOD.md §8 shows a solver that stiffens instead).
+#[test]
+fn ssss_plate_converges_under_refinement() {
+    let coarse = plates::ssss_uniform(&CaseOptions::new().refined(0.5)).unwrap()[0]
+        .rel_error()
+        .abs();
+    let fine = plates::ssss_uniform(&CaseOptions::new()).unwrap()[0]
+        .rel_error()
+        .abs();
+    println!("SSSS error: 20x20 {coarse:.4}, 40x40 {fine:.4}");
+    assert!(
+        fine < 0.5 * coarse,
+        "error {coarse} -> {fine} does not converge"
+    );
+}
