@@ -227,29 +227,27 @@ fn every_file_under_src_is_in_a_layer() {
 
 #[test]
 fn the_layer_list_matches_lib_rs() {
-    // lib.rs declares the layer modules in the stated order.
+    // lib.rs states the order once, as a comment table `//   <layer>  <what>`, lowest
+    // first (rustfmt sorts the `mod` lines themselves), and declares every layer.
     let lib =
         fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("src/lib.rs")).unwrap();
-    let declared: Vec<&str> = lib
+    let stated: Vec<&str> = lib
         .lines()
-        .filter_map(|l| {
-            let l = l.trim();
-            let l = l
-                .strip_prefix("pub mod ")
-                .or_else(|| l.strip_prefix("pub(crate) mod "))?;
-            l.strip_suffix(';')
-        })
-        .collect();
-    let layers: Vec<&str> = declared
-        .iter()
-        .copied()
-        .filter(|m| LAYERS.contains(m))
+        .filter_map(|l| l.strip_prefix("//   "))
+        .filter_map(|l| l.split_whitespace().next())
+        .map(|w| w.trim_end_matches(','))
         .collect();
     assert_eq!(
-        layers,
-        &LAYERS[1..],
-        "layer modules of lib.rs: {declared:?}"
+        stated,
+        ["error", "sph", "shell", "model", "solve", "output", "scene"]
     );
+    assert_eq!(&stated[1..], &LAYERS[1..]);
+    for layer in &LAYERS[1..] {
+        assert!(
+            lib.lines().any(|l| l.trim() == format!("pub mod {layer};")),
+            "lib.rs does not declare `pub mod {layer};`"
+        );
+    }
 }
 
 #[test]

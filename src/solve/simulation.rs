@@ -10,8 +10,8 @@ use super::state::{State, Work};
 use crate::error::{Result, ShellError};
 use crate::model::{Effect, NodalLoad, ResolvedConstraints, StepContext};
 use crate::shell::{
-    Conjugates, GeneralisedStress, Integration, ReferenceGeometry, Resultants,
-    SaintVenantKirchhoff, force_pass, particle_resultants, stress_pass,
+    GeneralisedStress, Integration, ReferenceGeometry, Resultants, SaintVenantKirchhoff,
+    force_pass, particle_resultants, stress_pass,
 };
 
 /// A shell simulation built by [`crate::solve::SimulationBuilder`].
@@ -190,13 +190,14 @@ impl Simulation {
         }
         Ok(self.state.x[i] - self.geo.position[i])
     }
+    /// Displacements `u = x - X` \[m\] of every particle, in particle order.
+    pub fn displacements(&self) -> Vec<Vector3<f64>> {
+        let (x, x0) = (&self.state.x, &self.geo.position);
+        x.iter().zip(x0).map(|(x, x0)| x - x0).collect()
+    }
     /// Generalised stresses of the last force evaluation (`s`, energy, `F_m`).
     pub fn stresses(&self) -> &[GeneralisedStress] {
         &self.work.stress
-    }
-    /// Area-scaled stress conjugates `V0 Pa`, `V0 Pd` of the last force evaluation.
-    pub fn conjugates(&self) -> &[Conjugates] {
-        &self.work.conj
     }
     /// Resultants `N̂` \[N/m\], `M̂` \[N\] and energy `Ψ` \[J/m²\] of every particle at
     /// the current state (see [`crate::shell::Resultants`]), computed on demand (the
