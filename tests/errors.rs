@@ -154,6 +154,7 @@ fn too_few_neighbours_is_ill_conditioned_and_names_the_particle() {
     one_row.normals.truncate(11);
     one_row.areas.truncate(11);
     one_row.sets.clear();
+    one_row.triangles.clear();
     assert!(matches!(
         err(builder(one_row)),
         ShellError::IllConditioned { particle: 0, .. }
@@ -321,7 +322,7 @@ proptest! {
             normals: vec![Vector3::new(0.0, 0.0, nz); n],
             areas: vec![area; n],
             spacing,
-            sets: Default::default(),
+            ..Default::default()
         };
         let r = SimulationBuilder::new().particles(cloud).thickness(t).material(SaintVenantKirchhoff::new(1e6, 0.3, 1.0).unwrap()).build();
         if let Ok(mut sim) = r {
@@ -331,4 +332,19 @@ proptest! {
             }
         }
     }
+}
+
+#[test]
+fn a_triangle_naming_a_missing_particle_is_rejected() {
+    let mut c = plate();
+    let n = c.len();
+    c.triangles.push([0, 1, n]);
+    assert_eq!(
+        err(builder(c)),
+        ShellError::NoSuchParticle {
+            what: "triangle",
+            particle: n,
+            count: n,
+        }
+    );
 }

@@ -187,15 +187,16 @@ fn empty_and_large_snapshots() {
 }
 
 #[test]
-fn non_finite_values_are_written_as_zero() {
+fn non_finite_values_are_kept() {
     let points = [[f64::NAN, f64::INFINITY, f64::NEG_INFINITY]];
     let s = [f64::NAN];
     let bytes = write_to_vec(&points, &[PointField::scalars("s", &s)]);
-    let text = String::from_utf8(bytes.clone()).unwrap().to_lowercase();
-    assert!(!text.contains("nan") && !text.contains("inf"));
+    let text = String::from_utf8(bytes.clone()).unwrap();
+    assert!(text.contains(" nan inf -inf\n"), "{text}");
     let back = read_vtu(&bytes[..]).unwrap();
-    assert_eq!(bits(&back.points[0]), bits(&[0.0; 3]));
-    assert_eq!(bits(&back.fields[0].2), bits(&[0.0]));
+    assert!(back.points[0][0].is_nan());
+    assert_eq!(back.points[0][1..], [f64::INFINITY, f64::NEG_INFINITY]);
+    assert!(back.fields[0].2[0].is_nan());
 }
 
 #[test]

@@ -7,11 +7,10 @@
 //!                                           of every frame of a run's PVD
 //! ```
 //!
-//! Fields written per frame (ParaView point data): `displacement` \[m\], `velocity` \[m/s\],
-//! `director`, `membrane_force` `[N11, N22, N12]` \[N/m\], `moment` `[M11, M22, M12]` \[N\],
-//! `shear_force` `[Q1, Q2]` \[N/m\] — all resultants in the particle's current local frame
-//! `(R e1, R e2, d)`, symmetrised — and `von_mises_top`, `von_mises_bottom` \[Pa\]: plane
-//! stress `σ = N/t ± 6 M/t²` per component, `σ_vm = √(σ11² - σ11 σ22 + σ22² + 3 σ12²)`.
+//! Every frame is a `shellsph::output::SeriesWriter` frame: the fields of
+//! `shellsph::output::ShellFields` (displacement, velocity, director, membrane forces,
+//! moments and shear forces in the particle's current local frame, top and bottom von
+//! Mises stresses), on surface triangles where the geometry has them.
 
 mod vtu_reader;
 
@@ -20,11 +19,9 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
-use nalgebra::Matrix3;
 use shellsph::output::CsvWriter;
-use shellsph::output::{PointField, PvdWriter};
+use shellsph::output::SeriesWriter;
 use shellsph::scene::{RunEvent, RunSpec, Scene};
-use shellsph::solve::Simulation;
 use shellsph::{Result, ShellError};
 use vtu_reader::{read_pvd_file, read_vtu_file};
 
@@ -108,95 +105,6 @@ fn check(path: &Path) -> Result<bool> {
     Ok(true)
 }
 
-/// Point fields of the current state, as described in the module docs.
-struct Fields {
-    disp: Vec<[f64; 3]>,
-    vel: Vec<[f64; 3]>,
-    dir: Vec<[f64; 3]>,
-    n: Vec<[f64; 3]>,
-    m: Vec<[f64; 3]>,
-    q: Vec<[f64; 2]>,
-    vm_top: Vec<f64>,
-    vm_bot: Vec<f64>,
-}
-
-fn von_mises(s11: f64, s22: f64, s12: f64) -> f64 {
-    (s11 * s11 - s11 * s22 + s22 * s22 + 3.0 * s12 * s12)
-        .max(0.0)
-        .sqrt()
-}
-
-fn fields(sim: &Simulation) -> Fields {
-    let g = sim.reference();
-    let st = sim.state();
-    let n = sim.len();
-    let mut f = Fields {
-        disp: Vec::with_capacity(n),
-        vel: Vec::with_capacity(n),
-        dir: Vec::with_capacity(n),
-        n: Vec::with_capacity(n),
-        m: Vec::with_capacity(n),
-        q: Vec::with_capacity(n),
-        vm_top: Vec::with_capacity(n),
-        vm_bot: Vec::with_capacity(n),
-    };
-    let stress = sim.resultants();
-    for i in 0..n {
-        let u = st.x[i] - g.position[i];
-        f.disp.push([u.x, u.y, u.z]);
-        f.vel.push([st.v[i].x, st.v[i].y, st.v[i].z]);
-        f.dir.push([st.d[i].x, st.d[i].y, st.d[i].z]);
-        // current local frame (R e1, R e2, d); resultants' columns are along the
-        // reference local axes, rows global
-        let r = st.rotation[i];
-        let q = Matrix3::from_columns(&[r * g.e1[i], r * g.e2[i], st.d[i]]);
-        let (nl, ml) = match stress.get(i) {
-            Some(s) => (q.transpose() * s.n, q.transpose() * s.m),
-            None => (Matrix3::zeros(), Matrix3::zeros()),
-        };
-        let (n12, m12) = (
-            0.5 * (nl[(0, 1)] + nl[(1, 0)]),
-            0.5 * (ml[(0, 1)] + ml[(1, 0)]),
-        );
-        f.n.push([nl[(0, 0)], nl[(1, 1)], n12]);
-        f.m.push([ml[(0, 0)], ml[(1, 1)], m12]);
-        f.q.push([nl[(2, 0)], nl[(2, 1)]]);
-        let t = g.thickness[i];
-        let (a, b) = (1.0 / t, 6.0 / (t * t));
-        f.vm_top.push(von_mises(
-            nl[(0, 0)] * a + ml[(0, 0)] * b,
-            nl[(1, 1)] * a + ml[(1, 1)] * b,
-            n12 * a + m12 * b,
-        ));
-        f.vm_bot.push(von_mises(
-            nl[(0, 0)] * a - ml[(0, 0)] * b,
-            nl[(1, 1)] * a - ml[(1, 1)] * b,
-            n12 * a - m12 * b,
-        ));
-    }
-    f
-}
-
-fn write_frame(pvd: &mut PvdWriter, sim: &Simulation, key: f64) -> Result<()> {
-    let f = fields(sim);
-    let pts: Vec<[f64; 3]> = sim.positions().iter().map(|x| [x.x, x.y, x.z]).collect();
-    pvd.write_frame(
-        key,
-        &pts,
-        &[
-            PointField::vectors("displacement", &f.disp),
-            PointField::vectors("velocity", &f.vel),
-            PointField::vectors("director", &f.dir),
-            PointField::tuples("membrane_force", &f.n),
-            PointField::tuples("moment", &f.m),
-            PointField::tuples("shear_force", &f.q),
-            PointField::scalars("von_mises_top", &f.vm_top),
-            PointField::scalars("von_mises_bottom", &f.vm_bot),
-        ],
-    )?;
-    Ok(())
-}
-
 fn run(path: &Path, out: Option<PathBuf>) -> Result<bool> {
     let scene = Scene::from_file(path)?;
     let out = out.unwrap_or_else(|| PathBuf::from("out").join(&scene.name));
@@ -205,7 +113,7 @@ fn run(path: &Path, out: Option<PathBuf>) -> Result<bool> {
         message: e.to_string(),
     })?;
     let mut sim = scene.build()?;
-    let mut pvd = PvdWriter::new(&out, &scene.name)?;
+    let mut series = SeriesWriter::new(&out, &scene.name)?;
     let dynamic = matches!(scene.run, RunSpec::Dynamic { .. });
     let (total, unit) = match &scene.run {
         RunSpec::Dynamic { end_time } => ((end_time / sim.time_step()).ceil() as u64, "steps"),
@@ -227,7 +135,7 @@ fn run(path: &Path, out: Option<PathBuf>) -> Result<bool> {
     );
     // the reference state: time 0, or load factor 0
     if dynamic || scene.output.vtu_per_level {
-        write_frame(&mut pvd, &sim, 0.0)?;
+        series.write_at(0.0, &sim)?;
     }
     let every = scene.output.vtu_every;
     let start = std::time::Instant::now();
@@ -240,7 +148,7 @@ fn run(path: &Path, out: Option<PathBuf>) -> Result<bool> {
                     bar.set_message(format!("t = {:.4e} s, {:.0} steps/s", s.time(), rate));
                 }
                 if every > 0 && s.steps() % every == 0 {
-                    write_frame(&mut pvd, s, s.time())?;
+                    series.write(s)?;
                 }
             }
             RunEvent::Level(p) => {
@@ -253,23 +161,23 @@ fn run(path: &Path, out: Option<PathBuf>) -> Result<bool> {
                     p.residual
                 ));
                 if scene.output.vtu_per_level {
-                    write_frame(&mut pvd, s, p.load_factor)?;
+                    series.write_at(p.load_factor, s)?;
                 }
             }
         }
         Ok(())
     })?;
     if dynamic && (every == 0 || sim.steps() % every != 0) {
-        write_frame(&mut pvd, &sim, sim.time())?;
+        series.write(&sim)?;
     }
     bar.finish();
-    let pvd_path = pvd.finish()?;
+    let pvd_path = series.pvd_path();
     println!(
         "{} steps in {:.2} s ({:.0} steps/s); {} frames -> {}",
         report.steps,
         report.wall_s,
         report.steps as f64 / report.wall_s.max(1e-9),
-        pvd.frames().len(),
+        series.frames().len(),
         pvd_path.display()
     );
     let x_label = if dynamic { "time [s]" } else { "load factor" };

@@ -65,16 +65,23 @@
 //! ```
 
 mod csv;
+mod fields;
 mod probes;
 mod pvd;
+mod series;
 #[cfg(feature = "plot")]
 mod svg;
 mod text;
 mod vtu;
 
 pub use csv::{CsvWriter, read_csv, read_csv_file};
+pub use fields::ShellFields;
 pub use probes::{Probe, ProbeRecorder};
 pub use pvd::PvdWriter;
+pub use series::SeriesWriter;
 #[cfg(feature = "plot")]
 pub use svg::{ShapeView, render_deformed_svg, write_deformed_svg};
-pub use vtu::{PointField, write_vtu, write_vtu_file};
+pub use vtu::{
+    PointField, VtuFormat, VtuOptions, write_vtu, write_vtu_file, write_vtu_file_with,
+    write_vtu_with,
+};

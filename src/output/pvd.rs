@@ -4,7 +4,7 @@ use std::fs;
 use std::path::{Path, PathBuf};
 
 use super::text::{io_error, push_escaped, push_f64};
-use super::vtu::{PointField, write_vtu_file};
+use super::vtu::{PointField, VtuOptions, write_vtu_file_with};
 use crate::error::{Result, ShellError};
 
 /// Writes a time series of snapshots and the ParaView collection (`.pvd`) indexing
@@ -68,7 +68,8 @@ impl PvdWriter {
     }
 
     /// Writes the next frame, at simulated time `time` (time unit of the simulation,
-    /// e.g. seconds), and returns the path of the `.vtu` written. See [`write_vtu`]
+    /// e.g. seconds), and returns the path of the `.vtu` written (ASCII, vertex cells). See
+    /// [`write_vtu`](super::write_vtu)
     /// for `points`, `fields` and the treatment of non-finite values.
     ///
     /// # Errors
@@ -82,6 +83,23 @@ impl PvdWriter {
         time: f64,
         points: &[[f64; 3]],
         fields: &[PointField<'_>],
+    ) -> Result<PathBuf> {
+        self.write_frame_with(time, points, fields, &VtuOptions::default())
+    }
+
+    /// [`write_frame`](Self::write_frame) with the number format and surface cells of
+    /// `options` (see [`write_vtu_with`](super::write_vtu_with)).
+    ///
+    /// # Errors
+    ///
+    /// As [`write_frame`](Self::write_frame); also [`ShellError::Io`] if a triangle
+    /// refers to a point that does not exist.
+    pub fn write_frame_with(
+        &mut self,
+        time: f64,
+        points: &[[f64; 3]],
+        fields: &[PointField<'_>],
+        options: &VtuOptions<'_>,
     ) -> Result<PathBuf> {
         if !time.is_finite() {
             return Err(ShellError::InvalidParameter {
@@ -101,7 +119,7 @@ impl PvdWriter {
         }
         let file = format!("{}_{:06}.vtu", self.basename, self.frames.len());
         let path = self.dir.join(&file);
-        write_vtu_file(&path, points, fields)?;
+        write_vtu_file_with(&path, points, fields, options)?;
         self.frames.push((time, file));
         Ok(path)
     }

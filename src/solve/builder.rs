@@ -81,7 +81,7 @@ impl SimulationBuilder {
             normals,
             areas,
             spacing,
-            sets: Default::default(),
+            ..Default::default()
         })
     }
     /// Uniform thickness \[m\].
@@ -152,6 +152,13 @@ impl SimulationBuilder {
                 name: "spacing",
                 value: cloud.spacing,
                 reason: "must be finite and > 0",
+            });
+        }
+        if let Some(&particle) = cloud.triangles.iter().flatten().find(|&&k| k >= n) {
+            return Err(ShellError::NoSuchParticle {
+                what: "triangle",
+                particle,
+                count: n,
             });
         }
         let material = self.material.ok_or(ShellError::InvalidParameter {
@@ -246,6 +253,7 @@ impl SimulationBuilder {
             external_work: 0.0,
             external_power: 0.0,
             sets: cloud.sets,
+            triangles: cloud.triangles,
         };
         let dt = sim.params.time_step_safety * sim.critical_time_step();
         sim.dt = dt;

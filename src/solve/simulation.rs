@@ -33,6 +33,7 @@ pub struct Simulation {
     pub(crate) external_work: f64,
     pub(crate) external_power: f64,
     pub(crate) sets: std::collections::BTreeMap<String, crate::model::ParticleSet>,
+    pub(crate) triangles: Vec<[usize; 3]>,
 }
 
 impl Simulation {
@@ -60,6 +61,11 @@ impl Simulation {
     /// builder, which is the order in which they act every step. Empty when none is on.
     pub fn effect_names(&self) -> Vec<&str> {
         self.effects.iter().map(|e| e.name()).collect()
+    }
+    /// The surface triangles of the particles ([`crate::model::ParticleCloud::triangles`]),
+    /// for output; empty where the particles came without them.
+    pub fn triangles(&self) -> &[[usize; 3]] {
+        &self.triangles
     }
     /// Names of the loads, in the order they were added to the builder.
     pub fn load_names(&self) -> Vec<&str> {

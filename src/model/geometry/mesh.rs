@@ -200,6 +200,7 @@ pub fn from_triangles(vertices: &[[f64; 3]], triangles: &[[usize; 3]]) -> Result
         normals,
         areas,
         spacing,
+        triangles: triangles.to_vec(),
         ..Default::default()
     };
     c.insert_set(

@@ -79,6 +79,11 @@ pub struct ParticleCloud {
     pub spacing: f64,
     /// Named particle sets (edges, points of interest).
     pub sets: BTreeMap<String, ParticleSet>,
+    /// Surface triangles over the particles (indices, counter-clockwise about the
+    /// normal) where the generator or mesh knows them: [`from_triangles`] keeps its
+    /// mesh, [`rectangle`] splits each grid cell in two. The method never uses them; the
+    /// output draws them as a surface ([`crate::output::SeriesWriter`]). Empty otherwise.
+    pub triangles: Vec<[usize; 3]>,
 }
 
 impl ParticleCloud {
@@ -213,6 +218,13 @@ pub fn rectangle(lx: f64, ly: f64, nx: usize, ny: usize) -> Result<ParticleCloud
         .nearest(Vector3::new(0.5 * lx, 0.5 * ly, 0.0))
         .unwrap_or(0);
     c.insert_set("centre", ParticleSet::points(vec![centre]));
+    for j in 0..ny {
+        for i in 0..nx {
+            let (a, b, cc, d) = (idx(i, j), idx(i + 1, j), idx(i + 1, j + 1), idx(i, j + 1));
+            c.triangles.push([a, b, cc]);
+            c.triangles.push([a, cc, d]);
+        }
+    }
     Ok(c)
 }
 
