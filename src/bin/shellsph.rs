@@ -318,9 +318,23 @@ fn esc(s: &str) -> String {
         .replace('>', "&gt;")
 }
 
-/// "Nice" tick positions covering `[lo, hi]`.
+/// Most ticks one axis ever gets.
+const MAX_TICKS: usize = 12;
+
+/// "Nice" tick positions covering `[lo, hi]`: multiples `k × step` of a 1-2-5 step, at
+/// most [`MAX_TICKS`] of them. Always terminates: the ticks are indexed by an integer,
+/// never by repeated addition (which stops advancing once the step falls below half an
+/// ulp of the value, e.g. on a series {1, 1 + 2⁻⁵²}); a range that no nice step resolves
+/// in floating point, or a non-finite one, gets its two ends as ticks.
 fn ticks(lo: f64, hi: f64) -> Vec<f64> {
-    let span = (hi - lo).max(1e-300);
+    if !(lo.is_finite() && hi.is_finite()) {
+        return Vec::new();
+    }
+    let ends = || if lo == hi { vec![lo] } else { vec![lo, hi] };
+    let span = hi - lo;
+    if !(span > 0.0) {
+        return ends();
+    }
     let raw = span / 5.0;
     let mag = 10f64.powf(raw.log10().floor());
     let step = [1.0, 2.0, 5.0, 10.0]
@@ -328,11 +342,27 @@ fn ticks(lo: f64, hi: f64) -> Vec<f64> {
         .map(|m| m * mag)
         .find(|s| span / s <= 6.0)
         .unwrap_or(10.0 * mag);
-    let mut t = (lo / step).ceil() * step;
-    let mut out = Vec::new();
-    while t <= hi + 1e-9 * step {
-        out.push(if t.abs() < 1e-12 * step { 0.0 } else { t });
-        t += step;
+    let (k0, k1) = ((lo / step).ceil(), (hi / step + 1e-9).floor());
+    // the step must be resolvable at the magnitude of the values
+    let resolvable = step.is_finite()
+        && step > 0.0
+        && lo + step != lo
+        && hi - step != hi
+        && k0.is_finite()
+        && k1.is_finite()
+        && k1 - k0 < MAX_TICKS as f64
+        && k0.abs() < 2f64.powi(52);
+    if !resolvable {
+        return ends();
+    }
+    let mut out: Vec<f64> = Vec::new();
+    let count = (k1 - k0).max(-1.0) + 1.0;
+    for i in 0..count as usize {
+        let t = (k0 + i as f64) * step;
+        let t = if t.abs() < 1e-12 * step { 0.0 } else { t };
+        if out.last() != Some(&t) {
+            out.push(t);
+        }
     }
     out
 }
@@ -559,4 +589,69 @@ fn svg_equal(title: &str, series: &[(String, Vec<(f64, f64)>)]) -> String {
         cy + 0.5 * ph * scale,
     ];
     svg_plot(title, "x [m]", "z [m]", series, false, Some(range))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The next representable value above `x` (finite `x`).
+    fn next_up(x: f64) -> f64 {
+        if x == 0.0 {
+            f64::from_bits(1)
+        } else if x > 0.0 {
+            f64::from_bits(x.to_bits() + 1)
+        } else {
+            f64::from_bits(x.to_bits() - 1)
+        }
+    }
+
+    /// Series spanning 0 to 3 ulps (and ranges far from the origin) get a finite, small
+    /// set of finite ticks inside the range: the tick loop always ends.
+    #[test]
+    fn ticks_terminate_on_ranges_of_a_few_ulps() {
+        for base in [
+            1.0,
+            -1.0,
+            1e16,
+            1.5e-13,
+            1e300,
+            -3.7e-200,
+            0.0,
+            f64::MIN_POSITIVE,
+        ] {
+            let mut hi = base;
+            for _ulps in 0..=3 {
+                let t = ticks(base, hi);
+                assert!(!t.is_empty() && t.len() <= MAX_TICKS, "{base} {hi}: {t:?}");
+                let slack = 1e-6 * (hi - base);
+                assert!(
+                    t.iter()
+                        .all(|v| v.is_finite() && *v >= base - slack && *v <= hi + slack),
+                    "{base} {hi}: {t:?}"
+                );
+                hi = next_up(hi);
+            }
+        }
+        let t = ticks(1e16, 1e16 + 2.0);
+        assert!(t.len() <= MAX_TICKS, "{t:?}");
+        let t = ticks(0.0, 1.0);
+        assert_eq!(t.len(), 6);
+        assert!(
+            t.iter()
+                .enumerate()
+                .all(|(k, v)| (v - 0.2 * k as f64).abs() < 1e-15)
+        );
+        assert!(ticks(f64::NAN, 1.0).is_empty());
+        // the whole plot is built, small, on such series
+        let svg = svg_plot(
+            "t",
+            "x",
+            "y",
+            &[("s".into(), vec![(1e16, 1.0), (1e16 + 2.0, next_up(1.0))])],
+            true,
+            None,
+        );
+        assert!(svg.len() < 20_000);
+    }
 }
