@@ -139,7 +139,7 @@ fn hemisphere_lat_long_grid_at_rest_and_under_rigid_motion() {
 #[test]
 fn jittered_cylinder_panel_at_rest_and_under_rigid_motion() {
     let mut c = cylindrical_panel(5.0, 6.0, -0.6, 0.6, 20, 20).unwrap();
-    c.jitter(0.25, 7);
+    c.jitter(0.25, 7).unwrap();
     rest_and_rigid_motion(c, 0.05);
 }
 

@@ -104,7 +104,7 @@ proptest! {
         c in -3.0f64..3.0,
     ) {
         let mut cloud = rectangle(1.0, 0.7, 10, 7).unwrap();
-        cloud.jitter(jitter, seed);
+        cloud.jitter(jitter, seed).unwrap();
         let geo = geometry(&cloud, hdp, kernel, gradient);
         let a = Vector3::from(a);
         let f = |x: &Vector3<f64>| a.dot(x) + c;
@@ -128,7 +128,7 @@ proptest! {
         a in prop::array::uniform2(-5.0f64..5.0),
     ) {
         let mut cloud = rectangle(1.0, 0.7, 10, 7).unwrap();
-        cloud.jitter(jitter, seed);
+        cloud.jitter(jitter, seed).unwrap();
         let geo = geometry(&cloud, hdp, kernel, GradientCorrection::Quadratic);
         let f = |x: &Vector3<f64>| a[0] * x.x + a[1] * x.y + q[0] * x.x * x.x + q[1] * x.x * x.y + q[2] * x.y * x.y;
         for i in 0..geo.len() {
@@ -154,7 +154,7 @@ proptest! {
         prop_assume!(axis.norm() > 1e-3);
         let rot = Rotation3::from_axis_angle(&nalgebra::Unit::new_normalize(axis), angle);
         let mut cloud = rectangle(1.0, 0.5, 10, 5).unwrap();
-        cloud.jitter(jitter, seed);
+        cloud.jitter(jitter, seed).unwrap();
         let mut sim = SimulationBuilder::new()
             .particles(cloud)
             .thickness(0.02)

@@ -49,7 +49,7 @@ fn very_thin_cantilever_converges_to_beam_theory() {
 fn irregular_particles_sze_end_shear() {
     let (l, b, t, e) = (10.0, 1.0, 0.1, 1.2e6);
     let mut cloud = rectangle_with_spacing(l, b, 0.2).unwrap();
-    cloud.jitter(0.25, 7);
+    cloud.jitter(0.25, 7).unwrap();
     let root = cloud.indices("edge_x0").unwrap().to_vec();
     let tip = cloud.set("edge_x1").unwrap().clone();
     let mid = tip.indices[tip.len() / 2];
@@ -147,7 +147,7 @@ fn long_run_energy_stays_bounded_with_second_order_correction_on_irregular_parti
 
 fn long_run(params: SolverParams, jitter: f64) {
     let mut cloud = rectangle(1.0, 1.0, 12, 12).unwrap();
-    cloud.jitter(jitter, 7);
+    cloud.jitter(jitter, 7).unwrap();
     let edge = cloud.indices("edge_x0").unwrap().to_vec();
     let centre = cloud.indices("centre").unwrap()[0];
     let mut sim = SimulationBuilder::new()

@@ -104,8 +104,12 @@ impl ParticleCloud {
     pub fn total_area(&self) -> f64 {
         self.areas.iter().sum()
     }
-    /// Index of the particle nearest to `p` (reference configuration), `None` if empty.
+    /// Index of the particle nearest to `p` (reference configuration), `None` if empty
+    /// or if `p` is not finite (a NaN point is near nothing).
     pub fn nearest(&self, p: Vector3<f64>) -> Option<usize> {
+        if !p.iter().all(|c| c.is_finite()) {
+            return None;
+        }
         self.positions
             .iter()
             .enumerate()
@@ -124,12 +128,36 @@ impl ParticleCloud {
     /// `fraction * spacing` (deterministic for a given `seed`), keeping particles flagged
     /// in any edge set fixed so the boundary stays where it is. Normals and areas are kept:
     /// this models irregular particle placement for robustness tests.
-    pub fn jitter(&mut self, fraction: f64, seed: u64) {
+    ///
+    /// Errors: [`ShellError::InvalidParameter`] unless `0 <= fraction <= 0.5` (beyond half
+    /// the spacing particles may swap places or coincide),
+    /// [`ShellError::LengthMismatch`] if the normals do not match the positions, and
+    /// [`ShellError::NoSuchParticle`] if an edge set names a particle that does not exist;
+    /// the cloud is unchanged on error.
+    pub fn jitter(&mut self, fraction: f64, seed: u64) -> Result<()> {
+        if !(fraction.is_finite() && (0.0..=0.5).contains(&fraction)) {
+            return Err(ShellError::InvalidParameter {
+                name: "jitter fraction",
+                value: fraction,
+                reason: "must lie in [0, 0.5] (a fraction of the spacing)",
+            });
+        }
+        if self.normals.len() != self.len() {
+            return Err(ShellError::LengthMismatch {
+                field: "normals",
+                found: self.normals.len(),
+                expected: self.len(),
+            });
+        }
         let mut on_edge = vec![false; self.len()];
         for s in self.sets.values() {
             if s.tributary_lengths.is_some() {
                 for &i in &s.indices {
-                    on_edge[i] = true;
+                    *on_edge.get_mut(i).ok_or(ShellError::NoSuchParticle {
+                        what: "edge set",
+                        particle: i,
+                        count: self.len(),
+                    })? = true;
                 }
             }
         }
@@ -150,6 +178,7 @@ impl ParticleCloud {
             let (e1, e2) = crate::frame::tangent_basis(n);
             *x += amp * (a * e1 + b * e2);
         }
+        Ok(())
     }
 }
 
@@ -242,6 +271,43 @@ mod tests {
         let l: f64 = e.tributary_lengths.as_ref().unwrap().iter().sum();
         assert!((l - 1.0).abs() < 1e-12);
         assert_eq!(c.set("boundary").unwrap().len(), 2 * 9 + 2 * 4);
+    }
+
+    /// `jitter` checks its inputs and leaves the cloud alone on error (it used to index
+    /// with the set indices unchecked and panic).
+    #[test]
+    fn jitter_rejects_bad_input_without_panicking() {
+        let mut c = rectangle(1.0, 1.0, 4, 4).unwrap();
+        let before = c.clone();
+        for f in [f64::NAN, -0.1, 0.6, f64::INFINITY] {
+            assert!(matches!(
+                c.jitter(f, 1),
+                Err(ShellError::InvalidParameter { .. })
+            ));
+        }
+        c.insert_set("bad", ParticleSet::edge(vec![3, 99], vec![0.5, 0.5]));
+        assert!(matches!(
+            c.jitter(0.25, 1),
+            Err(ShellError::NoSuchParticle { particle: 99, .. })
+        ));
+        c.sets.remove("bad");
+        assert_eq!(c, before);
+        c.normals.pop();
+        assert!(matches!(
+            c.jitter(0.25, 1),
+            Err(ShellError::LengthMismatch { .. })
+        ));
+        let mut ok = before.clone();
+        ok.jitter(0.45, 3).unwrap();
+        assert_ne!(ok, before);
+    }
+
+    /// A non-finite point is near no particle (it used to read particle 0).
+    #[test]
+    fn nearest_to_nan_is_none() {
+        let c = rectangle(1.0, 1.0, 4, 4).unwrap();
+        assert_eq!(c.nearest(Vector3::new(f64::NAN, 0.0, 0.0)), None);
+        assert_eq!(c.nearest(Vector3::new(1.0, 1.0, 0.0)), Some(c.len() - 1));
     }
 
     #[test]
