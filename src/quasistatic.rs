@@ -5,7 +5,12 @@
 //! Stop rule (METHOD.md §8): a level has converged when the relative residual of the free
 //! DOFs, [`Simulation::residual`] (normalised by the loads *and* the effect-borne loads,
 //! e.g. a follower pressure), is below `tolerance` **and** the kinetic energy is below
-//! `kinetic_tolerance ×` the strain energy — never on a displacement plateau alone.
+//! `kinetic_tolerance ×` a reference energy — never on a displacement plateau alone. The
+//! reference energy is the largest of the current strain energy, the strain energy the
+//! level started from, that of the converged levels so far, and the energy of a strain at
+//! round-off `ε² E Σ t V0` (so a level at zero load, or a model without load, sitting in
+//! its reference state converges at the first check instead of comparing rounding noise
+//! with a strain energy of zero).
 //!
 //! Four relaxation schemes ([`Relaxation`]):
 //! * `Viscous` — plain mass-proportional damping `c` (the baseline; `c ≈ 2 ω₁` is
@@ -150,7 +155,8 @@ impl FireParams {
 pub struct QuasiStaticParams {
     /// Relative residual at which a level has converged \[-\]. Default 1e-5.
     pub tolerance: f64,
-    /// Kinetic energy at convergence, relative to the strain energy \[-\]. Default 1e-8.
+    /// Kinetic energy at convergence, relative to the reference energy of the stop rule (the
+    /// module docs) \[-\]. Default 1e-8.
     pub kinetic_tolerance: f64,
     /// Step budget per load level. Default 2,000,000.
     pub max_steps_per_level: u64,
@@ -435,10 +441,22 @@ fn solve_levels(
         history.push(Snapshot::of(sim, 0.0));
     }
     let mut adaptive = AdaptiveDamping::default();
+    // largest strain energy of the converged levels so far [J], never below the energy of
+    // a strain at round-off, `ε² E Σ t V0` (a zero-load level in the reference state has
+    // strain energy ~1e-60 J and rounding forces that keep its kinetic energy above 1e-8 of it)
+    let roundoff = f64::EPSILON
+        * f64::EPSILON
+        * sim.material.youngs_modulus
+        * (0..sim.len())
+            .map(|i| sim.geo.thickness[i] * sim.geo.area[i])
+            .sum::<f64>();
+    let mut path_energy: f64 = roundoff;
     for &lambda in levels {
         let start = Instant::now();
         sim.set_load_factor(Some(lambda));
         sim.stop_motion();
+        // the strain energy the level starts from: what unloading has to get rid of
+        let start_energy = sim.strain_energy().abs();
         let predicted = params.predictor && predict(sim, &history, lambda);
         sim.dt = match params.relaxation {
             Relaxation::Viscous { .. } => dt0,
@@ -484,7 +502,9 @@ fn solve_levels(
                 if r < params.tolerance {
                     let ke = sim.kinetic_energy();
                     let se = sim.strain_energy();
-                    if ke <= params.kinetic_tolerance * se.abs().max(f64::MIN_POSITIVE) {
+                    let reference = se.abs().max(start_energy).max(path_energy);
+                    if ke <= params.kinetic_tolerance * reference {
+                        path_energy = path_energy.max(se.abs());
                         let p = LoadPathPoint {
                             load_factor: lambda,
                             steps,

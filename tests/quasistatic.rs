@@ -200,3 +200,32 @@ fn follower_pressure_counts_in_the_residual_and_follows_the_load_factor() {
     assert!(w > 1e-4, "the plate must deflect: {w}");
     assert!((half - w).abs() <= 1e-3 * w, "{half} vs {w}");
 }
+
+/// A level at zero load, before and after a loaded one, and a model with no load at all
+/// converge at once (they used to burn the whole step budget: the kinetic-energy test was
+/// relative to a strain energy of zero).
+#[test]
+fn zero_load_levels_converge() {
+    let params = QuasiStaticParams {
+        max_steps_per_level: 20_000,
+        ..QuasiStaticParams::new()
+    };
+    let (mut sim, probe) = cantilever();
+    let path = solve(&mut sim, &[0.0, 1.0, 0.0], &params, |_, _| {}).expect("converges");
+    println!("{:?}", path.iter().map(|p| p.steps).collect::<Vec<_>>());
+    assert!(path[0].steps <= 100, "{path:?}");
+    let w = sim.displacement(probe).unwrap().z;
+    assert!(w.abs() < 1e-6 * L, "back at rest: {w}");
+    // no load at all
+    let cloud = shellsph::geometry::rectangle_with_spacing(L, 0.5, 0.1).expect("geometry");
+    let root = cloud.indices("edge_x0").expect("set").to_vec();
+    let mut sim = SimulationBuilder::new()
+        .particles(cloud)
+        .thickness(T)
+        .material(SaintVenantKirchhoff::new(E, 0.0, RHO).expect("material"))
+        .constraint(Constraint::clamped(root))
+        .build()
+        .expect("simulation");
+    let path = solve(&mut sim, &[1.0], &params, |_, _| {}).expect("converges");
+    assert!(path[0].steps <= 100, "{path:?}");
+}
