@@ -247,6 +247,8 @@ impl SimulationBuilder {
             external_power: 0.0,
             sets: cloud.sets,
         };
+        // a moment about the reference normal would be dropped from the first step
+        sim.check_moments()?;
         let dt = sim.params.time_step_safety * sim.critical_time_step();
         sim.dt = dt;
         if let Some(user) = self.time_step {
@@ -299,6 +301,13 @@ fn edge_weights(set: &ParticleSet) -> Result<&[f64]> {
             field: "tributary_lengths",
             found: l.len(),
             expected: set.indices.len(),
+        });
+    }
+    if let Some(&bad) = l.iter().find(|w| !(w.is_finite() && **w >= 0.0)) {
+        return Err(ShellError::InvalidParameter {
+            name: "tributary length",
+            value: bad,
+            reason: "must be finite and >= 0",
         });
     }
     Ok(l)

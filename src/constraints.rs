@@ -343,6 +343,17 @@ impl ResolvedConstraints {
                             reason: "direction and speed must be finite, direction non-zero",
                         });
                     }
+                    if let TimeFunction::Ramp { duration } | TimeFunction::SmoothRamp { duration } =
+                        &m.time_function
+                    {
+                        if !(duration.is_finite() && *duration > 0.0) {
+                            return Err(ShellError::InvalidParameter {
+                                name: "prescribed motion ramp duration",
+                                value: *duration,
+                                reason: "must be finite and > 0",
+                            });
+                        }
+                    }
                     out.prescribed.push((
                         i as u32,
                         dir,
@@ -383,6 +394,26 @@ impl ResolvedConstraints {
             let total: f64 = ids.iter().map(|&i| mass[i as usize]).sum();
             let w = ids.iter().map(|&i| mass[i as usize] / total).collect();
             out.linked.push((ids, dir, w));
+        }
+        // a prescribed motion acts only along a DOF a constraint fixes (along a free DOF it
+        // would be added on top of the free motion every half step)
+        for (p, dir, _, rotational, _) in &out.prescribed {
+            let i = *p as usize;
+            let fixed = if *rotational { &rot[i] } else { &trans[i] };
+            let off = fixed.iter().fold(*dir, |r, c| r - c * c.dot(dir)).norm();
+            if off > 1e-6 {
+                return Err(ShellError::Geometry(format!(
+                    "particle {i}: the prescribed {} is not along a fixed DOF of its \
+                     constraints ({:.0} % of it lies along free DOFs); fix that DOF in the \
+                     same constraint",
+                    if *rotational {
+                        "angular velocity"
+                    } else {
+                        "velocity"
+                    },
+                    100.0 * off
+                )));
+            }
         }
         for i in 0..n {
             if touched[i] {

@@ -120,6 +120,27 @@ pub enum ShellError {
         /// First particle found non-finite.
         particle: usize,
     },
+    /// More than [`crate::loads::MAX_DRILLING_FRACTION`] of a load's moment lies along the
+    /// current directors: the shell has no drilling stiffness, so that part would be
+    /// silently lost (e.g. an end moment once the tip director has turned toward the
+    /// moment axis).
+    #[error(
+        "load `{load}`: {:.1} % of its moment lies along the directors at step {step} \
+         (t = {time:e}) and cannot be carried (no drilling stiffness; limit {:.0} %); \
+         apply the moment about an in-plane axis of the current configuration",
+        100.0 * fraction,
+        100.0 * crate::loads::MAX_DRILLING_FRACTION
+    )]
+    DrillingMoment {
+        /// Name of the load.
+        load: String,
+        /// Step number.
+        step: u64,
+        /// Simulated time \[s\].
+        time: f64,
+        /// Fraction of the moment along the directors \[-\].
+        fraction: f64,
+    },
     /// A quasi-static solve did not converge within its step budget.
     #[error(
         "quasi-static solve did not converge at load factor {load_factor} after {steps} steps \

@@ -5,12 +5,21 @@
 //! edge particles, a pressure in Pa becomes `p V0 n0`, gravity `ρ t V0 g`), scaled at run
 //! time by its [`TimeFunction`] — or, in a quasi-static solve, by the load factor. A scene
 //! without a load therefore spends nothing on loads. Torques act on the rotational DOFs:
-//! their component along the current director (drilling) is dropped.
+//! their component along the current director (drilling) is dropped — the shell has no
+//! drilling stiffness — and a run stops with [`crate::ShellError::DrillingMoment`] when
+//! more than [`MAX_DRILLING_FRACTION`] of a load's moment would be lost that way (a moment
+//! is never dropped silently).
 
 use std::fmt;
 use std::sync::Arc;
 
 use nalgebra::Vector3;
+
+/// Largest fraction `sqrt(Σ (d·m)²) / sqrt(Σ |m|²)` of a load's nodal moments `m` that may
+/// lie along the current directors `d` (and be dropped) before the run stops with
+/// [`crate::ShellError::DrillingMoment`] \[-\]: 5 %, i.e. a director tilted by about 2.9°
+/// toward the moment axis.
+pub const MAX_DRILLING_FRACTION: f64 = 0.05;
 
 /// Scalar factor applied to a load as a function of time `t` \[s\].
 #[derive(Clone, Default)]
@@ -95,6 +104,23 @@ impl NodalLoad {
                 let m = m * factor;
                 torque[i] += m - d[i] * d[i].dot(&m);
             }
+        }
+    }
+
+    /// The fraction `sqrt(Σ (d·m)²) / sqrt(Σ |m|²)` of this load's moments that lies along
+    /// the current directors `d` (the drilling part [`Self::accumulate`] drops) \[-\]; 0
+    /// for a load without moments.
+    pub fn drilling_fraction(&self, d: &[Vector3<f64>]) -> f64 {
+        let (mut along, mut total) = (0.0, 0.0);
+        for (k, m) in self.torque.iter().enumerate() {
+            let i = self.particles[k] as usize;
+            along += d[i].dot(m).powi(2);
+            total += m.norm_squared();
+        }
+        if total > 0.0 {
+            (along / total).sqrt()
+        } else {
+            0.0
         }
     }
 

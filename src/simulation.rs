@@ -704,8 +704,26 @@ impl Simulation {
         if !self.loads.is_empty() {
             self.external_power = self.load_power();
             self.external_work += 0.5 * dt * (p0 + self.external_power);
+            self.check_moments()?;
         }
         self.check_finite()
+    }
+
+    /// [`ShellError::DrillingMoment`] if a load's moment lies along the directors by more
+    /// than [`crate::loads::MAX_DRILLING_FRACTION`].
+    pub(crate) fn check_moments(&self) -> Result<()> {
+        for l in self.loads.iter().filter(|l| !l.torque.is_empty()) {
+            let fraction = l.drilling_fraction(&self.state.d);
+            if fraction > crate::loads::MAX_DRILLING_FRACTION && self.load_scale(l) != 0.0 {
+                return Err(ShellError::DrillingMoment {
+                    load: l.name.clone(),
+                    step: self.state.step,
+                    time: self.state.time,
+                    fraction,
+                });
+            }
+        }
+        Ok(())
     }
 
     fn check_finite(&self) -> Result<()> {

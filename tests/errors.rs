@@ -332,3 +332,103 @@ proptest! {
         }
     }
 }
+
+/// Input accepted before with a wrong effect is now rejected when the simulation is
+/// built (issue 10, item 8): a prescribed motion along a free DOF (it was added to the
+/// free motion every half step), a ramp of zero duration on a prescribed motion, a NaN
+/// tributary length of a line load, a moment about the reference normal (drilling: it was
+/// silently dropped).
+#[test]
+fn wrong_effect_input_is_rejected_at_build() {
+    let c = plate();
+    let edge = c.indices("edge_x0").unwrap().to_vec();
+    let motion = |tf| PrescribedMotion {
+        direction: Vector3::new(1.0, 0.0, 0.0),
+        speed: 1e-3,
+        rotational: false,
+        time_function: tf,
+    };
+    // z fixed only, motion along free x
+    let only_z = Dofs {
+        translation: [false, false, true],
+        rotation: [false; 3],
+    };
+    let e = err(builder(plate()).constraint(
+        Constraint::new(edge.clone(), only_z).with_motion(motion(TimeFunction::Constant)),
+    ));
+    assert!(
+        matches!(e, ShellError::Geometry(ref m) if m.contains("free DOF")),
+        "{e}"
+    );
+    // along a fixed DOF it is fine
+    builder(plate())
+        .constraint(
+            Constraint::new(edge.clone(), Dofs::PINNED).with_motion(motion(TimeFunction::Constant)),
+        )
+        .build()
+        .unwrap();
+    let e = err(builder(plate()).constraint(
+        Constraint::new(edge.clone(), Dofs::PINNED)
+            .with_motion(motion(TimeFunction::Ramp { duration: 0.0 })),
+    ));
+    assert!(matches!(e, ShellError::InvalidParameter { .. }), "{e}");
+    let mut set = c.set("edge_x1").unwrap().clone();
+    set.tributary_lengths.as_mut().unwrap()[2] = f64::NAN;
+    let e = err(builder(plate()).load(Load::LineForce {
+        set,
+        force_per_length: Vector3::new(0.0, 0.0, 1.0),
+        time_function: TimeFunction::Constant,
+    }));
+    assert!(
+        matches!(
+            e,
+            ShellError::InvalidParameter {
+                name: "tributary length",
+                ..
+            }
+        ),
+        "{e}"
+    );
+    let e = err(builder(plate()).load(Load::PointMoment {
+        particle: 3,
+        moment: Vector3::new(0.0, 0.1, 1.0),
+        time_function: TimeFunction::Constant,
+    }));
+    assert!(matches!(e, ShellError::DrillingMoment { .. }), "{e}");
+    assert!(e.to_string().contains("99.5 %"), "{e}");
+}
+
+/// A run stops with `DrillingMoment` once the directors of the loaded particles turn
+/// toward the moment axis (issue 10, item 2: at 1.25 × Mmax of the Sze 3.2 roll-up about
+/// 63 % of the end moment used to be dropped silently).
+#[test]
+fn a_moment_turning_into_drilling_stops_the_run() {
+    let c = plate();
+    let edge = c.indices("edge_x0").unwrap().to_vec();
+    let tip = c.set("edge_x1").unwrap().clone();
+    let ids = tip.indices.clone();
+    let mut sim = builder(c)
+        .constraint(Constraint::clamped(edge))
+        .load(Load::LineMoment {
+            set: tip,
+            moment_per_length: Vector3::new(0.0, 1e-3, 0.0),
+            time_function: TimeFunction::Constant,
+        })
+        .build()
+        .unwrap();
+    sim.run_steps(5).unwrap();
+    // turn the tip directors 30° about x: half the moment now lies along them
+    for &i in &ids {
+        sim.rotate_particle(i, Vector3::new(std::f64::consts::FRAC_PI_6, 0.0, 0.0))
+            .unwrap();
+    }
+    let e = sim.step().expect_err("drilling");
+    match e {
+        ShellError::DrillingMoment { fraction, step, .. } => {
+            // 0.5 at the turned state; the step itself turns them partly back
+            assert!(fraction > 0.05 && fraction <= 0.5, "{fraction}");
+            assert_eq!(step, 6);
+        }
+        e => panic!("{e}"),
+    }
+}
