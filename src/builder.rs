@@ -228,6 +228,10 @@ impl SimulationBuilder {
             omega: vec![Vector3::zeros(); n],
         };
         let work = Work::new(n);
+        let n_effects = effects.len();
+        let noise = f64::EPSILON
+            * material.youngs_modulus
+            * (0..n).map(|i| geo.thickness[i] * geo.area[i]).sum::<f64>();
         let integration = Integration::from_points(self.params.gauss_points)?;
         let mut sim = Simulation {
             geo,
@@ -245,6 +249,7 @@ impl SimulationBuilder {
             load_factor: None,
             external_work: 0.0,
             external_power: 0.0,
+            energy: crate::energy::Ledger::new(n_effects, n, noise),
             sets: cloud.sets,
         };
         // a moment about the reference normal would be dropped from the first step

@@ -8,6 +8,7 @@ use std::fmt::Debug;
 
 use nalgebra::Vector3;
 
+pub use crate::energy::EnergyKind;
 use crate::error::{Result, ShellError};
 use crate::forces::GeneralisedStress;
 use crate::kernel::Kernel;
@@ -83,6 +84,11 @@ pub trait Effect: Send + Sync + Debug {
         force: &mut [Vector3<f64>],
         torque: &mut [Vector3<f64>],
     );
+    /// What the work of this effect's forces counts as in the energy balance
+    /// ([`crate::energy`]). Default [`EnergyKind::Other`] (reported apart).
+    fn energy_kind(&self) -> EnergyKind {
+        EnergyKind::Other
+    }
     /// Add the part of this effect's contribution that is an *external load* (forces
     /// \[N\], torques \[N·m\]) — e.g. a follower pressure, not a damping or stabilisation
     /// force — at the state of `ctx`. Only used to normalise the equilibrium residual
@@ -142,6 +148,9 @@ impl ArtificialViscosity {
 }
 
 impl Effect for ArtificialViscosity {
+    fn energy_kind(&self) -> EnergyKind {
+        EnergyKind::Damping
+    }
     fn name(&self) -> &str {
         "artificial_viscosity"
     }
@@ -225,6 +234,9 @@ impl HourglassControl {
 }
 
 impl Effect for HourglassControl {
+    fn energy_kind(&self) -> EnergyKind {
+        EnergyKind::Stabilisation
+    }
     fn name(&self) -> &str {
         "hourglass_control"
     }
@@ -399,6 +411,9 @@ impl KelvinVoigtDamping {
 }
 
 impl Effect for KelvinVoigtDamping {
+    fn energy_kind(&self) -> EnergyKind {
+        EnergyKind::Damping
+    }
     fn name(&self) -> &str {
         "kelvin_voigt"
     }

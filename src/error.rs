@@ -111,13 +111,18 @@ pub enum ShellError {
         stable: f64,
     },
     /// The solution became non-finite during a run (the run is stopped at once).
-    #[error("the solution became non-finite at step {step} (t = {time:e}) at particle {particle}")]
+    #[error(
+        "the solution became non-finite at step {step} (t = {time:e}), spreading from \
+         particle {particle}"
+    )]
     Diverged {
         /// Step number.
         step: u64,
         /// Simulated time.
         time: f64,
-        /// First particle found non-finite.
+        /// Where the blow-up started: of the particles whose position turned non-finite
+        /// (else whose velocity did), the one nearest (in the reference configuration) to
+        /// their centroid.
         particle: usize,
     },
     /// More than [`crate::loads::MAX_DRILLING_FRACTION`] of a load's moment lies along the
@@ -140,6 +145,31 @@ pub enum ShellError {
         time: f64,
         /// Fraction of the moment along the directors \[-\].
         fraction: f64,
+    },
+    /// An energy check of a dynamic run ([`crate::energy`]) failed: the balance is off, or
+    /// the stabilisation (hourglass) energy is too large a part of the strain energy. The
+    /// run is unstable or unsound although every value is still finite (it is stopped at
+    /// once).
+    #[error(
+        "energy check failed at step {step} (t = {time:e}): {what} is {:.3} % (limit {:.3} %); \
+         fastest particle {particle}: reduce the time step or the load rate, or refine",
+        100.0 * relative_error,
+        100.0 * tolerance
+    )]
+    EnergyImbalance {
+        /// Step number.
+        step: u64,
+        /// Simulated time \[s\].
+        time: f64,
+        /// Which check: `"the balance error over the largest energy"` or
+        /// `"the stabilisation energy over the strain energy"`.
+        what: &'static str,
+        /// The measured ratio \[-\].
+        relative_error: f64,
+        /// The tolerance in force \[-\].
+        tolerance: f64,
+        /// The particle with the largest speed `|v| + h |ω|`, where the blow-up is.
+        particle: usize,
     },
     /// A quasi-static solve did not converge within its step budget.
     #[error(

@@ -9,6 +9,7 @@ pub mod constraints;
 pub mod correction;
 pub mod cut;
 pub mod effects;
+pub mod energy;
 pub mod error;
 pub mod forces;
 pub mod frame;

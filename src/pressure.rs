@@ -133,6 +133,9 @@ impl FollowerPressure {
 }
 
 impl Effect for FollowerPressure {
+    fn energy_kind(&self) -> crate::energy::EnergyKind {
+        crate::energy::EnergyKind::External
+    }
     fn name(&self) -> &str {
         "follower_pressure"
     }

@@ -338,7 +338,10 @@ pub fn solve(
             .max(saved_alpha);
         sim.set_rotary_scaling(alpha)?;
     }
+    // relaxation removes kinetic energy by hand: no energy-balance check meanwhile
+    let saved_checking = std::mem::replace(&mut sim.energy.checking, false);
     let result = solve_levels(sim, levels, params, &mut observer);
+    sim.energy.checking = saved_checking;
     // restore the dynamic set-up whatever happened
     if params.balance_rotary_inertia {
         sim.set_rotary_scaling(saved_alpha)?;

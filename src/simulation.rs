@@ -7,6 +7,7 @@ use nalgebra::{UnitQuaternion, Vector3};
 use crate::constraints::ResolvedConstraints;
 use crate::correction::GradientCorrection;
 use crate::effects::{Effect, StepContext};
+use crate::energy::{ENERGY_CHECK_INTERVAL, EnergyBalance, EnergyKind, Ledger};
 use crate::error::{Result, ShellError};
 use crate::forces::{
     Conjugates, ForceForm, GeneralisedStress, force_pass, particle_resultants, stress_pass,
@@ -195,6 +196,7 @@ pub struct Simulation {
     pub(crate) load_factor: Option<f64>,
     pub(crate) external_work: f64,
     pub(crate) external_power: f64,
+    pub(crate) energy: Ledger,
     pub(crate) sets: std::collections::BTreeMap<String, crate::geometry::ParticleSet>,
 }
 
@@ -317,6 +319,7 @@ impl Simulation {
             self.inv_inertia[i] = 1.0 / (alpha * rho * t * t * t / 12.0 * self.geo.area[i]);
         }
         self.params.rotary_inertia_scaling = alpha;
+        self.restart_energy();
         self.dt = self.params.time_step_safety * self.critical_time_step();
         Ok(())
     }
@@ -405,10 +408,90 @@ impl Simulation {
         self.external_work
     }
 
+    /// The energy account now ([`crate::energy`]): kinetic, strain, external work,
+    /// damping and stabilisation energy, and the balance's start value.
+    pub fn energy_balance(&mut self) -> EnergyBalance {
+        self.ensure_forces();
+        let (mut f, mut t) = (self.work.force.clone(), self.work.torque.clone());
+        self.constraints
+            .project_forces(&mut f, &mut t, &self.state.d);
+        let integration = -self.dt * self.dt / 8.0
+            * (0..self.len())
+                .map(|i| {
+                    f[i].norm_squared() * self.inv_mass[i]
+                        + t[i].norm_squared() * self.inv_inertia[i]
+                })
+                .sum::<f64>();
+        let mut b = EnergyBalance {
+            kinetic: self.kinetic_energy(),
+            integration,
+            strain: self.work.stress.iter().map(|s| s.energy).sum(),
+            external_work: self.external_work,
+            damping: self.energy.damping,
+            ..EnergyBalance::default()
+        };
+        for (e, w) in self.effects.iter().zip(&self.energy.effect_work) {
+            match e.energy_kind() {
+                EnergyKind::External => b.effect_external_work += w,
+                EnergyKind::Damping => b.damping -= w,
+                EnergyKind::Stabilisation => b.stabilisation -= w,
+                EnergyKind::Other => b.other_work += w,
+            }
+        }
+        b.initial = match self.energy.initial {
+            Some(e0) => e0,
+            None => b.error(), // the account starts now
+        };
+        b
+    }
+
+    /// Tolerances of the energy checks of a dynamic run, made every
+    /// [`ENERGY_CHECK_INTERVAL`] steps ([`ShellError::EnergyImbalance`]): the largest
+    /// relative balance error [`EnergyBalance::relative_error`] (default
+    /// [`crate::energy::DEFAULT_ENERGY_TOLERANCE`]) and the largest stabilisation over
+    /// strain energy (default [`crate::energy::DEFAULT_STABILISATION_TOLERANCE`]); `None`
+    /// turns a check off. The balance is not checked with prescribed motions (their work
+    /// is not accounted); neither check runs during quasi-static solves.
+    pub fn set_energy_tolerances(
+        &mut self,
+        balance: Option<f64>,
+        stabilisation: Option<f64>,
+    ) -> Result<()> {
+        for t in [balance, stabilisation].into_iter().flatten() {
+            if !(t.is_finite() && t > 0.0) {
+                return Err(ShellError::InvalidParameter {
+                    name: "energy tolerance",
+                    value: t,
+                    reason: "must be finite and > 0",
+                });
+            }
+        }
+        self.energy.tolerance = balance;
+        self.energy.stabilisation_tolerance = stabilisation;
+        Ok(())
+    }
+
+    /// Restart the energy account at the next step (after a change of the state by hand).
+    pub(crate) fn restart_energy(&mut self) {
+        self.energy.initial = None;
+    }
+
     fn ensure_forces(&mut self) {
         if !self.work.ready {
             self.evaluate_forces();
             self.external_power = self.load_power();
+            self.energy_powers();
+        }
+    }
+
+    /// Power of each effect's forces of the last evaluation at the current velocities.
+    fn energy_powers(&mut self) {
+        let s = &self.state;
+        for k in 0..self.effects.len() {
+            let (f, t) = (&self.energy.effect_force[k], &self.energy.effect_torque[k]);
+            self.energy.effect_power[k] = (0..s.v.len())
+                .map(|i| f[i].dot(&s.v[i]) + t[i].dot(&s.omega[i]))
+                .sum();
         }
     }
 
@@ -482,8 +565,17 @@ impl Simulation {
                 load_factor: self.load_factor,
                 parallelism: par,
             };
-            for e in &self.effects {
-                e.accumulate(&ctx, &mut self.work.force, &mut self.work.torque);
+            // each effect into its own array (for its work), then into the total
+            let led = &mut self.energy;
+            for (k, e) in self.effects.iter().enumerate() {
+                let (f, t) = (&mut led.effect_force[k], &mut led.effect_torque[k]);
+                f.iter_mut().for_each(|v| *v = Vector3::zeros());
+                t.iter_mut().for_each(|v| *v = Vector3::zeros());
+                e.accumulate(&ctx, f, t);
+                for i in 0..f.len() {
+                    self.work.force[i] += f[i];
+                    self.work.torque[i] += t[i];
+                }
             }
         }
         self.work.ready = true;
@@ -658,6 +750,10 @@ impl Simulation {
     /// `v += h f/m`, `ω += h τ/I` with damping decay, drilling removed, constraints applied.
     fn kick(&mut self, h: f64) {
         let decay = (-self.params.damping * h).exp();
+        if decay != 1.0 {
+            // energy removed by the decay part of the split kick
+            self.energy.damping += (1.0 - decay * decay) * self.kinetic_energy();
+        }
         let par = self.params.parallelism;
         let s = &mut self.state;
         let w = &self.work;
@@ -693,6 +789,9 @@ impl Simulation {
     /// became non-finite.
     pub fn step(&mut self) -> Result<()> {
         self.ensure_forces();
+        if self.energy.initial.is_none() {
+            self.energy.initial = Some(self.energy_balance().initial);
+        }
         let dt = self.dt;
         let p0 = self.external_power;
         self.kick(0.5 * dt);
@@ -706,7 +805,69 @@ impl Simulation {
             self.external_work += 0.5 * dt * (p0 + self.external_power);
             self.check_moments()?;
         }
-        self.check_finite()
+        if !self.effects.is_empty() {
+            let before = self.energy.effect_power.clone();
+            self.energy_powers();
+            for (k, p) in before.iter().enumerate() {
+                self.energy.effect_work[k] += 0.5 * dt * (p + self.energy.effect_power[k]);
+            }
+        }
+        self.check_finite()?;
+        if self.state.step % ENERGY_CHECK_INTERVAL == 0 {
+            self.check_energy()?;
+        }
+        Ok(())
+    }
+
+    /// [`ShellError::EnergyImbalance`] if the balance is off by more than the tolerance.
+    fn check_energy(&mut self) -> Result<()> {
+        let led = &self.energy;
+        if !led.checking || (led.tolerance.is_none() && led.stabilisation_tolerance.is_none()) {
+            return Ok(());
+        }
+        let b = self.energy_balance();
+        if b.scale() <= self.energy.noise {
+            return Ok(());
+        }
+        let mut failed = None;
+        if let Some(tol) = self.energy.tolerance {
+            if self.constraints.prescribed.is_empty() && b.relative_error() > tol {
+                failed = Some((
+                    "the balance error over the largest energy",
+                    b.relative_error(),
+                    tol,
+                ));
+            }
+        }
+        self.energy.peak_strain = self.energy.peak_strain.max(b.strain);
+        if let Some(tol) = self.energy.stabilisation_tolerance {
+            let f = EnergyBalance {
+                strain: self.energy.peak_strain,
+                ..b
+            }
+            .stabilisation_fraction();
+            if failed.is_none() && b.stabilisation > 1e-3 * b.scale() && f > tol {
+                failed = Some(("the stabilisation energy over the strain energy", f, tol));
+            }
+        }
+        let Some((what, relative_error, tolerance)) = failed else {
+            return Ok(());
+        };
+        let (s, h) = (&self.state, self.geo.h);
+        let particle = (0..self.len())
+            .max_by(|&a, &b| {
+                let speed = |i: usize| s.v[i].norm() + h * s.omega[i].norm();
+                speed(a).total_cmp(&speed(b))
+            })
+            .unwrap_or(0);
+        Err(ShellError::EnergyImbalance {
+            step: s.step,
+            time: s.time,
+            what,
+            relative_error,
+            tolerance,
+            particle,
+        })
     }
 
     /// [`ShellError::DrillingMoment`] if a load's moment lies along the directors by more
@@ -733,10 +894,22 @@ impl Simulation {
         if sum.is_finite() {
             return Ok(());
         }
-        let particle = (0..self.len())
-            .find(|&i| {
-                !(s.x[i].iter().all(|c| c.is_finite()) && s.omega[i].iter().all(|c| c.is_finite()))
-            })
+        // a non-finite value spreads by a kernel support per force pass: the particles whose
+        // position is already non-finite (else those with a non-finite rotation rate) lie
+        // around the origin; name the one nearest to their centroid
+        let finite = |v: &Vector3<f64>| v.iter().all(|c| c.is_finite());
+        let mut bad: Vec<usize> = (0..self.len()).filter(|&i| !finite(&s.x[i])).collect();
+        if bad.is_empty() {
+            bad = (0..self.len())
+                .filter(|&i| !finite(&s.omega[i]) || !finite(&s.v[i]))
+                .collect();
+        }
+        let p = &self.geo.position;
+        let centre = bad.iter().map(|&i| p[i]).sum::<Vector3<f64>>() / bad.len().max(1) as f64;
+        let particle = bad
+            .iter()
+            .copied()
+            .min_by(|&a, &b| (p[a] - centre).norm().total_cmp(&(p[b] - centre).norm()))
             .unwrap_or(0);
         Err(ShellError::Diverged {
             step: s.step,
@@ -809,6 +982,7 @@ impl Simulation {
         self.check_particle_input(i, &v, "velocity")?;
         self.state.v[i] = v;
         self.work.ready = false;
+        self.restart_energy();
         Ok(())
     }
 
@@ -819,6 +993,7 @@ impl Simulation {
         let d = self.state.d[i];
         self.state.omega[i] = w - d * d.dot(&w);
         self.work.ready = false;
+        self.restart_energy();
         Ok(())
     }
 
@@ -827,6 +1002,7 @@ impl Simulation {
         self.check_particle_input(i, &x, "position")?;
         self.state.x[i] = x;
         self.work.ready = false;
+        self.restart_energy();
         Ok(())
     }
 
@@ -838,11 +1014,13 @@ impl Simulation {
         self.state.rotation[i] = q;
         self.state.d[i] = q * self.geo.normal[i];
         self.work.ready = false;
+        self.restart_energy();
         Ok(())
     }
 
     /// Zero all velocities and angular velocities.
     pub fn stop_motion(&mut self) {
+        self.restart_energy();
         self.state.v.iter_mut().for_each(|v| *v = Vector3::zeros());
         self.state
             .omega

@@ -432,3 +432,32 @@ fn a_moment_turning_into_drilling_stops_the_run() {
         e => panic!("{e}"),
     }
 }
+
+/// `Diverged` names where the blow-up started (issue 10, item 8: a NaN load on particle
+/// 111 used to be reported at particle 67, the first non-finite one in index order).
+#[test]
+fn diverged_names_the_origin_of_the_blow_up() {
+    let c = rectangle(1.0, 1.0, 16, 16).unwrap();
+    let edge = c.indices("edge_x0").unwrap().to_vec();
+    let loaded = 8 * 17 + 11;
+    let mut sim = builder(c)
+        .constraint(Constraint::clamped(edge))
+        .load(Load::PointForce {
+            particle: loaded,
+            force: Vector3::new(0.0, 0.0, 1.0),
+            time_function: TimeFunction::custom(|t| if t > 0.0 { f64::NAN } else { 0.0 }),
+        })
+        .build()
+        .unwrap();
+    let mut e = None;
+    for _ in 0..5 {
+        if let Err(err) = sim.step() {
+            e = Some(err);
+            break;
+        }
+    }
+    match e {
+        Some(ShellError::Diverged { particle, .. }) => assert_eq!(particle, loaded),
+        other => panic!("{other:?}"),
+    }
+}

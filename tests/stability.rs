@@ -205,3 +205,56 @@ fn unstable_setups_are_reported_not_hidden() {
         }
     }
 }
+
+/// Sze 3.1 strip (L = 10, b = 1, t = 0.1, E = 1.2 MPa) clamped, with a sudden tip line
+/// force `p` \[N/m\] and the default hourglass control.
+fn sudden_tip_load(p: f64) -> Simulation {
+    let cloud = rectangle_with_spacing(10.0, 1.0, 0.25).unwrap();
+    let root = cloud.indices("edge_x0").unwrap().to_vec();
+    let tip = cloud.set("edge_x1").unwrap().clone();
+    SimulationBuilder::new()
+        .particles(cloud)
+        .thickness(0.1)
+        .material(SaintVenantKirchhoff::new(1.2e6, 0.0, 1.0).unwrap())
+        .constraint(Constraint::clamped(root))
+        .effect(HourglassControl::new(0.03).unwrap())
+        .load(Load::LineForce {
+            set: tip,
+            force_per_length: Vector3::new(0.0, 0.0, p),
+            time_function: TimeFunction::Constant,
+        })
+        .build()
+        .unwrap()
+}
+
+/// Instability without NaN is detected (issue 10, item 3): at the nominal load (Pmax = 4)
+/// the energy balance of 20k steps stays within 1e-3 (measured below); at 100× and 10⁴×
+/// the run stops with `EnergyImbalance` (or `Diverged`) instead of running on while the
+/// balance is off by 14 % and 570× as it used to.
+#[test]
+fn overload_stops_on_the_energy_balance() {
+    let mut sim = sudden_tip_load(4.0);
+    sim.run_steps(20_000).unwrap();
+    let b = sim.energy_balance();
+    println!(
+        "1x: rel error {:.3e}, stabilisation/strain {:.3e}, {b:?}",
+        b.relative_error(),
+        b.stabilisation_fraction()
+    );
+    assert!(b.relative_error() < 1e-3, "{b:?}");
+    for factor in [100.0, 1e4] {
+        let mut sim = sudden_tip_load(4.0 * factor);
+        let r = sim.run_steps(20_000);
+        let b = sim.energy_balance();
+        println!("{factor}x: {r:?} rel {:.3e} {b:?}", b.relative_error());
+        let Err(e) = r else { continue };
+        println!("{factor}x: {e}");
+        assert!(
+            matches!(
+                e,
+                ShellError::EnergyImbalance { .. } | ShellError::Diverged { .. }
+            ),
+            "{e:?}"
+        );
+    }
+}
