@@ -171,6 +171,22 @@ pub enum ShellError {
         /// The particle with the largest speed `|v| + h |ω|`, where the blow-up is.
         particle: usize,
     },
+    /// A scene would need more of a resource than its `[limits]` allow (checked before the
+    /// resource is used).
+    #[error(
+        "the scene needs about {estimate:.3e} {what}, above the limit of {limit}; \
+         raise `limits.{field}` in the scene if this is intended"
+    )]
+    ResourceLimit {
+        /// What is counted (`"particles"`, `"steps"`, ...).
+        what: &'static str,
+        /// The estimate.
+        estimate: f64,
+        /// The limit in force.
+        limit: u64,
+        /// The `[limits]` field that sets it.
+        field: &'static str,
+    },
     /// A quasi-static solve did not converge within its step budget.
     #[error(
         "quasi-static solve did not converge at load factor {load_factor} after {steps} steps \

@@ -69,6 +69,51 @@ pub struct SearchInput<'a> {
     pub duplicate_tolerance: f64,
 }
 
+/// Largest accepted support radius over the median nearest-neighbour distance \[-\]: 12.
+/// A regular grid at the default `h/dp = 1.3` has 2.6, `h/dp = 3` gives 6, a 45 %
+/// jitter lowers the median distance to about 0.7 dp; a declared spacing 10× the real one
+/// gives 26 (about 2,000 neighbours per particle, nearly all pairs of a small model).
+pub const MAX_SUPPORT_OVER_SPACING: f64 = 12.0;
+
+/// [`ShellError::InvalidParameter`] if the kernel support is far larger than the
+/// particles' real spacing (median nearest-neighbour distance over a sample of up to 512
+/// particles): the declared spacing does not match the particles. Checked before the
+/// neighbour lists are built, so a wrong spacing cannot exhaust memory.
+fn check_support(tree: &ImmutableKdTree<f64, 3>, pts: &[[f64; 3]], radius: f64) -> Result<()> {
+    let n = pts.len();
+    if n < 2 {
+        return Ok(());
+    }
+    let stride = n.div_ceil(512).max(1);
+    let two = std::num::NonZeroUsize::new(2).expect("2 > 0");
+    let mut d: Vec<f64> = (0..n)
+        .step_by(stride)
+        .filter_map(|i| {
+            tree.query(&pts[i])
+                .nearest_n::<SquaredEuclidean<f64>>(two)
+                .execute()
+                .into_iter()
+                .map(|r| r.distance.sqrt())
+                .find(|&r| r > 0.0)
+        })
+        .collect();
+    if d.is_empty() {
+        return Ok(());
+    }
+    d.sort_unstable_by(f64::total_cmp);
+    let median = d[d.len() / 2];
+    if radius > MAX_SUPPORT_OVER_SPACING * median {
+        return Err(ShellError::InvalidParameter {
+            name: "spacing",
+            value: radius / median,
+            reason: "the kernel support over the median nearest-neighbour distance is above \
+                     12: the declared particle spacing is far larger than the particles' real \
+                     spacing",
+        });
+    }
+    Ok(())
+}
+
 /// Compact (CSR) neighbour list with corrected gradients, built once.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Neighbours {
@@ -140,6 +185,7 @@ impl Neighbours {
         let pts: Vec<[f64; 3]> = x.iter().map(|p| [p.x, p.y, p.z]).collect();
         let tree: ImmutableKdTree<f64, 3> = ImmutableKdTree::new_from_slice(&pts)
             .map_err(|e| ShellError::Geometry(format!("k-d tree construction failed: {e:?}")))?;
+        check_support(&tree, &pts, radius)?;
         let r2 = radius * radius;
         let mut offsets = Vec::with_capacity(n + 1);
         offsets.push(0usize);

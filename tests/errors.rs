@@ -461,3 +461,28 @@ fn diverged_names_the_origin_of_the_blow_up() {
         other => panic!("{other:?}"),
     }
 }
+
+/// A declared spacing far from the particles' real one is rejected before the neighbour
+/// lists are built (issue 10, item 8: 10× was accepted, nearly all pairs interacted and
+/// the answer was 12 % off); ±45 % jitter and h/dp = 3 stay accepted.
+#[test]
+fn declared_spacing_must_match_the_particles() {
+    let mut c = rectangle(1.0, 1.0, 20, 20).unwrap();
+    c.spacing *= 10.0;
+    let e = err(builder(c));
+    assert!(
+        matches!(e, ShellError::InvalidParameter { name: "spacing", .. }),
+        "{e}"
+    );
+    let mut c = rectangle(1.0, 1.0, 20, 20).unwrap();
+    c.jitter(0.45, 3).unwrap();
+    builder(c).build().unwrap();
+    let params = SolverParams {
+        h_over_dp: 3.0,
+        ..SolverParams::new()
+    };
+    builder(rectangle(1.0, 1.0, 20, 20).unwrap())
+        .params(params)
+        .build()
+        .unwrap();
+}

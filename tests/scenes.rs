@@ -453,3 +453,106 @@ set = "centre"
         "follower {follower:?} vs dead {dead:?}"
     );
 }
+
+/// Everything checkable is checked when the scene is read, before anything runs or any
+/// file is written (issue 10, items 4, 7, 8): a mistyped `[[expect]]` probe, an empty
+/// probe name, probe names that collide as file names, a NaN `nearest`, a scene name that
+/// is a path, a level not on the load path, and the resource budgets (particles estimated
+/// before generation, steps, frames, probe values).
+#[test]
+fn scene_mistakes_are_found_before_the_run() {
+    let expect = "[[expect]]\nprobe = \"W\"\nreference = 1.0\ntolerance = 0.1\n";
+    for (bad, what) in [
+        (format!("{GOOD}{expect}"), "expect.probe"),
+        (GOOD.replace("name = \"w\"", "name = \"\""), "probe.name"),
+        (
+            format!("{GOOD}[[probe]]\nname = \"W\"\nset = \"edge_x1\"\n"),
+            "probe.name",
+        ),
+        (
+            GOOD.replace("name = \"w\"", "name = \"a/b\"")
+                + "[[probe]]\nname = \"a_b\"\nset = \"edge_x1\"\n",
+            "probe.name",
+        ),
+        (
+            GOOD.replace("set = \"edge_x1\"", "nearest = [nan, 0.0, 0.0]"),
+            "probe nearest",
+        ),
+        (GOOD.replace("name = \"ok\"", "name = \"../x\""), "name"),
+        (
+            GOOD.replace("end_time = 1e-3", "end_time = inf"),
+            "end_time",
+        ),
+        (GOOD.replace("spacing = 0.1", "spacing = 1e-6"), "particles"),
+        (
+            GOOD.replace("spacing = 0.1", "spacing = 1e-300"),
+            "particles",
+        ),
+        (
+            GOOD.replace("spacing = 0.1", "nx = 1000000\nny = 1000000"),
+            "particles",
+        ),
+    ] {
+        let e = Scene::from_toml_str(&bad, "bad.toml").expect_err(what);
+        let msg = e.to_string();
+        assert!(msg.contains(what), "{what}: {msg}");
+        assert!(msg.len() < 1200, "{msg}");
+    }
+    // a level not on the path
+    let qs = GOOD.replace(
+        "kind = \"dynamic\"\nend_time = 1e-3",
+        "kind = \"quasi_static\"\nlevels = [0.5, 1.0]",
+    );
+    let bad = format!(
+        "{qs}[[expect]]\nprobe = \"w\"\nat_load_factor = 0.7\nreference = 1.0\ntolerance = 0.1\n"
+    );
+    let e = Scene::from_toml_str(&bad, "bad.toml").expect_err("level");
+    assert!(e.to_string().contains("at_load_factor"), "{e}");
+    // budgets of the built model: steps and frames, raised by `[limits]`
+    let long = GOOD.replace("end_time = 1e-3", "end_time = 1e7");
+    let s = Scene::from_toml_str(&long, "x.toml").unwrap();
+    let sim = s.build().unwrap();
+    assert!(matches!(
+        s.check_run_budget(&sim),
+        Err(ShellError::ResourceLimit { what: "steps", .. })
+    ));
+    let frames = format!(
+        "{}[output]\nvtu_every = 1\n",
+        GOOD.replace("end_time = 1e-3", "end_time = 0.1")
+    );
+    let s = Scene::from_toml_str(&frames, "x.toml").unwrap();
+    let sim = s.build().unwrap();
+    let e = s.check_run_budget(&sim).expect_err("frames");
+    assert!(
+        matches!(e, ShellError::ResourceLimit { what: "frames", .. }),
+        "{e}"
+    );
+    assert!(e.to_string().contains("limits.max_frames"), "{e}");
+    let raised = format!(
+        "{}[output]\nvtu_every = 1\n[limits]\nmax_frames = 100000\n",
+        GOOD.replace("end_time = 1e-3", "end_time = 0.1")
+    );
+    let s = Scene::from_toml_str(&raised, "x.toml").unwrap();
+    let sim = s.build().unwrap();
+    s.check_run_budget(&sim).unwrap();
+    // a huge error message is cut
+    let huge = GOOD.replace("name = \"ok\"", &format!("name = {}", "x".repeat(100_000)));
+    let e = Scene::from_toml_str(&huge, "bad.toml").expect_err("huge");
+    assert!(e.to_string().len() < 1200, "{}", e.to_string().len());
+}
+
+/// Only regular files are read (a device file used to abort the runner), and the scene
+/// runner refuses a scene whose name is a path before it creates anything.
+#[cfg(unix)]
+#[test]
+fn device_files_are_not_read() {
+    let e = Scene::from_file("/dev/zero").expect_err("device");
+    assert!(e.to_string().contains("not a regular file"), "{e}");
+    let obj = GOOD.replace(
+        "kind = \"rectangle\"\nlx = 1.0\nly = 0.2\nspacing = 0.1",
+        "kind = \"obj\"\npath = \"/dev/zero\"",
+    );
+    let s = Scene::from_toml_str(&obj, "x.toml").unwrap();
+    let e = s.build().expect_err("device");
+    assert!(e.to_string().contains("not a regular file"), "{e}");
+}

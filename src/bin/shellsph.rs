@@ -154,10 +154,12 @@ fn fields(sim: &Simulation) -> Fields {
     f
 }
 
-fn write_frame(pvd: &mut PvdWriter, sim: &Simulation, key: f64) -> Result<()> {
+/// Write a frame and rewrite the `.pvd` index, so that a run stopped at any point leaves
+/// a readable series; returns the frame's path.
+fn write_frame(pvd: &mut PvdWriter, sim: &Simulation, key: f64) -> Result<PathBuf> {
     let f = fields(sim);
     let pts: Vec<[f64; 3]> = sim.positions().iter().map(|x| [x.x, x.y, x.z]).collect();
-    pvd.write_frame(
+    let path = pvd.write_frame(
         key,
         &pts,
         &[
@@ -171,17 +173,21 @@ fn write_frame(pvd: &mut PvdWriter, sim: &Simulation, key: f64) -> Result<()> {
             PointField::scalars("von_mises_bottom", &f.vm_bot),
         ],
     )?;
-    Ok(())
+    pvd.finish()?;
+    Ok(path)
 }
 
 fn run(path: &Path, out: Option<PathBuf>) -> Result<bool> {
+    // everything checkable (names, probes, expectations, budgets) is checked before the
+    // first file or directory is created
     let scene = Scene::from_file(path)?;
+    let mut sim = scene.build()?;
+    scene.check_run_budget(&sim)?;
     let out = out.unwrap_or_else(|| PathBuf::from("out").join(&scene.name));
     std::fs::create_dir_all(&out).map_err(|e| ShellError::Io {
         path: out.display().to_string(),
         message: e.to_string(),
     })?;
-    let mut sim = scene.build()?;
     let mut pvd = PvdWriter::new(&out, &scene.name)?;
     let dynamic = matches!(scene.run, RunSpec::Dynamic { .. });
     let (total, unit) = match &scene.run {
@@ -204,7 +210,9 @@ fn run(path: &Path, out: Option<PathBuf>) -> Result<bool> {
     );
     // the reference state: time 0, or load factor 0
     if dynamic || scene.output.vtu_per_level {
-        write_frame(&mut pvd, &sim, 0.0)?;
+        let first = write_frame(&mut pvd, &sim, 0.0)?;
+        let bytes = std::fs::metadata(&first).map(|m| m.len()).unwrap_or(0);
+        scene.check_output_budget(&sim, bytes)?;
     }
     let every = scene.output.vtu_every;
     let start = std::time::Instant::now();

@@ -28,8 +28,9 @@ use super::{ParticleCloud, ParticleSet};
 use crate::error::{Result, ShellError};
 
 /// Largest number of particles a generator will produce (a guard against nonsense input
-/// such as a spacing of `1e-15` m, which would otherwise exhaust memory).
-pub(super) const MAX_PARTICLES: usize = 100_000_000;
+/// such as a spacing of `1e-15` m, which would otherwise exhaust memory): 10 million, about
+/// 15 GB once built into a simulation (≈ 1.5 kB per particle with its neighbour list).
+pub const MAX_PARTICLES: usize = 10_000_000;
 
 /// Relative tolerance for recognising an angular range as a full turn.
 pub(super) const FULL_TURN_TOL: f64 = 1e-9;

@@ -230,14 +230,39 @@ pub fn from_triangles(vertices: &[[f64; 3]], triangles: &[[usize; 3]]) -> Result
 /// [`ShellError::Geometry`] of [`from_triangles`] for the resulting mesh.
 #[cfg(feature = "obj")]
 pub fn read_obj(path: impl AsRef<std::path::Path>) -> Result<ParticleCloud> {
+    read_obj_capped(path, MAX_OBJ_BYTES)
+}
+
+/// Largest OBJ file [`read_obj`] reads \[bytes\]: 1 GiB (about 20 million triangles).
+#[cfg(feature = "obj")]
+pub const MAX_OBJ_BYTES: u64 = 1 << 30;
+
+/// [`read_obj`] with a size cap: only a regular file (not a device, pipe or directory) of at
+/// most `max_bytes` bytes is read; otherwise [`ShellError::Io`] before anything is read.
+#[cfg(feature = "obj")]
+pub fn read_obj_capped(path: impl AsRef<std::path::Path>, max_bytes: u64) -> Result<ParticleCloud> {
     use std::collections::HashMap;
+    use std::io::Read;
 
     let path = path.as_ref();
     let shown = path.display().to_string();
-    let file = std::fs::File::open(path).map_err(|e| ShellError::Io {
+    let io = |message: String| ShellError::Io {
         path: shown.clone(),
-        message: e.to_string(),
-    })?;
+        message,
+    };
+    let file = std::fs::File::open(path).map_err(|e| io(e.to_string()))?;
+    let meta = file.metadata().map_err(|e| io(e.to_string()))?;
+    if !meta.is_file() {
+        return Err(io("not a regular file".into()));
+    }
+    if meta.len() > max_bytes {
+        return Err(io(format!(
+            "{} bytes, above the limit of {max_bytes} bytes",
+            meta.len()
+        )));
+    }
+    // the cap also holds if the file grows while it is read
+    let file = file.take(max_bytes);
     let mut reader = std::io::BufReader::new(file);
     let options = tobj::LoadOptions {
         triangulate: true,

@@ -23,11 +23,11 @@ pub mod mesh;
 pub mod sphere;
 pub mod twisted;
 
-pub use annulus::{annulus, annulus_uniform};
+pub use annulus::{MAX_PARTICLES, annulus, annulus_uniform};
 pub use cylinder::{cylinder, cylindrical_panel, cylindrical_panel_with_spacing};
 pub use mesh::from_triangles;
 #[cfg(feature = "obj")]
-pub use mesh::read_obj;
+pub use mesh::{MAX_OBJ_BYTES, read_obj, read_obj_capped};
 pub use sphere::{spherical_sector_uniform, spherical_zone, spherical_zone_uniform};
 pub use twisted::{twisted_strip, twisted_strip_with_spacing};
 
@@ -199,6 +199,7 @@ pub fn rectangle(lx: f64, ly: f64, nx: usize, ny: usize) -> Result<ParticleCloud
             "a plate needs at least one interval each way".into(),
         ));
     }
+    annulus::grid_count(nx, ny)?;
     let (dx, dy) = (lx / nx as f64, ly / ny as f64);
     let idx = |i: usize, j: usize| j * (nx + 1) + i;
     let mut c = ParticleCloud {
@@ -253,8 +254,8 @@ pub fn rectangle_with_spacing(lx: f64, ly: f64, dp: f64) -> Result<ParticleCloud
             "spacing must be > 0, got {dp}"
         )));
     }
-    let nx = ((lx / dp).round() as usize).max(1);
-    let ny = ((ly / dp).round() as usize).max(1);
+    let nx = annulus::intervals(lx, dp, 1)?;
+    let ny = annulus::intervals(ly, dp, 1)?;
     rectangle(lx, ly, nx, ny)
 }
 
@@ -312,6 +313,11 @@ mod tests {
 
     #[test]
     fn bad_plate_is_an_error() {
+        // particle cap before any allocation (these aborted on allocation)
+        assert!(rectangle_with_spacing(1.0, 1.0, 1e-6).is_err());
+        assert!(rectangle_with_spacing(1.0, 1.0, 1e-300).is_err());
+        assert!(rectangle(1.0, 1.0, 1_000_000, 1_000_000).is_err());
+        assert!(rectangle(1.0, 1.0, usize::MAX, 2).is_err());
         assert!(rectangle(0.0, 1.0, 2, 2).is_err());
         assert!(rectangle(1.0, f64::NAN, 2, 2).is_err());
         assert!(rectangle(1.0, 1.0, 0, 2).is_err());
