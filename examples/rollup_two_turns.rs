@@ -8,9 +8,9 @@
 use std::f64::consts::PI;
 
 use nalgebra::Vector3;
-use shellsph::geometry::rectangle_with_spacing;
+use shellsph::model::rectangle_with_spacing;
 use shellsph::prelude::*;
-use shellsph::quasistatic::{QuasiStaticParams, solve};
+use shellsph::solve::{QuasiStaticParams, solve};
 
 fn main() {
     let step: f64 = std::env::args()

@@ -125,7 +125,7 @@ pub enum ShellError {
         /// their centroid.
         particle: usize,
     },
-    /// More than [`crate::loads::MAX_DRILLING_FRACTION`] of a load's moment lies along the
+    /// More than [`crate::model::MAX_DRILLING_FRACTION`] of a load's moment lies along the
     /// current directors: the shell has no drilling stiffness, so that part would be
     /// silently lost (e.g. an end moment once the tip director has turned toward the
     /// moment axis).
@@ -134,7 +134,7 @@ pub enum ShellError {
          (t = {time:e}) and cannot be carried (no drilling stiffness; limit {:.0} %); \
          apply the moment about an in-plane axis of the current configuration",
         100.0 * fraction,
-        100.0 * crate::loads::MAX_DRILLING_FRACTION
+        100.0 * limit
     )]
     DrillingMoment {
         /// Name of the load.
@@ -145,8 +145,10 @@ pub enum ShellError {
         time: f64,
         /// Fraction of the moment along the directors \[-\].
         fraction: f64,
+        /// The limit, [`crate::model::MAX_DRILLING_FRACTION`] \[-\].
+        limit: f64,
     },
-    /// An energy check of a dynamic run ([`crate::energy`]) failed: the balance is off, or
+    /// An energy check of a dynamic run ([`crate::solve::EnergyBalance`]) failed: the balance is off, or
     /// the stabilisation (hourglass) energy is too large a part of the strain energy. The
     /// run is unstable or unsound although every value is still finite (it is stopped at
     /// once).

@@ -2,7 +2,7 @@
 
 use nalgebra::Vector3;
 use proptest::prelude::*;
-use shellsph::geometry::rectangle;
+use shellsph::model::rectangle;
 use shellsph::prelude::*;
 
 fn plate() -> ParticleCloud {
@@ -471,7 +471,13 @@ fn declared_spacing_must_match_the_particles() {
     c.spacing *= 10.0;
     let e = err(builder(c));
     assert!(
-        matches!(e, ShellError::InvalidParameter { name: "spacing", .. }),
+        matches!(
+            e,
+            ShellError::InvalidParameter {
+                name: "spacing",
+                ..
+            }
+        ),
         "{e}"
     );
     let mut c = rectangle(1.0, 1.0, 20, 20).unwrap();
