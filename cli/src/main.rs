@@ -363,7 +363,7 @@ fn ticks(lo: f64, hi: f64) -> Vec<f64> {
     }
     let ends = || if lo == hi { vec![lo] } else { vec![lo, hi] };
     let span = hi - lo;
-    if !(span > 0.0) {
+    if span <= 0.0 {
         return ends();
     }
     let raw = span / 5.0;
