@@ -111,14 +111,83 @@ pub enum ShellError {
         stable: f64,
     },
     /// The solution became non-finite during a run (the run is stopped at once).
-    #[error("the solution became non-finite at step {step} (t = {time:e}) at particle {particle}")]
+    #[error(
+        "the solution became non-finite at step {step} (t = {time:e}), spreading from \
+         particle {particle}"
+    )]
     Diverged {
         /// Step number.
         step: u64,
         /// Simulated time.
         time: f64,
-        /// First particle found non-finite.
+        /// Where the blow-up started: of the particles whose position turned non-finite
+        /// (else whose velocity did), the one nearest (in the reference configuration) to
+        /// their centroid.
         particle: usize,
+    },
+    /// More than [`crate::model::MAX_DRILLING_FRACTION`] of a load's moment lies along the
+    /// current directors: the shell has no drilling stiffness, so that part would be
+    /// silently lost (e.g. an end moment once the tip director has turned toward the
+    /// moment axis).
+    #[error(
+        "load `{load}`: {:.1} % of its moment lies along the directors at step {step} \
+         (t = {time:e}) and cannot be carried (no drilling stiffness; limit {:.0} %); \
+         apply the moment about an in-plane axis of the current configuration",
+        100.0 * fraction,
+        100.0 * limit
+    )]
+    DrillingMoment {
+        /// Name of the load.
+        load: String,
+        /// Step number.
+        step: u64,
+        /// Simulated time \[s\].
+        time: f64,
+        /// Fraction of the moment along the directors \[-\].
+        fraction: f64,
+        /// The limit, [`crate::model::MAX_DRILLING_FRACTION`] \[-\].
+        limit: f64,
+    },
+    /// An energy check of a dynamic run ([`crate::solve::EnergyBalance`]) failed: the balance is off, or
+    /// the stabilisation (hourglass) energy is too large a part of the strain energy. The
+    /// run is unstable or unsound although every value is still finite (it is stopped at
+    /// once).
+    #[error(
+        "energy check failed at step {step} (t = {time:e}): {what} is {:.3} % (limit {:.3} %); \
+         fastest particle {particle}: reduce the time step or the load rate, or refine",
+        100.0 * relative_error,
+        100.0 * tolerance
+    )]
+    EnergyImbalance {
+        /// Step number.
+        step: u64,
+        /// Simulated time \[s\].
+        time: f64,
+        /// Which check: `"the balance error over the largest energy"` or
+        /// `"the stabilisation energy over the strain energy"`.
+        what: &'static str,
+        /// The measured ratio \[-\].
+        relative_error: f64,
+        /// The tolerance in force \[-\].
+        tolerance: f64,
+        /// The particle with the largest speed `|v| + h |ω|`, where the blow-up is.
+        particle: usize,
+    },
+    /// A scene would need more of a resource than its `[limits]` allow (checked before the
+    /// resource is used).
+    #[error(
+        "the scene needs about {estimate:.3e} {what}, above the limit of {limit}; \
+         raise `limits.{field}` in the scene if this is intended"
+    )]
+    ResourceLimit {
+        /// What is counted (`"particles"`, `"steps"`, ...).
+        what: &'static str,
+        /// The estimate.
+        estimate: f64,
+        /// The limit in force.
+        limit: u64,
+        /// The `[limits]` field that sets it.
+        field: &'static str,
     },
     /// A quasi-static solve did not converge within its step budget.
     #[error(

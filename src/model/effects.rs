@@ -68,6 +68,22 @@ impl StepContext<'_> {
     }
 }
 
+/// What the work of an effect's forces counts as in the energy balance
+/// ([`crate::solve::EnergyBalance`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum EnergyKind {
+    /// An external load carried by the effect (e.g. a follower pressure): its work is
+    /// external work.
+    External,
+    /// A damping force: minus its work is dissipated energy.
+    Damping,
+    /// A numerical stabilisation (hourglass control): minus its work is the
+    /// stabilisation energy.
+    Stabilisation,
+    /// Anything else: its work is reported apart.
+    Other,
+}
+
 /// An optional contribution to the generalised forces.
 pub trait Effect: Send + Sync + Debug {
     /// Short name for reports.
@@ -83,6 +99,11 @@ pub trait Effect: Send + Sync + Debug {
         force: &mut [Vector3<f64>],
         torque: &mut [Vector3<f64>],
     );
+    /// What the work of this effect's forces counts as in the energy balance
+    /// ([`crate::solve::EnergyBalance`]). Default [`EnergyKind::Other`] (reported apart).
+    fn energy_kind(&self) -> EnergyKind {
+        EnergyKind::Other
+    }
     /// Add the part of this effect's contribution that is an *external load* (forces
     /// \[N\], torques \[N·m\]) — e.g. a follower pressure, not a damping or stabilisation
     /// force — at the state of `ctx`. Only used to normalise the equilibrium residual
@@ -142,6 +163,9 @@ impl ArtificialViscosity {
 }
 
 impl Effect for ArtificialViscosity {
+    fn energy_kind(&self) -> EnergyKind {
+        EnergyKind::Damping
+    }
     fn name(&self) -> &str {
         "artificial_viscosity"
     }
@@ -225,6 +249,9 @@ impl HourglassControl {
 }
 
 impl Effect for HourglassControl {
+    fn energy_kind(&self) -> EnergyKind {
+        EnergyKind::Stabilisation
+    }
     fn name(&self) -> &str {
         "hourglass_control"
     }
@@ -399,6 +426,9 @@ impl KelvinVoigtDamping {
 }
 
 impl Effect for KelvinVoigtDamping {
+    fn energy_kind(&self) -> EnergyKind {
+        EnergyKind::Damping
+    }
     fn name(&self) -> &str {
         "kelvin_voigt"
     }

@@ -3,6 +3,7 @@
 //! quasi-static (dynamic relaxation) solver.
 
 mod builder;
+mod energy;
 mod integrator;
 mod params;
 mod quasistatic;
@@ -11,6 +12,9 @@ mod state;
 
 pub use crate::parallel::Parallelism;
 pub use builder::{SimulationBuilder, Thickness};
+pub use energy::{
+    DEFAULT_ENERGY_TOLERANCE, DEFAULT_STABILISATION_TOLERANCE, ENERGY_CHECK_INTERVAL, EnergyBalance,
+};
 pub use integrator::{balanced_rotary_scaling, critical_time_step, time_step_bounds};
 pub use params::SolverParams;
 pub use quasistatic::{FireParams, LoadPathPoint, QuasiStaticParams, Relaxation, solve};
