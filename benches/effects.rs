@@ -19,6 +19,8 @@ fn plate(extra: impl FnOnce(SimulationBuilder) -> SimulationBuilder, damping: f6
     let b = SimulationBuilder::new()
         .params(SolverParams {
             damping,
+            // the bare step: the default stabilisation is measured as its own variant
+            hourglass: 0.0,
             ..SolverParams::new()
         })
         .particles(cloud)

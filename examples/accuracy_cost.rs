@@ -161,18 +161,18 @@ const DIMENSIONS: &[Dimension] = &[
     },
     Dimension {
         name: "hourglass c_hg",
-        show: |o| format!("c_hg {}", o.hourglass),
+        show: |o| format!("c_hg {}", o.params.hourglass),
         alternatives: &[
             |o, _| {
-                o.hourglass = 0.0;
+                o.params.hourglass = 0.0;
                 true
             },
             |o, _| {
-                o.hourglass = 0.01;
+                o.params.hourglass = 0.01;
                 true
             },
             |o, _| {
-                o.hourglass = 0.1;
+                o.params.hourglass = 0.1;
                 true
             },
         ],

@@ -71,7 +71,6 @@ fn centre_deflection(foundation: Option<f64>) -> Result<f64> {
         .particles(plate.clone())
         .thickness(0.02)
         .material(SaintVenantKirchhoff::new(1.0e6, 0.3, 1.0)?)
-        .effect(HourglassControl::new(0.03)?)
         .load(Load::DeadPressure {
             pressure: -1.0e-2,
             particles: None,

@@ -55,7 +55,6 @@ fn main() -> Result<()> {
                 rotation: [false; 3],
             },
         ))
-        .effect(HourglassControl::new(0.03)?)
         .load(Load::PointForce {
             particle: a,
             force: Vector3::new(f / 2.0, 0.0, 0.0),

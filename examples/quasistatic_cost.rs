@@ -36,7 +36,6 @@ fn strip(len: f64, load: Load) -> Result<(Simulation, usize)> {
         .thickness(T)
         .material(SaintVenantKirchhoff::new(E, 0.0, 1.0)?)
         .constraint(Constraint::clamped(root))
-        .effect(HourglassControl::new(0.03)?)
         .load(load)
         .build()?;
     Ok((sim, mid))

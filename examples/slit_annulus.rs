@@ -57,7 +57,6 @@ fn main() -> Result<()> {
         .thickness(0.03)
         .material(SaintVenantKirchhoff::new(21e6, 0.0, 1.0)?)
         .constraint(Constraint::clamped(clamped))
-        .effect(HourglassControl::new(0.03)?)
         .pair_filter(slit)
         .load(Load::LineForce {
             set: loaded.clone(),

@@ -1,23 +1,28 @@
-//! Runs every validation case of `shellsph::cases`, prints one JSON object per measured
-//! quantity (keys: case, quantity, reference, measured, rel_error, particles, steps,
-//! wall_s) and writes `docs/validation.md`.
+//! Runs every validation case of `shellsph::cases` at the builder's defaults on a
+//! refinement row, prints one JSON object per measured quantity (keys: case, quantity,
+//! reference, measured, rel_error, particles, steps, wall_s, stabilisation, plus
+//! refinement) and writes `docs/validation.md`: per case and quantity the convergence row,
+//! whether it is monotone, and the Richardson-extrapolated limit with its observed order.
 //!
 //! ```text
-//! cargo run --release --example validate            # validated resolution + a coarser one
-//! cargo run --release --example validate -- --full  # also the next finer resolution
-//! cargo run --release --example validate -- sze     # only cases whose name contains "sze"
+//! cargo run --release --example validate                   # refinements 0.5, 0.75, 1
+//! cargo run --release --example validate -- --other-gradient # + refinement 1 with the other
+//!                                                          #   gradient correction
+//! cargo run --release --example validate -- sze            # only cases whose name contains "sze"
 //! cargo run --release --features serde --example validate -- --scenes
 //!     # every scene file of scenes/ (the files the tests read): writes docs/validation_scenes.md
 //! ```
 //!
-//! Each case runs with the default options at refinement 1 and 0.5, and once more at
-//! refinement 1 with the other kernel-gradient correction (first-order CSPM against the
-//! default second-order one), so the table shows what that choice does on every case.
+//! Refinement 1 is the resolution each case states and the tests check; 0.5 and 0.75 have
+//! 2× and 4/3× its spacing.
 
 use std::fmt::Write as _;
 
 use shellsph::cases::{self, CaseOptions, Measurement};
 use shellsph::correction::GradientCorrection;
+
+/// The refinement row (spacing ∝ 1/refinement).
+const ROW: [f64; 3] = [0.5, 0.75, 1.0];
 
 /// Short label of a gradient correction for the table.
 fn label(g: GradientCorrection) -> &'static str {
@@ -33,20 +38,17 @@ fn main() {
         scenes::run_all();
         return;
     }
-    let full = args.iter().any(|a| a == "--full");
+    let other_gradient = args.iter().any(|a| a == "--other-gradient");
     let filters: Vec<&String> = args.iter().filter(|a| !a.starts_with("--")).collect();
-    let mut refinements = vec![1.0, 0.5];
-    if full {
-        refinements.push(2.0);
-    }
     let default = CaseOptions::new().params.gradient;
     let other = match default {
         GradientCorrection::Cspm => GradientCorrection::Quadratic,
         GradientCorrection::Quadratic => GradientCorrection::Cspm,
     };
-    let mut runs: Vec<(f64, GradientCorrection)> =
-        refinements.iter().map(|&r| (r, default)).collect();
-    runs.push((1.0, other));
+    let mut runs: Vec<(f64, GradientCorrection)> = ROW.iter().map(|&r| (r, default)).collect();
+    if other_gradient {
+        runs.push((1.0, other));
+    }
     let mut rows: Vec<Row> = Vec::new();
     let mut failures = Vec::new();
     for case in cases::all() {
@@ -59,7 +61,8 @@ fn main() {
             match (case.run)(&opts) {
                 Ok(ms) => {
                     for m in ms {
-                        println!("{}", m.to_json());
+                        let json = m.to_json();
+                        println!("{{\"refinement\":{r},{}", &json[1..]);
                         rows.push(Row {
                             refinement: r,
                             gradient: g,
@@ -76,7 +79,7 @@ fn main() {
         }
     }
     if filters.is_empty() {
-        let md = report(&rows, &failures);
+        let md = report(&rows, &failures, default);
         if let Err(e) =
             std::fs::create_dir_all("docs").and_then(|_| std::fs::write("docs/validation.md", md))
         {
@@ -94,51 +97,132 @@ struct Row {
     m: Measurement,
 }
 
-fn report(rows: &[Row], failures: &[String]) -> String {
+/// Richardson extrapolation from three levels at spacings `h1 > h2 > h3` with values
+/// `f1, f2, f3`, assuming `f(h) = f∞ + C h^p`: the observed order `p` solves
+/// `(f1 − f2)/(f2 − f3) = (h1^p − h2^p)/(h2^p − h3^p)` (bisection on `p ∈ [0.2, 8]`), then
+/// `f∞ = f3 − (f2 − f3) h3^p/(h2^p − h3^p)`. `None` when the row is not monotone or the
+/// order falls outside that range.
+fn richardson(h: [f64; 3], f: [f64; 3]) -> Option<(f64, f64)> {
+    let (d1, d2) = (f[0] - f[1], f[1] - f[2]);
+    if d1 * d2 <= 0.0 {
+        return None;
+    }
+    let q = d1 / d2;
+    let g = |p: f64| (h[0].powf(p) - h[1].powf(p)) / (h[1].powf(p) - h[2].powf(p)) - q;
+    let (mut lo, mut hi) = (0.2, 8.0);
+    if g(lo) * g(hi) > 0.0 {
+        return None;
+    }
+    for _ in 0..100 {
+        let mid = 0.5 * (lo + hi);
+        if g(lo) * g(mid) <= 0.0 {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    let p = 0.5 * (lo + hi);
+    let limit = f[2] - d2 * h[2].powf(p) / (h[1].powf(p) - h[2].powf(p));
+    Some((limit, p))
+}
+
+fn report(rows: &[Row], failures: &[String], default: GradientCorrection) -> String {
     let mut s = String::new();
     let _ = writeln!(s, "# Validation\n");
     let _ = writeln!(
         s,
-        "Generated by `cargo run --release --example validate` (single thread, default options of \
-         `CaseOptions::new()`: Wendland C2, h/dp = 1.3, first-order CSPM gradient correction, \
-         exact (closed-form) through-thickness integration, symmetric force form, hourglass \
-         control c_hg = 0.03, FIRE dynamic relaxation with the measured critical step to a \
-         relative residual of 1e-5). Refinement 1 is the resolution the tests check; 0.5 has \
-         twice the spacing (convergence row); the rows marked 2nd order repeat refinement 1 \
-         with the second-order gradient correction (`GradientCorrection::Quadratic`, which the \
-         MacNeal–Harder test and scene files use). References are external (BENCHMARKS.md) \
-         and are only compared against. Wall times were taken with other jobs on the two \
-         cores and are indicative only; steps are deterministic.\n"
+        "Generated by `cargo run --release --example validate` at the defaults of \
+         `SimulationBuilder::new()` (`SolverParams::new()`: Wendland C2, h/dp = 1.3, {} \
+         gradient correction, exact through-thickness integration, symmetric force form, \
+         stabilisation `HourglassControl` c_hg = {} on by default; FIRE dynamic relaxation \
+         with the measured critical step to a relative residual of 1e-5). Every case runs at \
+         refinements {:?} of its stated resolution (refinement 1, the one the tests check). \
+         *Stab.* is the energy stored by the stabilisation over the strain energy at the \
+         measured state. *Limit* is the Richardson extrapolation of the row (observed order \
+         p) — only where the row is monotone. References are external (BENCHMARKS.md) and \
+         only compared against. Wall times were taken with other jobs on the two cores and \
+         are indicative only; steps are deterministic.\n",
+        label(default),
+        shellsph::effects::DEFAULT_HOURGLASS,
+        ROW
     );
+    let _ = writeln!(s, "## Convergence rows and limits\n");
     let _ = writeln!(
         s,
-        "| case | quantity | refinement | gradient | particles | reference | measured | error | steps | wall [s] |"
+        "| case | quantity | particles (finest) | reference | error at 0.5 / 0.75 / 1 | monotone | limit (order) | limit error | steps (finest) | wall [s] (finest) | stab. (finest) |"
     );
-    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|");
-    let mut sorted: Vec<&Row> = rows.iter().collect();
-    sorted.sort_by(|a, b| {
-        a.m.case
-            .cmp(&b.m.case)
-            .then(a.m.quantity.cmp(&b.m.quantity))
-            .then(a.refinement.total_cmp(&b.refinement))
-            .then(label(b.gradient).cmp(label(a.gradient)))
-    });
-    for row in sorted {
-        let m = &row.m;
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|");
+    let mut keys: Vec<(String, String)> = Vec::new();
+    for r in rows {
+        let k = (r.m.case.clone(), r.m.quantity.clone());
+        if !keys.contains(&k) {
+            keys.push(k);
+        }
+    }
+    for (case, quantity) in &keys {
+        let row: Vec<&Row> = ROW
+            .iter()
+            .filter_map(|&rf| {
+                rows.iter().find(|r| {
+                    r.gradient == default
+                        && r.refinement == rf
+                        && &r.m.case == case
+                        && &r.m.quantity == quantity
+                })
+            })
+            .collect();
+        if row.len() != ROW.len() {
+            continue;
+        }
+        let f = [row[0].m.measured, row[1].m.measured, row[2].m.measured];
+        let h = [1.0 / ROW[0], 1.0 / ROW[1], 1.0 / ROW[2]];
+        let reference = row[2].m.reference;
+        let errs: Vec<String> = row
+            .iter()
+            .map(|r| format!("{:+.2} %", 100.0 * r.m.rel_error()))
+            .collect();
+        let monotone = (f[0] - f[1]) * (f[1] - f[2]) > 0.0;
+        let (lim, lim_err) = match richardson(h, f) {
+            Some((l, p)) => (
+                format!("{l:.6} ({p:.2})"),
+                format!("{:+.2} %", 100.0 * (l - reference) / reference.abs()),
+            ),
+            None => ("–".into(), "–".into()),
+        };
+        let fin = &row[2].m;
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {} | {} | {:.6} | {:.6} | {:+.2} % | {} | {:.2} |",
-            m.case,
-            m.quantity,
-            row.refinement,
-            label(row.gradient),
-            m.particles,
-            m.reference,
-            m.measured,
-            100.0 * m.rel_error(),
-            m.steps,
-            m.wall_s
+            "| {case} | {quantity} | {} | {:.6} | {} | {} | {lim} | {lim_err} | {} | {:.2} | {:.1e} |",
+            fin.particles,
+            reference,
+            errs.join(" / "),
+            if monotone { "yes" } else { "no" },
+            fin.steps,
+            fin.wall_s,
+            fin.stabilisation
         );
+    }
+    let others: Vec<&Row> = rows.iter().filter(|r| r.gradient != default).collect();
+    if !others.is_empty() {
+        let _ = writeln!(
+            s,
+            "\n## The other gradient correction at refinement 1\n\n| case | quantity | gradient | particles | measured | error | steps | wall [s] |\n|---|---|---|---|---|---|---|---|"
+        );
+        for r in others {
+            let m = &r.m;
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} | {} | {:.6} | {:+.2} % | {} | {:.2} |",
+                m.case,
+                m.quantity,
+                label(r.gradient),
+                m.particles,
+                m.measured,
+                100.0 * m.rel_error(),
+                m.steps,
+                m.wall_s
+            );
+        }
     }
     let _ = writeln!(s, "\nReference sources:\n");
     let mut seen = std::collections::BTreeSet::new();

@@ -3,7 +3,7 @@
 use nalgebra::{UnitQuaternion, Vector3};
 
 use crate::constraints::{Constraint, LinkedTranslation, ResolvedConstraints};
-use crate::effects::{Effect, SetupContext};
+use crate::effects::{Effect, HourglassControl, SetupContext};
 use crate::error::{Result, ShellError};
 use crate::geometry::{ParticleCloud, ParticleSet};
 use crate::kinematics::{ReferenceGeometry, ReferenceInput};
@@ -121,7 +121,9 @@ impl SimulationBuilder {
         self.loads.push((name, l));
         self
     }
-    /// Add an optional effect (artificial viscosity, ... or your own).
+    /// Add an optional effect (artificial viscosity, ... or your own). The stabilisation
+    /// [`HourglassControl`] is on by default (`SolverParams::hourglass`); one given here
+    /// replaces the default one.
     pub fn effect(mut self, e: impl Effect + 'static) -> Self {
         self.effects.push(Box::new(e));
         self
@@ -204,7 +206,13 @@ impl SimulationBuilder {
         for (name, l) in self.loads {
             loads.push(resolve_load(name, l, &geo, &material)?);
         }
-        let mut effects = self.effects;
+        // the default stabilisation, unless switched off or given by the user
+        let mut effects: Vec<Box<dyn Effect>> = Vec::with_capacity(self.effects.len() + 1);
+        let hg = HourglassControl::new(self.params.hourglass)?;
+        if self.params.hourglass > 0.0 && !self.effects.iter().any(|e| e.name() == hg.name()) {
+            effects.push(Box::new(hg));
+        }
+        effects.extend(self.effects);
         let ctx = SetupContext {
             geometry: &geo,
             material: &material,
@@ -347,12 +355,8 @@ fn resolve_load(
             time_function,
         } => {
             check_vec(&force, "force")?;
-            mk(
-                vec![check_particle(particle, n)?],
-                vec![force],
-                vec![],
-                time_function,
-            )
+            let pi = check_particle(particle, n)?;
+            mk(vec![pi], vec![force], vec![], time_function)
         }
         Load::PointMoment {
             particle,

@@ -83,6 +83,11 @@ pub trait Effect: Send + Sync + Debug {
         force: &mut [Vector3<f64>],
         torque: &mut [Vector3<f64>],
     );
+    /// The energy \[J\] this effect stores at the state of `ctx` (a penalty's energy, to
+    /// compare with the strain energy); `0` for effects that store none (the default).
+    fn stored_energy(&self, _ctx: &StepContext<'_>) -> f64 {
+        0.0
+    }
     /// Add the part of this effect's contribution that is an *external load* (forces
     /// \[N\], torques \[N·m\]) — e.g. a follower pressure, not a damping or stabilisation
     /// force — at the state of `ctx`. Only used to normalise the equilibrium residual
@@ -194,24 +199,58 @@ impl Effect for ArtificialViscosity {
 /// controlled too).
 ///
 /// For a pair with reference offset `ΔX_ij = X_j - X_i` and current `x_ij = x_j - x_i`,
-/// `δ_ij = ½ (F_i + F_j) ΔX_ij - x_ij` (with `F = F_m` the mid-surface deformation
-/// gradient) vanishes for every linear field and, because of the average, for every
-/// quadratic one too, so smooth deformations are barely stiffened; zero-energy
-/// (odd–even) modes of the nodal gradient, to which `∇` is blind, are not.
+/// `δ_ij = ½ (F_i + F_j) ΔX_ij - x_ij`, with `F_i = [A_i | d_i] [a_i | n0_i]⁻¹` the
+/// mid-surface deformation gradient (global → global) built from the effect's own
+/// **second-order** corrected gradient `A_i = Σ_j (x_j - x_i) ⊗ q_ij`,
+/// `a_i = Σ_j ΔX_ij ⊗ q_ij` (the weights `q_ij` of
+/// [`crate::correction::GradientCorrection::Quadratic`], computed once in `init`
+/// whatever correction the stress pass uses). `F_i` is then exact for every quadratic
+/// field on every neighbourhood — at free, clamped and symmetry edges and on irregular
+/// sets too — so by the trapezoidal rule `δ_ij = O(|ΔX|³)` for every smooth deformation
+/// and the penalty energy of a smooth field is `O((h/L)²)` of its strain energy: the
+/// converged answer does not depend on `c_hg`. Zero-energy (odd–even) modes, to which the
+/// nodal gradient is blind, keep an `O(1)` penalty. (With the first-order CSPM `F` in
+/// `δ`, `δ = O(h²)` wherever a neighbourhood is one-sided, and the limit under refinement
+/// moved with `c_hg` — docs/theory.md §6.) Where the quadratic fit is ill-conditioned
+/// (fewer than five well-spread neighbours) the particle keeps its first-order weights.
 ///
 /// The penalty is split along the pair's mean director `n̄ = (d_i + d_j)/|d_i + d_j|`:
 /// the tangential part is weighted by the membrane stiffness `E t`, the transverse part
 /// by the bending stiffness scale `E t³/h²`, so that each competes with the physics it
 /// can pollute (a transverse penalty at membrane strength would stiffen bending by tens
 /// of per cent):
-/// `f_i = -c_hg Σ_j V0_i V0_j W(|ΔX_ij|)/|ΔX_ij|² E t̄ (δ_t + (t̄/h)² δ_n)`.
+/// `f_i = -c_hg Σ_j V0_i V0_j W(|ΔX_ij|)/|ΔX_ij|² E t̄ (δ_t + (t̄/h)² δ_n)`,
+/// the derivative with respect to `x_i` (at fixed `F`) of the penalty energy
+/// `Π_hg = ½ Σ_{pairs} k_ij (|δ_t|² + (t̄/h)² |δ_n|²)` ([`HourglassControl::energy`]).
 /// Pairwise antisymmetric (momentum conserving) and zero for rigid motions.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub struct HourglassControl {
     /// Dimensionless coefficient `c_hg` \[-\].
     pub coefficient: f64,
+    first_order: bool,
     coef: Vec<[f64; 2]>,
+    /// per pair, the second-order weights `V0_j q_ij` (local tangent axes) \[m\]
+    weight: Vec<[f64; 2]>,
+    /// per particle, `[a_i | n0_i]⁻¹` (global → local axes), so `F_i = [A_i | d_i] [a_i | n0_i]⁻¹`
+    metric: Vec<nalgebra::Matrix3<f64>>,
+    scratch: std::sync::Mutex<Vec<nalgebra::Matrix3<f64>>>,
 }
+
+impl Clone for HourglassControl {
+    fn clone(&self) -> Self {
+        Self {
+            coefficient: self.coefficient,
+            first_order: self.first_order,
+            coef: self.coef.clone(),
+            weight: self.weight.clone(),
+            metric: self.metric.clone(),
+            scratch: std::sync::Mutex::new(Vec::new()),
+        }
+    }
+}
+
+/// The coefficient `c_hg` of the default stabilisation \[-\] (docs/theory.md §6).
+pub const DEFAULT_HOURGLASS: f64 = 0.03;
 
 impl HourglassControl {
     /// A penalty of strength `c_hg` (finite, ≥ 0; see docs/theory.md for the measured choice).
@@ -219,8 +258,68 @@ impl HourglassControl {
         non_negative("hourglass coefficient", coefficient)?;
         Ok(Self {
             coefficient,
+            first_order: false,
             coef: Vec::new(),
+            weight: Vec::new(),
+            metric: Vec::new(),
+            scratch: std::sync::Mutex::new(Vec::new()),
         })
+    }
+
+    /// The former variant, kept for the measurement of docs/theory.md §6: `F` in `δ` from
+    /// the stress pass's own gradient (first-order CSPM by default) instead of the
+    /// second-order one. Its converged answer depends on `c_hg`.
+    pub fn with_first_order_gradient(mut self) -> Self {
+        self.first_order = true;
+        self
+    }
+
+    /// The deformation gradients `F_i` (global → global) the penalty uses.
+    fn gradients(&self, ctx: &StepContext<'_>, out: &mut [nalgebra::Matrix3<f64>]) {
+        let g = ctx.geometry;
+        let nb = &g.neighbours;
+        for_each(ctx.parallelism, out, |i, f| {
+            if self.first_order {
+                *f = ctx.stress[i].fm;
+                return;
+            }
+            let xi = ctx.x[i];
+            let mut a = nalgebra::Matrix3::zeros();
+            for p in nb.range(i) {
+                let j = nb.index[p] as usize;
+                let u = ctx.x[j] - xi;
+                let q = self.weight[p];
+                for r in 0..3 {
+                    a[(r, 0)] += u[r] * q[0];
+                    a[(r, 1)] += u[r] * q[1];
+                }
+            }
+            a.set_column(2, &ctx.d[i]);
+            *f = a * self.metric[i];
+        });
+    }
+
+    /// The penalty energy `Π_hg` \[J\] of the current state (to compare with the strain
+    /// energy; also [`Effect::stored_energy`]).
+    pub fn energy(&self, ctx: &StepContext<'_>) -> f64 {
+        let g = ctx.geometry;
+        let nb = &g.neighbours;
+        let mut f = vec![nalgebra::Matrix3::identity(); g.len()];
+        self.gradients(ctx, &mut f);
+        let mut e = 0.0;
+        for i in 0..g.len() {
+            for p in nb.range(i) {
+                let j = nb.index[p] as usize;
+                let dx0 = g.position[j] - g.position[i];
+                let delta = (f[i] + f[j]) * dx0 * 0.5 - (ctx.x[j] - ctx.x[i]);
+                let nbar = (ctx.d[i] + ctx.d[j]).normalize();
+                let dn = nbar.dot(&delta);
+                let [kt, kn] = self.coef[p];
+                // every pair is met twice
+                e += 0.25 * (kt * (delta.norm_squared() - dn * dn) + kn * dn * dn);
+            }
+        }
+        e
     }
 }
 
@@ -228,7 +327,12 @@ impl Effect for HourglassControl {
     fn name(&self) -> &str {
         "hourglass_control"
     }
+    fn stored_energy(&self, ctx: &StepContext<'_>) -> f64 {
+        self.energy(ctx)
+    }
     fn init(&mut self, ctx: &SetupContext<'_>) -> Result<()> {
+        use crate::correction::{quadratic_max_condition, quadratic_weights};
+        use nalgebra::{Matrix3, Vector2};
         let g = ctx.geometry;
         let nb = &g.neighbours;
         let e = ctx.material.youngs_modulus;
@@ -243,6 +347,48 @@ impl Effect for HourglassControl {
                 [k, k * (t / g.h) * (t / g.h)]
             })
             .collect();
+        self.weight = nb.grad.clone();
+        self.metric = Vec::with_capacity(g.len());
+        let mut fit: Vec<(Vector2<f64>, f64)> = Vec::new();
+        for i in 0..g.len() {
+            let rg = nb.range(i);
+            let tangential = |j: usize| {
+                let dx = g.position[j] - g.position[i];
+                Vector2::new(g.e1[i].dot(&dx), g.e2[i].dot(&dx))
+            };
+            if !self.first_order {
+                fit.clear();
+                fit.extend(rg.clone().map(|p| {
+                    let j = nb.index[p] as usize;
+                    let r = g.pair_distance(i, p);
+                    (tangential(j), g.area[j] * ctx.kernel.w(r, g.h))
+                }));
+                let mut q = self.weight[rg.clone()].to_vec();
+                let limit = quadratic_max_condition(crate::correction::DEFAULT_MAX_CONDITION);
+                // an ill-conditioned fit keeps the first-order weights of this particle
+                if quadratic_weights(i, &fit, g.h, limit, &mut q).is_ok() {
+                    self.weight[rg.clone()].copy_from_slice(&q);
+                }
+            }
+            // a_i = Σ_j ΔX_ij ⊗ q_ij (local axes), F_i = [A_i | d_i] [a_i | n0_i]⁻¹
+            let mut a = Matrix3::zeros();
+            for p in rg {
+                let j = nb.index[p] as usize;
+                let dx = g.position[j] - g.position[i];
+                let q = self.weight[p];
+                for r in 0..3 {
+                    a[(r, 0)] += dx[r] * q[0];
+                    a[(r, 1)] += dx[r] * q[1];
+                }
+            }
+            a.set_column(2, &g.normal[i]);
+            let inv = a.try_inverse().ok_or_else(|| {
+                ShellError::Geometry(format!(
+                    "hourglass control: singular reference metric at particle {i}"
+                ))
+            })?;
+            self.metric.push(inv);
+        }
         Ok(())
     }
     fn accumulate(
@@ -253,13 +399,18 @@ impl Effect for HourglassControl {
     ) {
         let g = ctx.geometry;
         let nb = &g.neighbours;
+        // a poisoned lock only means another step panicked; the scratch is rebuilt anyway
+        let mut scratch = self.scratch.lock().unwrap_or_else(|e| e.into_inner());
+        scratch.resize(g.len(), nalgebra::Matrix3::identity());
+        self.gradients(ctx, &mut scratch);
+        let fs: &[nalgebra::Matrix3<f64>] = &scratch;
         for_each(ctx.parallelism, force, |i, f| {
-            let fi = ctx.stress[i].fm;
+            let fi = fs[i];
             let mut acc = Vector3::zeros();
             for p in nb.range(i) {
                 let j = nb.index[p] as usize;
                 let dx0 = g.position[j] - g.position[i];
-                let delta = (fi + ctx.stress[j].fm) * dx0 * 0.5 - (ctx.x[j] - ctx.x[i]);
+                let delta = (fi + fs[j]) * dx0 * 0.5 - (ctx.x[j] - ctx.x[i]);
                 let nbar = (ctx.d[i] + ctx.d[j]).normalize();
                 let dn = nbar * nbar.dot(&delta);
                 let [kt, kn] = self.coef[p];

@@ -257,6 +257,10 @@ pub struct SolverSpec {
     pub time_step_safety: Option<f64>,
     /// Largest CSPM condition number, default 1e3.
     pub max_condition: Option<f64>,
+    /// Stabilisation coefficient `c_hg` \[-\] (`SolverParams::hourglass`), default
+    /// [`crate::effects::DEFAULT_HOURGLASS`]; 0 switches it off. An `[[effect]]` of kind
+    /// `"hourglass"` replaces it.
+    pub hourglass: Option<f64>,
     /// Mass-proportional damping `c` \[1/s\], default 0.
     pub damping: Option<f64>,
     /// Fixed time step \[s\] (checked against the critical estimate).
@@ -991,6 +995,9 @@ impl Scene {
         }
         if let Some(v) = s.h_over_dp {
             p.h_over_dp = v;
+        }
+        if let Some(v) = s.hourglass {
+            p.hourglass = v;
         }
         if let Some(v) = s.gauss_points {
             p.gauss_points = v;

@@ -53,6 +53,14 @@ pub struct SolverParams {
     /// Mass-proportional damping coefficient `c` \[1/s\] on translations and rotations.
     /// Default 0 (off).
     pub damping: f64,
+    /// Coefficient `c_hg` \[-\] of the stabilisation the builder adds,
+    /// [`crate::effects::HourglassControl`] (penalty on what the second-order deformation
+    /// gradient does not explain, docs/theory.md §6). Default
+    /// [`crate::effects::DEFAULT_HOURGLASS`]; `0` switches it off (the nodal gradient then
+    /// leaves odd–even modes without stiffness: a simply supported plate reads 43 % too
+    /// flexible). A [`crate::effects::HourglassControl`] given to
+    /// [`crate::builder::SimulationBuilder::effect`] replaces this one.
+    pub hourglass: f64,
     /// How per-particle loops run. Default serial.
     pub parallelism: Parallelism,
 }
@@ -77,6 +85,7 @@ impl SolverParams {
             max_condition: crate::correction::DEFAULT_MAX_CONDITION,
             gradient: GradientCorrection::Cspm,
             damping: 0.0,
+            hourglass: crate::effects::DEFAULT_HOURGLASS,
             parallelism: Parallelism::Serial,
         }
     }
@@ -130,6 +139,9 @@ impl SolverParams {
         }
         if !(self.damping.is_finite() && self.damping >= 0.0) {
             return bad("damping", self.damping, "must be finite and >= 0");
+        }
+        if !(self.hourglass.is_finite() && self.hourglass >= 0.0) {
+            return bad("hourglass", self.hourglass, "must be finite and >= 0");
         }
         Ok(())
     }
@@ -399,6 +411,40 @@ impl Simulation {
     pub fn strain_energy(&mut self) -> f64 {
         self.ensure_forces();
         self.work.stress.iter().map(|s| s.energy).sum()
+    }
+    /// Energy \[J\] stored by the effects (e.g. the hourglass penalty,
+    /// [`crate::effects::Effect::stored_energy`]) at the last force evaluation: compare it
+    /// with [`Self::strain_energy`] to see how much of the answer the stabilisation carries.
+    pub fn effect_energy(&mut self) -> f64 {
+        self.ensure_forces();
+        self.effect_energy_last()
+    }
+    /// [`Self::effect_energy`] over [`Self::strain_energy`] at the last force evaluation
+    /// \[-\] (`0` when nothing is strained): the share of the answer a stabilisation
+    /// carries. Does not re-evaluate forces, so it can be read from a solver observer.
+    pub fn stabilisation_fraction(&self) -> f64 {
+        let strain: f64 = self.work.stress.iter().map(|s| s.energy).sum();
+        if strain > 0.0 {
+            self.effect_energy_last() / strain
+        } else {
+            0.0
+        }
+    }
+    fn effect_energy_last(&self) -> f64 {
+        let s = &self.state;
+        let ctx = StepContext {
+            geometry: &self.geo,
+            material: &self.material,
+            x: &s.x,
+            v: &s.v,
+            d: &s.d,
+            omega: &s.omega,
+            stress: &self.work.stress,
+            time: s.time,
+            load_factor: self.load_factor,
+            parallelism: self.params.parallelism,
+        };
+        self.effects.iter().map(|e| e.stored_energy(&ctx)).sum()
     }
     /// Work done by the external loads since the start \[J\] (trapezoidal in time).
     pub fn external_work(&self) -> f64 {

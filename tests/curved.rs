@@ -91,7 +91,6 @@ fn free_model(cloud: ParticleCloud, t: f64, e: f64) -> Simulation {
         .particles(cloud)
         .thickness(t)
         .material(SaintVenantKirchhoff::new(e, 0.3, 1.0).unwrap())
-        .effect(HourglassControl::new(0.03).unwrap())
         .build()
         .unwrap()
 }
@@ -195,8 +194,7 @@ fn follower_and_dead_pressure_agree_at_small_load() {
         let mut b = SimulationBuilder::new()
             .thickness(0.02)
             .material(SaintVenantKirchhoff::new(1e7, 0.3, 1.0).unwrap())
-            .constraint(Constraint::clamped(c.indices("boundary").unwrap().to_vec()))
-            .effect(HourglassControl::new(0.03).unwrap());
+            .constraint(Constraint::clamped(c.indices("boundary").unwrap().to_vec()));
         let area_norm = c.areas.iter().map(|a| a * a).sum::<f64>().sqrt();
         b = if follower {
             b.effect(FollowerPressure::new(p, None, TimeFunction::Constant).unwrap())

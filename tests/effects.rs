@@ -11,13 +11,23 @@ use shellsph::kernel::KernelKind;
 use shellsph::material::SaintVenantKirchhoff;
 use shellsph::parallel::Parallelism;
 use shellsph::quasistatic::{QuasiStaticParams, solve};
-use shellsph::simulation::Simulation;
+use shellsph::simulation::{Simulation, SolverParams};
 
 const N: usize = 16;
 
 /// A free 1 × 1 plate, t = 0.02, steel-like ratios, with optional effects.
+/// The solver defaults without the default stabilisation: a bare plate for the effects
+/// to be measured on one by one.
+fn bare() -> SolverParams {
+    SolverParams {
+        hourglass: 0.0,
+        ..SolverParams::new()
+    }
+}
+
 fn plate(effects: Vec<Box<dyn FnOnce(SimulationBuilder) -> SimulationBuilder>>) -> Simulation {
     let mut b = SimulationBuilder::new()
+        .params(bare())
         .particles(rectangle(1.0, 1.0, N, N).unwrap())
         .thickness(0.02)
         .material(SaintVenantKirchhoff::new(1.0e6, 0.3, 1.0).unwrap());
@@ -213,7 +223,6 @@ fn kelvin_voigt_leaves_static_answer_unchanged() {
             .thickness(0.1)
             .material(SaintVenantKirchhoff::new(1.2e6, 0.0, 1.0).unwrap())
             .constraint(Constraint::clamped(root))
-            .effect(HourglassControl::new(0.03).unwrap())
             .load(shellsph::loads::Load::LineForce {
                 set: tip,
                 force_per_length: Vector3::new(0.0, 0.0, 0.04),
@@ -251,14 +260,19 @@ fn checkerboard(sim: &Simulation) -> (f64, f64) {
 }
 
 fn run_checkerboard(hourglass: bool) -> (f64, f64, f64) {
-    let mut b = SimulationBuilder::new()
+    // with: the builder's default stabilisation; without: switched off
+    let params = if hourglass {
+        SolverParams::new()
+    } else {
+        bare()
+    };
+    let mut sim = SimulationBuilder::new()
+        .params(params)
         .particles(rectangle(1.0, 1.0, N, N).unwrap())
         .thickness(0.02)
-        .material(SaintVenantKirchhoff::new(1.0e6, 0.3, 1.0).unwrap());
-    if hourglass {
-        b = b.effect(HourglassControl::new(0.03).unwrap());
-    }
-    let mut sim = b.build().unwrap();
+        .material(SaintVenantKirchhoff::new(1.0e6, 0.3, 1.0).unwrap())
+        .build()
+        .unwrap();
     let eps = 1e-5;
     for k in 0..sim.len() {
         let (i, j) = (k % (N + 1), k / (N + 1));
@@ -305,6 +319,7 @@ fn checkerboard_mode_does_not_grow() {
 fn zero_effects_are_bit_identical_to_no_effects() {
     let run = |with: bool| {
         let mut b = SimulationBuilder::new()
+            .params(bare())
             .particles(rectangle(1.0, 1.0, N, N).unwrap())
             .thickness(0.02)
             .material(SaintVenantKirchhoff::new(1.0e6, 0.3, 1.0).unwrap());
@@ -323,6 +338,45 @@ fn zero_effects_are_bit_identical_to_no_effects() {
     assert!(a.iter().zip(&b).all(|(p, q)| p.x.to_bits() == q.x.to_bits()
         && p.y.to_bits() == q.y.to_bits()
         && p.z.to_bits() == q.z.to_bits()));
+}
+
+/// The builder's defaults carry the stabilisation (opt out with `hourglass = 0`); one the
+/// user gives replaces it rather than adding a second.
+#[test]
+fn the_default_stabilisation_is_on_and_replaceable() {
+    let build = |p: SolverParams, extra: bool| {
+        let mut b = SimulationBuilder::new()
+            .params(p)
+            .particles(rectangle(1.0, 1.0, N, N).unwrap())
+            .thickness(0.02)
+            .material(SaintVenantKirchhoff::new(1.0e6, 0.3, 1.0).unwrap());
+        if extra {
+            b = b.effect(HourglassControl::new(0.1).unwrap());
+        }
+        b.build().unwrap()
+    };
+    assert_eq!(
+        build(SolverParams::new(), false).effect_names(),
+        ["hourglass_control"]
+    );
+    assert_eq!(
+        build(SolverParams::new(), true).effect_names(),
+        ["hourglass_control"]
+    );
+    assert!(build(bare(), false).effect_names().is_empty());
+    let bad = SolverParams {
+        hourglass: -1.0,
+        ..SolverParams::new()
+    };
+    assert!(
+        SimulationBuilder::new()
+            .params(bad)
+            .particles(rectangle(1.0, 1.0, N, N).unwrap())
+            .thickness(0.02)
+            .material(SaintVenantKirchhoff::new(1.0e6, 0.3, 1.0).unwrap())
+            .build()
+            .is_err()
+    );
 }
 
 #[test]

@@ -33,7 +33,6 @@ fn loaded_plate(par: Parallelism, kinematics: Kinematics) -> Simulation {
             force: Vector3::new(0.0, 3.0, -20.0),
             time_function: TimeFunction::Constant,
         })
-        .effect(HourglassControl::new(0.03).expect("hourglass"))
         .effect(ArtificialViscosity::new(1.0, 0.0).expect("viscosity"))
         .build()
         .expect("simulation")

@@ -30,7 +30,6 @@ fn cantilever_of(t: f64, q: f64) -> (Simulation, usize) {
         .thickness(t)
         .material(SaintVenantKirchhoff::new(E, 0.0, RHO).expect("material"))
         .constraint(Constraint::clamped(root))
-        .effect(HourglassControl::new(0.03).expect("hourglass"))
         .load(Load::LineForce {
             set: tip,
             force_per_length: Vector3::new(0.0, 0.0, q),
@@ -161,7 +160,6 @@ fn pressurised_plate(p: f64) -> (Simulation, usize) {
         .thickness(0.02)
         .material(SaintVenantKirchhoff::new(1e7, 0.3, 1.0).expect("material"))
         .constraint(Constraint::clamped(boundary))
-        .effect(HourglassControl::new(0.03).expect("hourglass"))
         .effect(FollowerPressure::new(p, None, TimeFunction::Constant).expect("pressure"))
         .build()
         .expect("simulation");

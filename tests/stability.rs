@@ -26,7 +26,6 @@ fn very_thin_cantilever_converges_to_beam_theory() {
         .thickness(t)
         .material(SaintVenantKirchhoff::new(e, 0.0, 1.0).unwrap())
         .constraint(Constraint::clamped(root))
-        .effect(HourglassControl::new(0.03).unwrap())
         .load(Load::LineForce {
             set: tip,
             force_per_length: Vector3::new(0.0, 0.0, p / b),
@@ -58,7 +57,6 @@ fn irregular_particles_sze_end_shear() {
         .thickness(t)
         .material(SaintVenantKirchhoff::new(e, 0.0, 1.0).unwrap())
         .constraint(Constraint::clamped(root))
-        .effect(HourglassControl::new(0.03).unwrap())
         .load(Load::LineForce {
             set: tip,
             force_per_length: Vector3::new(0.0, 0.0, 4.0),
@@ -156,7 +154,6 @@ fn long_run(params: SolverParams, jitter: f64) {
         .thickness(0.05)
         .material(SaintVenantKirchhoff::new(1e6, 0.3, 1.0).unwrap())
         .constraint(Constraint::clamped(edge))
-        .effect(HourglassControl::new(0.03).unwrap())
         .build()
         .unwrap();
     for i in 0..sim.len() {

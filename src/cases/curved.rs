@@ -15,7 +15,6 @@ use nalgebra::Vector3;
 use super::{CaseOptions, Measurement, timed};
 use crate::builder::SimulationBuilder;
 use crate::constraints::Constraint;
-use crate::effects::HourglassControl;
 use crate::error::Result;
 use crate::geometry::cylinder::cylindrical_panel;
 use crate::geometry::twisted::twisted_strip;
@@ -27,14 +26,6 @@ use crate::simulation::Simulation;
 
 fn intervals(base: usize, opts: &CaseOptions) -> usize {
     ((base as f64 * opts.refinement).round() as usize).max(1)
-}
-
-fn with_hourglass(b: SimulationBuilder, opts: &CaseOptions) -> Result<SimulationBuilder> {
-    Ok(if opts.hourglass > 0.0 {
-        b.effect(HourglassControl::new(opts.hourglass)?)
-    } else {
-        b
-    })
 }
 
 /// Symmetry on the axial edge `x = const` of a cylindrical panel: the plane normal is `x`,
@@ -78,6 +69,11 @@ fn linear_solve(
     Ok((probe(sim) / lambda, path[0].clone()))
 }
 
+/// The stabilisation's share of the energy at the current state of `sim`.
+fn stab(sim: &Simulation) -> f64 {
+    sim.stabilisation_fraction()
+}
+
 #[allow(clippy::too_many_arguments)]
 fn measurement(
     case: &str,
@@ -87,6 +83,7 @@ fn measurement(
     particles: usize,
     steps: u64,
     wall_s: f64,
+    stabilisation: f64,
     source: &'static str,
 ) -> Measurement {
     Measurement {
@@ -97,6 +94,7 @@ fn measurement(
         particles,
         steps,
         wall_s,
+        stabilisation,
         source,
     }
 }
@@ -110,7 +108,7 @@ pub fn scordelis_lo(opts: &CaseOptions) -> Result<Vec<Measurement>> {
     let n_arc = intervals(32, opts);
     let arc = 25.0 * 40f64.to_radians();
     let n_ax = ((25.0 / (arc / n_arc as f64)).round() as usize).max(1);
-    let ((w, n, p), wall) = timed(|| {
+    let ((w, n, p, sf), wall) = timed(|| {
         let cloud = cylindrical_panel(25.0, 25.0, 0.0, 40f64.to_radians(), n_ax, n_arc)?;
         let probe = cloud.indices("corner_x1_theta1")?[0];
         let b = SimulationBuilder::new()
@@ -133,11 +131,11 @@ pub fn scordelis_lo(opts: &CaseOptions) -> Result<Vec<Measurement>> {
                 time_function: TimeFunction::Constant,
             })
             .particles(cloud);
-        let mut sim = with_hourglass(b, opts)?.build()?;
+        let mut sim = b.build()?;
         let (w, p) = linear_solve(&mut sim, 0.1, opts, |s| {
             -s.displacement(probe).map(|u| u.z).unwrap_or(f64::NAN)
         })?;
-        Ok((w, sim.len(), p))
+        Ok((w, sim.len(), p, stab(&sim)))
     })?;
     Ok(vec![measurement(
         "scordelis_lo",
@@ -147,6 +145,7 @@ pub fn scordelis_lo(opts: &CaseOptions) -> Result<Vec<Measurement>> {
         n,
         p.steps,
         wall,
+        sf,
         "Belytschko et al. 1985 (shear-flexible value)",
     )])
 }
@@ -159,7 +158,7 @@ pub fn scordelis_lo(opts: &CaseOptions) -> Result<Vec<Measurement>> {
 pub fn pinched_cylinder(opts: &CaseOptions) -> Result<Vec<Measurement>> {
     let n = intervals(48, opts);
     let n_ax = ((300.0 / (300.0 * FRAC_PI_2 / n as f64)).round() as usize).max(1);
-    let ((w, np, p), wall) = timed(|| {
+    let ((w, np, p, sf), wall) = timed(|| {
         let cloud = cylindrical_panel(300.0, 300.0, 0.0, FRAC_PI_2, n_ax, n)?;
         let probe = cloud.indices("corner_x1_theta0")?[0];
         let [crown, side] = quarter_arc_symmetry(&cloud)?;
@@ -180,11 +179,11 @@ pub fn pinched_cylinder(opts: &CaseOptions) -> Result<Vec<Measurement>> {
                 time_function: TimeFunction::Constant,
             })
             .particles(cloud);
-        let mut sim = with_hourglass(b, opts)?.build()?;
+        let mut sim = b.build()?;
         let (w, p) = linear_solve(&mut sim, 1.0, opts, |s| {
             -s.displacement(probe).map(|u| u.z).unwrap_or(f64::NAN)
         })?;
-        Ok((w, sim.len(), p))
+        Ok((w, sim.len(), p, stab(&sim)))
     })?;
     Ok(vec![measurement(
         "pinched_cylinder",
@@ -194,6 +193,7 @@ pub fn pinched_cylinder(opts: &CaseOptions) -> Result<Vec<Measurement>> {
         np,
         p.steps,
         wall,
+        sf,
         "Lindberg, Olson & Cowper series, 164.24 P/(E t)",
     )])
 }
@@ -211,7 +211,7 @@ pub fn twisted_beam(opts: &CaseOptions) -> Result<Vec<Measurement>> {
         (Vector3::z(), 5.424e-3, "W_tip (load along root z)"),
         (Vector3::y(), 1.754e-3, "V_tip (load along root y)"),
     ] {
-        let ((w, np, p), wall) = timed(|| {
+        let ((w, np, p, sf), wall) = timed(|| {
             let cloud = twisted_strip(12.0, 1.1, FRAC_PI_2, nl, nw)?;
             let probe = cloud.indices("tip_centre")?[0];
             let tip = cloud.set("tip")?.clone();
@@ -226,13 +226,13 @@ pub fn twisted_beam(opts: &CaseOptions) -> Result<Vec<Measurement>> {
                     time_function: TimeFunction::Constant,
                 })
                 .particles(cloud);
-            let mut sim = with_hourglass(b, opts)?.build()?;
+            let mut sim = b.build()?;
             let (w, p) = linear_solve(&mut sim, 1.0, opts, |s| {
                 s.displacement(probe)
                     .map(|u| u.dot(&dir))
                     .unwrap_or(f64::NAN)
             })?;
-            Ok((w, sim.len(), p))
+            Ok((w, sim.len(), p, stab(&sim)))
         })?;
         out.push(measurement(
             "twisted_beam",
@@ -242,6 +242,7 @@ pub fn twisted_beam(opts: &CaseOptions) -> Result<Vec<Measurement>> {
             np,
             p.steps,
             wall,
+            sf,
             "MacNeal & Harder 1985",
         ));
     }
@@ -271,7 +272,7 @@ pub fn macneal_harder_straight(opts: &CaseOptions) -> Result<Vec<Measurement>> {
     ] {
         let nw = intervals(across, opts);
         let nl = 30 * nw;
-        let ((w, np, p), wall) = timed(|| {
+        let ((w, np, p, sf), wall) = timed(|| {
             let cloud = rectangle(6.0, 0.2, nl, nw)?;
             let tip = cloud.set("edge_x1")?.clone();
             let b = SimulationBuilder::new()
@@ -285,14 +286,14 @@ pub fn macneal_harder_straight(opts: &CaseOptions) -> Result<Vec<Measurement>> {
                     time_function: TimeFunction::Constant,
                 })
                 .particles(cloud);
-            let mut sim = with_hourglass(b, opts)?.build()?;
+            let mut sim = b.build()?;
             let centre = tip.indices[tip.len() / 2];
             let (w, p) = linear_solve(&mut sim, 0.1, opts, |s| {
                 s.displacement(centre)
                     .map(|u| u.dot(&dir))
                     .unwrap_or(f64::NAN)
             })?;
-            Ok((w, sim.len(), p))
+            Ok((w, sim.len(), p, stab(&sim)))
         })?;
         out.push(measurement(
             "macneal_harder_straight",
@@ -302,6 +303,7 @@ pub fn macneal_harder_straight(opts: &CaseOptions) -> Result<Vec<Measurement>> {
             np,
             p.steps,
             wall,
+            sf,
             "MacNeal & Harder 1985",
         ));
     }
@@ -341,7 +343,7 @@ pub fn sze_pinched_semicylinder(opts: &CaseOptions) -> Result<Vec<Measurement>> 
             time_function: TimeFunction::Constant,
         })
         .particles(cloud);
-    let mut sim = with_hourglass(b, opts)?.build()?;
+    let mut sim = b.build()?;
     let mut out = Vec::new();
     let mut wall = start.elapsed().as_secs_f64();
     let mut steps = 0;
@@ -361,6 +363,7 @@ pub fn sze_pinched_semicylinder(opts: &CaseOptions) -> Result<Vec<Measurement>> 
                 s.len(),
                 steps,
                 wall,
+                s.stabilisation_fraction(),
                 "ABAQUS S4R 40x40 (Sze et al. 2004), set ii",
             ));
             wall = 0.0;

@@ -21,11 +21,9 @@ pub mod strips;
 pub struct CaseOptions {
     /// Resolution factor [-]: `1` is the case's validated default, `2` halves the spacing.
     pub refinement: f64,
-    /// Solver parameters (kernel, h/dp, Gauss points, force form, ...).
+    /// Solver parameters (kernel, h/dp, Gauss points, force form, stabilisation, ...):
+    /// [`SolverParams::new`], the builder's defaults.
     pub params: SolverParams,
-    /// Hourglass-control coefficient `c_hg` \[-\] (0 = off); see
-    /// [`crate::effects::HourglassControl`].
-    pub hourglass: f64,
     /// Quasi-static solver parameters.
     pub quasi_static: QuasiStaticParams,
 }
@@ -37,12 +35,11 @@ impl Default for CaseOptions {
 }
 
 impl CaseOptions {
-    /// Validated defaults: refinement 1, default solver, `c_hg = 0.03`.
+    /// Validated defaults: refinement 1 and the builder's defaults.
     pub fn new() -> Self {
         Self {
             refinement: 1.0,
             params: SolverParams::new(),
-            hourglass: 0.03,
             quasi_static: QuasiStaticParams::new(),
         }
     }
@@ -72,6 +69,10 @@ pub struct Measurement {
     pub steps: u64,
     /// Wall time \[s\] for this quantity (set-up included for the first level).
     pub wall_s: f64,
+    /// Energy stored by the stabilisation over the strain energy at the measured state
+    /// \[-\] ([`crate::simulation::Simulation::stabilisation_fraction`]; `0` for a
+    /// dynamic run, which is not measured at one state).
+    pub stabilisation: f64,
     /// Where the reference comes from.
     pub source: &'static str,
 }
@@ -84,7 +85,7 @@ impl Measurement {
     /// One JSON object (no external serialiser needed).
     pub fn to_json(&self) -> String {
         format!(
-            "{{\"case\":\"{}\",\"quantity\":\"{}\",\"reference\":{:e},\"measured\":{:e},\"rel_error\":{:e},\"particles\":{},\"steps\":{},\"wall_s\":{:.3}}}",
+            "{{\"case\":\"{}\",\"quantity\":\"{}\",\"reference\":{:e},\"measured\":{:e},\"rel_error\":{:e},\"particles\":{},\"steps\":{},\"wall_s\":{:.3},\"stabilisation\":{:e}}}",
             self.case,
             self.quantity,
             self.reference,
@@ -92,7 +93,8 @@ impl Measurement {
             self.rel_error(),
             self.particles,
             self.steps,
-            self.wall_s
+            self.wall_s,
+            self.stabilisation
         )
     }
 }

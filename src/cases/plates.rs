@@ -5,7 +5,6 @@ use nalgebra::Vector3;
 use super::{CaseOptions, Measurement, timed};
 use crate::builder::SimulationBuilder;
 use crate::constraints::{Constraint, LinkedTranslation};
-use crate::effects::HourglassControl;
 use crate::error::Result;
 use crate::geometry::rectangle;
 use crate::loads::{Load, TimeFunction};
@@ -37,8 +36,8 @@ struct Plate {
     pressure: f64,
 }
 
-/// (load factor, centre deflection, steps, wall seconds) per level
-type PlatePath = Vec<(f64, f64, u64, f64)>;
+/// (load factor, centre deflection, steps, wall seconds, stabilisation fraction) per level
+type PlatePath = Vec<(f64, f64, u64, f64, f64)>;
 
 fn run_plate(p: &Plate, opts: &CaseOptions, levels: &[f64]) -> Result<(PlatePath, usize)> {
     let n = ((p.intervals as f64 * opts.refinement).round() as usize).max(4);
@@ -72,9 +71,6 @@ fn run_plate(p: &Plate, opts: &CaseOptions, levels: &[f64]) -> Result<(PlatePath
                 }),
         };
     }
-    if opts.hourglass > 0.0 {
-        b = b.effect(HourglassControl::new(opts.hourglass)?);
-    }
     let start = std::time::Instant::now();
     let mut sim = b
         .load(Load::DeadPressure {
@@ -87,7 +83,13 @@ fn run_plate(p: &Plate, opts: &CaseOptions, levels: &[f64]) -> Result<(PlatePath
     let mut setup = start.elapsed().as_secs_f64();
     solve(&mut sim, levels, &opts.quasi_static, |s, pt| {
         let w = -s.displacement(centre).map(|d| d.z).unwrap_or(f64::NAN);
-        out.push((pt.load_factor, w, pt.steps, pt.wall_s + setup));
+        out.push((
+            pt.load_factor,
+            w,
+            pt.steps,
+            pt.wall_s + setup,
+            s.stabilisation_fraction(),
+        ));
         setup = 0.0;
     })?;
     Ok((out, sim.len()))
@@ -115,7 +117,7 @@ fn linear_case(
     };
     let ((res, n), _) = timed(|| run_plate(&plate, opts, &[1.0]))?;
     let d = e * t.powi(3) / (12.0 * (1.0 - nu * nu));
-    let (_, w, steps, wall) = res[0];
+    let (_, w, steps, wall, stab) = res[0];
     Ok(vec![Measurement {
         case: name.into(),
         quantity: format!("w_centre D/(q a^4) (t/a={t})"),
@@ -124,6 +126,7 @@ fn linear_case(
         particles: n,
         steps,
         wall_s: wall,
+        stabilisation: stab,
         source,
     }])
 }
@@ -179,7 +182,7 @@ pub fn large_deflection(opts: &CaseOptions) -> Result<Vec<Measurement>> {
     let (steps, wall) = res
         .iter()
         .fold((0, 0.0), |acc, r| (acc.0 + r.2, acc.1 + r.3));
-    let (_, w, _, _) = res[res.len() - 1];
+    let (_, w, _, _, stab) = res[res.len() - 1];
     Ok(vec![Measurement {
         case: "plate_large_deflection".into(),
         quantity: "w/t@P=100".into(),
@@ -188,6 +191,7 @@ pub fn large_deflection(opts: &CaseOptions) -> Result<Vec<Measurement>> {
         particles: n,
         steps,
         wall_s: wall,
+        stabilisation: stab,
         source: "BENCHMARKS 1.4 (SPHinXsys thin-plate test value)",
     }])
 }

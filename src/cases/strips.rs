@@ -8,7 +8,6 @@ use nalgebra::Vector3;
 use super::{CaseOptions, Measurement, timed};
 use crate::builder::SimulationBuilder;
 use crate::constraints::Constraint;
-use crate::effects::HourglassControl;
 use crate::error::Result;
 use crate::geometry::{ParticleCloud, rectangle_with_spacing};
 use crate::loads::{Load, TimeFunction};
@@ -31,15 +30,12 @@ fn strip(len: f64, opts: &CaseOptions) -> Result<(ParticleCloud, usize)> {
 
 fn builder(cloud: ParticleCloud, opts: &CaseOptions, density: f64) -> Result<SimulationBuilder> {
     let root = cloud.indices("edge_x0")?.to_vec();
-    let mut b = SimulationBuilder::new()
+    let b = SimulationBuilder::new()
         .params(opts.params.clone())
         .particles(cloud)
         .thickness(T)
         .material(SaintVenantKirchhoff::new(E, 0.0, density)?)
         .constraint(Constraint::clamped(root));
-    if opts.hourglass > 0.0 {
-        b = b.effect(HourglassControl::new(opts.hourglass)?);
-    }
     Ok(b)
 }
 
@@ -77,6 +73,7 @@ pub fn cantilever_small_load(opts: &CaseOptions) -> Result<Vec<Measurement>> {
         particles: sim.len(),
         steps: path[0].steps,
         wall_s: wall,
+        stabilisation: sim.stabilisation_fraction(),
         source: "Timoshenko beam PL^3/3EI + PL/kGA",
     }])
 }
@@ -107,6 +104,7 @@ pub fn sze_end_shear(opts: &CaseOptions) -> Result<Vec<Measurement>> {
                 particles: s.len(),
                 steps: p.steps,
                 wall_s: wall,
+                stabilisation: s.stabilisation_fraction(),
                 source: "ABAQUS S4R 16x1 (Sze et al. 2004)",
             });
         }
@@ -146,6 +144,7 @@ pub fn sze_roll_up(opts: &CaseOptions) -> Result<Vec<Measurement>> {
                 particles: s.len(),
                 steps: p.steps,
                 wall_s: wall,
+                stabilisation: s.stabilisation_fraction(),
                 source,
             })
         };
@@ -231,6 +230,7 @@ pub fn cantilever_frequency(opts: &CaseOptions) -> Result<Vec<Measurement>> {
         particles: n,
         steps,
         wall_s: wall,
+        stabilisation: 0.0,
         source: "Euler-Bernoulli beam, beta1 L = 1.8751",
     }])
 }

@@ -1,0 +1,58 @@
+//! Sweep of the numerical method on the validation cases: every combination of the
+//! refinements, hourglass coefficients and gradient corrections given, one JSON line per
+//! measured quantity (with the options in front).
+//!
+//! ```text
+//! cargo run --release --example method_sweep -- CASE REFS CHG GRAD
+//! cargo run --release --example method_sweep -- scordelis 0.25,0.5,1 0.01,0.03,0.1 cspm
+//! ```
+//! `GRAD` is `cspm`, `quadratic` or both separated by commas.
+
+use shellsph::cases::{self, CaseOptions};
+use shellsph::correction::GradientCorrection;
+
+fn list(s: &str) -> Vec<f64> {
+    s.split(',').filter_map(|x| x.parse().ok()).collect()
+}
+
+fn main() {
+    let a: Vec<String> = std::env::args().skip(1).collect();
+    if a.len() < 4 {
+        eprintln!("usage: method_sweep CASE REFS CHG GRAD");
+        std::process::exit(2);
+    }
+    let grads: Vec<GradientCorrection> = a[3]
+        .split(',')
+        .map(|g| match g {
+            "quadratic" => GradientCorrection::Quadratic,
+            _ => GradientCorrection::Cspm,
+        })
+        .collect();
+    for case in cases::all()
+        .into_iter()
+        .filter(|c| c.name.contains(a[0].as_str()))
+    {
+        for &g in &grads {
+            for c in list(&a[2]) {
+                for r in list(&a[1]) {
+                    let mut o = CaseOptions::new().refined(r);
+                    o.params.hourglass = c;
+                    o.params.gradient = g;
+                    match (case.run)(&o) {
+                        Ok(ms) => {
+                            for m in ms {
+                                println!(
+                                    "{{\"refinement\":{r},\"c_hg\":{c},\"gradient\":\"{g:?}\",\"m\":{}}}",
+                                    m.to_json()
+                                );
+                            }
+                        }
+                        Err(e) => println!(
+                            "{{\"refinement\":{r},\"c_hg\":{c},\"gradient\":\"{g:?}\",\"error\":\"{e}\"}}"
+                        ),
+                    }
+                }
+            }
+        }
+    }
+}
