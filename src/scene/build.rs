@@ -240,6 +240,9 @@ impl Scene {
         if let Some(v) = s.max_condition {
             p.max_condition = v;
         }
+        if let Some(v) = s.hourglass {
+            p.hourglass = v;
+        }
         if let Some(v) = s.damping {
             p.damping = v;
         }

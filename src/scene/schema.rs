@@ -215,6 +215,10 @@ pub struct SolverSpec {
     pub time_step_safety: Option<f64>,
     /// Largest CSPM condition number, default 1e3.
     pub max_condition: Option<f64>,
+    /// Stabilisation coefficient `c_hg` \[-\] (`SolverParams::hourglass`), default
+    /// [`crate::model::DEFAULT_HOURGLASS`]; 0 switches it off. An `[[effect]]` of kind
+    /// `"hourglass"` replaces it.
+    pub hourglass: Option<f64>,
     /// Mass-proportional damping `c` \[1/s\], default 0.
     pub damping: Option<f64>,
     /// Fixed time step \[s\] (checked against the critical estimate).
