@@ -34,7 +34,7 @@ pub mod prelude {
         PrescribedMotion, TimeFunction,
     };
     pub use crate::parallel::Parallelism;
-    pub use crate::shell::{ForceForm, Kinematics, SaintVenantKirchhoff};
+    pub use crate::shell::{Kinematics, SaintVenantKirchhoff};
     pub use crate::solve::{Simulation, SimulationBuilder, SolverParams};
     pub use crate::sph::KernelKind;
     pub use nalgebra::Vector3;

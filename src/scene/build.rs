@@ -12,7 +12,7 @@ use crate::model::{
     HourglassControl, KelvinVoigtDamping, LinkedTranslation, Load, ParticleCloud, ParticleSet,
     PrescribedMotion,
 };
-use crate::shell::{ForceForm, Kinematics, SaintVenantKirchhoff};
+use crate::shell::{Kinematics, SaintVenantKirchhoff};
 use crate::solve::{QuasiStaticParams, Relaxation, Simulation, SimulationBuilder, SolverParams};
 use crate::sph::{GradientCorrection, KernelKind};
 
@@ -185,13 +185,6 @@ impl Scene {
                 "wendland_c2" => KernelKind::WendlandC2,
                 "cubic_spline" => KernelKind::CubicSpline,
                 _ => return Err(word("kernel (wendland_c2 | cubic_spline)")),
-            };
-        }
-        if let Some(f) = &s.force_form {
-            p.force_form = match f.as_str() {
-                "symmetric" => ForceForm::Symmetric,
-                "collocation" => ForceForm::Collocation,
-                _ => return Err(word("force_form (symmetric | collocation)")),
             };
         }
         if let Some(k) = &s.kinematics {

@@ -202,8 +202,6 @@ pub struct SolverSpec {
     /// Strain measure: `"finite"` (default, Green–Lagrange) or `"linear"`
     /// (small-deformation strain, closed-form resultants; needs `gauss_points = 0`).
     pub kinematics: Option<String>,
-    /// `"symmetric"` (default) or `"collocation"`.
-    pub force_form: Option<String>,
     /// Kernel-gradient correction: `"cspm"` (default) or `"quadratic"` (second order).
     pub gradient: Option<String>,
     /// Rotary-inertia scale `α ≥ 1`, default 1.

@@ -1,4 +1,5 @@
-//! Internal forces and moments: the two discretisations of the equations of motion.
+//! Internal forces and moments: the symmetric (variational) discretisation of the
+//! equations of motion.
 //!
 //! Pass 1 computes, per particle, the deformation gradient, the resultants and from them
 //! the *generalised stresses* conjugate to the gradients `A = ∇x` and `D = ∇d`
@@ -18,32 +19,19 @@
 //!
 //! Pass 2 forms the nodal force `f` and the director force `G` (torque `τ = d × G`):
 //!
-//! * [`ForceForm::Symmetric`] — the exact variation of `Π` (Total Lagrangian symmetric
-//!   sum, Bonet–Lok / SPHinXsys): `f_i = V0_i (Pa_i σ_i - Σ_j V0_j Pa_j g_ji)`,
-//!   `G_i = V0_i (Pd_i σ_i - Σ_j V0_j Pd_j g_ji - s_i)`. Conserves linear and angular
-//!   momentum and energy (up to time integration); stiffness is symmetric. Computed as
-//!   `f_i = (V0 Pa)_i σ_i - Σ_j (V0 Pa)_j (V0_i g_ji)` with `V0_i g_ji` the stored gradient
-//!   of the reverse pair ([`crate::sph::Neighbours::grad_rev`]).
-//! * [`ForceForm::Collocation`] — the paper's strong form with CSPM divergence,
-//!   `f_i = V0_i Σ_j V0_j (Pa_j R_ji - Pa_i) g_ij`, `G_i = V0_i (Σ_j V0_j (Pd_j R_ji - Pd_i) g_ij - s_i)`,
-//!   `R_ji = [e1_j e2_j]ᵀ [e1_i e2_i]` carrying `j`'s tangent axes into `i`'s. First-order
-//!   consistent, not momentum conserving; see docs/theory.md for its stability.
+//! `f_i = V0_i (Pa_i σ_i - Σ_j V0_j Pa_j g_ji)`, `G_i = V0_i (Pd_i σ_i - Σ_j V0_j Pd_j g_ji - s_i)`:
+//! the exact variation of `Π` (Total Lagrangian symmetric sum, Bonet–Lok / SPHinXsys).
+//! Conserves linear and angular momentum and energy (up to time integration); stiffness
+//! is symmetric. Computed as `f_i = (V0 Pa)_i σ_i - Σ_j (V0 Pa)_j (V0_i g_ji)` with
+//! `V0_i g_ji` the stored gradient of the reverse pair
+//! ([`crate::neighbours::Neighbours::grad_rev`]). (The paper's strong-form collocation was
+//! removed: it diverged on every case, docs/theory.md §5.)
 
-use nalgebra::{Matrix3, Matrix3x2, Vector2, Vector3};
+use nalgebra::{Matrix3, Vector3};
 
 use crate::parallel::{Parallelism, for_each2};
 use crate::shell::ReferenceGeometry;
 use crate::shell::{Integration, Kinematics, Resultants, SaintVenantKirchhoff, resultants_linear};
-
-/// Which discretisation of the divergence the internal forces use.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash)]
-pub enum ForceForm {
-    /// Variationally consistent symmetric sum (the default: stable, conserving).
-    #[default]
-    Symmetric,
-    /// The paper's strong-form CSPM collocation.
-    Collocation,
-}
 
 /// The area-scaled stress conjugates of one particle that pass 2 gathers from
 /// neighbours (output of pass 1, 96 B): `V0 Pa` (`Pa` conjugate to `A = ∇x`, \[N·m\])
@@ -54,19 +42,6 @@ pub enum ForceForm {
 pub struct Conjugates {
     /// `[V0 Pa[:, k]; V0 Pd[:, k]]` for `k = 0, 1`.
     pub col: [[f64; 6]; 2],
-}
-
-impl Conjugates {
-    /// `V0 Pa` \[N·m\].
-    pub fn pa(&self) -> Matrix3x2<f64> {
-        let c = &self.col;
-        Matrix3x2::new(c[0][0], c[1][0], c[0][1], c[1][1], c[0][2], c[1][2])
-    }
-    /// `V0 Pd` \[N·m²\].
-    pub fn pd(&self) -> Matrix3x2<f64> {
-        let c = &self.col;
-        Matrix3x2::new(c[0][3], c[1][3], c[0][4], c[1][4], c[0][5], c[1][5])
-    }
 }
 
 /// The per-particle outputs of pass 1 that only the particle itself (pass 2, effects,
@@ -219,7 +194,6 @@ fn stress_pass_with<L>(
 #[allow(clippy::too_many_arguments)]
 pub fn force_pass(
     geo: &ReferenceGeometry,
-    form: ForceForm,
     conj: &[Conjugates],
     stress: &[GeneralisedStress],
     d: &[Vector3<f64>],
@@ -228,47 +202,24 @@ pub fn force_pass(
     par: Parallelism,
 ) {
     let nb = &geo.neighbours;
-    match form {
-        ForceForm::Symmetric => for_each2(par, force, torque, |i, f, t| {
-            // [f; G] = (V0 [Pa; Pd])_i σ_i - Σ_j (V0 [Pa; Pd])_j (V0_i g_ji) - [0; V0 s]
-            let ci = &conj[i].col;
-            let sig = geo.grad_sum[i];
-            let si = stress[i].s * geo.area[i];
-            let mut acc = [0.0f64; 6];
+    for_each2(par, force, torque, |i, f, t| {
+        // [f; G] = (V0 [Pa; Pd])_i σ_i - Σ_j (V0 [Pa; Pd])_j (V0_i g_ji) - [0; V0 s]
+        let ci = &conj[i].col;
+        let sig = geo.grad_sum[i];
+        let si = stress[i].s * geo.area[i];
+        let mut acc = [0.0f64; 6];
+        for c in 0..6 {
+            acc[c] = ci[0][c] * sig.x + ci[1][c] * sig.y;
+        }
+        let rg = nb.range(i);
+        for (&j, g) in nb.index[rg.clone()].iter().zip(&nb.grad_rev[rg]) {
+            let cj = &conj[j as usize].col;
             for c in 0..6 {
-                acc[c] = ci[0][c] * sig.x + ci[1][c] * sig.y;
+                acc[c] -= cj[0][c] * g[0] + cj[1][c] * g[1];
             }
-            let rg = nb.range(i);
-            for (&j, g) in nb.index[rg.clone()].iter().zip(&nb.grad_rev[rg]) {
-                let cj = &conj[j as usize].col;
-                for c in 0..6 {
-                    acc[c] -= cj[0][c] * g[0] + cj[1][c] * g[1];
-                }
-            }
-            *f = Vector3::new(acc[0], acc[1], acc[2]);
-            let gd = Vector3::new(acc[3] - si.x, acc[4] - si.y, acc[5] - si.z);
-            *t = d[i].cross(&gd);
-        }),
-        ForceForm::Collocation => for_each2(par, force, torque, |i, f, t| {
-            let ci = &conj[i];
-            let sig = geo.grad_sum[i];
-            let v = geo.area[i];
-            let mut fa = -(ci.pa() * (sig / v));
-            let mut gd = -(ci.pd() * (sig / v)) - stress[i].s;
-            let (e1i, e2i) = (geo.e1[i], geo.e2[i]);
-            for p in nb.range(i) {
-                let j = nb.index[p] as usize;
-                let g = Vector2::new(nb.grad[p][0], nb.grad[p][1]) / geo.area[j];
-                // g expressed along j's tangent axes: R_ji g
-                let gj = Vector2::new(
-                    geo.e1[j].dot(&e1i) * g.x + geo.e1[j].dot(&e2i) * g.y,
-                    geo.e2[j].dot(&e1i) * g.x + geo.e2[j].dot(&e2i) * g.y,
-                );
-                fa += conj[j].pa() * gj;
-                gd += conj[j].pd() * gj;
-            }
-            *f = fa * v;
-            *t = d[i].cross(&(gd * v));
-        }),
-    }
+        }
+        *f = Vector3::new(acc[0], acc[1], acc[2]);
+        let gd = Vector3::new(acc[3] - si.x, acc[4] - si.y, acc[5] - si.z);
+        *t = d[i].cross(&gd);
+    });
 }

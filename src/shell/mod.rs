@@ -7,8 +7,8 @@ mod frame;
 mod kinematics;
 mod material;
 
+pub use forces::GeneralisedStress;
 pub(crate) use forces::{Conjugates, force_pass, particle_resultants, stress_pass};
-pub use forces::{ForceForm, GeneralisedStress};
 pub use frame::{frame_matrix, rotate, tangent_basis};
 pub use kinematics::{ReferenceGeometry, ReferenceInput};
 pub(crate) use material::resultants_linear;

@@ -2,7 +2,7 @@
 
 use crate::error::{Result, ShellError};
 use crate::parallel::Parallelism;
-use crate::shell::{ForceForm, Kinematics};
+use crate::shell::Kinematics;
 use crate::sph::{GradientCorrection, KernelKind};
 
 /// Numerical parameters of the solver, each with a documented, measured default
@@ -25,8 +25,6 @@ pub struct SolverParams {
     /// `M̂ = t³/12 Q0 S1` \[N\]; valid only for small displacements and rotations, and
     /// requires `gauss_points = 0` (the closed form is exact). Cost: docs/performance.md.
     pub kinematics: Kinematics,
-    /// Discretisation of the divergence. Default [`ForceForm::Symmetric`].
-    pub force_form: ForceForm,
     /// Rotary-inertia scale `α` \[-\] (≥ 1): rotary inertia is `α ρ t³/12`. Default 1
     /// (physical). Values > 1 lift the bending time-step bound at an accuracy cost in
     /// dynamics; statics are unaffected.
@@ -66,7 +64,6 @@ impl SolverParams {
             h_over_dp: 1.3,
             gauss_points: 0,
             kinematics: Kinematics::Finite,
-            force_form: ForceForm::Symmetric,
             rotary_inertia_scaling: 1.0,
             time_step_safety: 0.5,
             max_condition: crate::sph::DEFAULT_MAX_CONDITION,

@@ -323,7 +323,6 @@ impl Simulation {
     fn run_force_pass(&mut self) {
         force_pass(
             &self.geo,
-            self.params.force_form,
             &self.work.conj,
             &self.work.stress,
             &self.state.d,

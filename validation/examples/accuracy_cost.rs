@@ -124,14 +124,6 @@ const DIMENSIONS: &[Dimension] = &[
         ],
     },
     Dimension {
-        name: "force form",
-        show: |o| format!("{:?}", o.params.force_form),
-        alternatives: &[|o, _| {
-            o.params.force_form = ForceForm::Collocation;
-            true
-        }],
-    },
-    Dimension {
         name: "rotary-inertia scaling (DR)",
         show: |o| {
             if o.quasi_static.balance_rotary_inertia {

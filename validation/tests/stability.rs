@@ -8,7 +8,6 @@ use shellsph::model::{rectangle, rectangle_with_spacing};
 use shellsph::prelude::*;
 use shellsph::solve::{QuasiStaticParams, solve};
 use shellsph::sph::GradientCorrection;
-use shellsph_validation::{CaseOptions, strips};
 
 /// Cantilever with slenderness L/t = 500 (EI kept at 100): quasi-static tip deflection
 /// under a small end shear within 3 % of the Timoshenko beam.
@@ -180,25 +179,41 @@ fn long_run(params: SolverParams, jitter: f64) {
     );
 }
 
-/// The paper's collocation form on the cantilever is known to be unstable at free
-/// corners (METHOD.md §8). Whatever it does, the library must either stay finite or stop
-/// with a typed `Diverged` error — never hand back NaN.
-#[test]
-fn unstable_setups_are_reported_not_hidden() {
-    let mut opts = CaseOptions::new();
-    opts.params.force_form = ForceForm::Collocation;
-    opts.quasi_static.max_steps_per_level = 200_000;
-    match strips::cantilever_small_load(&opts) {
-        Ok(ms) => assert!(ms.iter().all(|m| m.measured.is_finite())),
-        Err(e) => {
-            println!("collocation: {e}");
-            assert!(
-                matches!(
-                    e,
-                    ShellError::Diverged { .. } | ShellError::NotConverged { .. }
-                ),
-                "{e:?}"
-            );
+/// An effect with negative stiffness (`f = k (x − X)`, `k > 0`): an exponentially
+/// growing motion, the kind of instability a non-symmetric operator produces.
+#[derive(Debug)]
+struct NegativeStiffness(f64);
+
+impl Effect for NegativeStiffness {
+    fn name(&self) -> &str {
+        "negative_stiffness"
+    }
+    fn accumulate(
+        &self,
+        ctx: &shellsph::model::StepContext<'_>,
+        force: &mut [Vector3<f64>],
+        _torque: &mut [Vector3<f64>],
+    ) {
+        for (i, f) in force.iter_mut().enumerate() {
+            *f += (ctx.x[i] - ctx.geometry.position[i]) * self.0;
         }
     }
+}
+
+/// A setup that blows up must stop with a typed `Diverged` error, never hand back NaN.
+/// (The paper's collocation form used to serve as the example; it was removed because it
+/// diverged on every case, docs/theory.md §5.)
+#[test]
+fn unstable_setups_are_reported_not_hidden() {
+    let cloud = rectangle(1.0, 1.0, 8, 8).unwrap();
+    let mut sim = SimulationBuilder::new()
+        .particles(cloud)
+        .thickness(0.01)
+        .material(SaintVenantKirchhoff::new(1.0e6, 0.3, 1.0).unwrap())
+        .effect(NegativeStiffness(1.0e6))
+        .build()
+        .unwrap();
+    sim.set_velocity(0, Vector3::new(0.0, 0.0, 1e-3)).unwrap();
+    let e = sim.run_steps(1_000_000).unwrap_err();
+    assert!(matches!(e, ShellError::Diverged { .. }), "{e:?}");
 }
