@@ -189,6 +189,21 @@ pub enum ShellError {
         /// The `[limits]` field that sets it.
         field: &'static str,
     },
+    /// A checkpoint of another layout version was given to
+    /// [`crate::solve::Simulation::restore`].
+    #[error(
+        "checkpoint format {found} (written by shellsph {written_by}) cannot be restored: \
+         this version reads format {expected}; re-run from the start or restore with the \
+         version that wrote it"
+    )]
+    IncompatibleCheckpoint {
+        /// Format found in the checkpoint.
+        found: u32,
+        /// Format this version reads.
+        expected: u32,
+        /// Crate version recorded in the checkpoint (at most 64 characters).
+        written_by: String,
+    },
     /// A quasi-static solve did not converge within its step budget.
     #[error(
         "quasi-static solve did not converge at load factor {load_factor} after {steps} steps \

@@ -3,6 +3,7 @@
 //! quasi-static (dynamic relaxation) solver.
 
 mod builder;
+mod checkpoint;
 mod energy;
 mod integrator;
 mod params;
@@ -12,6 +13,7 @@ mod state;
 
 pub use crate::parallel::Parallelism;
 pub use builder::{SimulationBuilder, Thickness};
+pub use checkpoint::{CHECKPOINT_FORMAT, Checkpoint};
 pub use energy::{
     DEFAULT_ENERGY_TOLERANCE, DEFAULT_STABILISATION_TOLERANCE, ENERGY_CHECK_INTERVAL, EnergyBalance,
 };

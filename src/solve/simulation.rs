@@ -353,7 +353,7 @@ impl Simulation {
 
     /// Evaluate all generalised forces at the current state into the work arrays.
     /// Pass 1 of [`crate::shell`] at the current state, into the work arrays.
-    fn run_stress_pass(&mut self) {
+    pub(super) fn run_stress_pass(&mut self) {
         let s = &self.state;
         stress_pass(
             &self.geo,
