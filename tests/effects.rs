@@ -269,7 +269,7 @@ fn run_checkerboard(hourglass: bool) -> (f64, f64, f64) {
     let (c0, _) = checkerboard(&sim);
     let mut peak: f64 = 0.0;
     let mut zpeak: f64 = 0.0;
-    for _ in 0..50 {
+    for _ in 0..100 {
         sim.run_steps(100).unwrap();
         let (c, z) = checkerboard(&sim);
         peak = peak.max(c.abs());
@@ -283,12 +283,12 @@ fn checkerboard_mode_does_not_grow() {
     let (c0, peak_off, z_off) = run_checkerboard(false);
     let (_, peak_on, z_on) = run_checkerboard(true);
     eprintln!(
-        "checkerboard amplitude: start {c0:e}; 5000 steps peak without HG {peak_off:e} (max |z| {z_off:e}), with HG {peak_on:e} (max |z| {z_on:e})"
+        "checkerboard amplitude: start {c0:e}; 10,000 steps peak without HG {peak_off:e} (max |z| {z_off:e}), with HG {peak_on:e} (max |z| {z_on:e})"
     );
     // energy conservation bounds the mode without control; it must not grow. The largest
     // single |z| may exceed the initial amplitude where the conserved energy focuses
     // locally (measured 3.0x with either gradient correction); an unstable mode would grow
-    // exponentially past any such bound within 5000 steps
+    // exponentially past any such bound within 10,000 steps
     assert!(
         peak_off <= 1.05 * c0 && z_off < 5.0 * c0,
         "without hourglass control: {peak_off:e} from {c0:e}"
