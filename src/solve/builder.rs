@@ -4,7 +4,7 @@ use nalgebra::{UnitQuaternion, Vector3};
 
 use crate::error::{Result, ShellError};
 use crate::model::{Constraint, LinkedTranslation, ResolvedConstraints};
-use crate::model::{Effect, SetupContext};
+use crate::model::{Effect, HourglassControl, SetupContext};
 use crate::model::{Load, NodalLoad, TimeFunction};
 use crate::model::{ParticleCloud, ParticleSet};
 use crate::shell::{Integration, SaintVenantKirchhoff};
@@ -81,7 +81,7 @@ impl SimulationBuilder {
             normals,
             areas,
             spacing,
-            sets: Default::default(),
+            ..Default::default()
         })
     }
     /// Uniform thickness \[m\].
@@ -121,7 +121,9 @@ impl SimulationBuilder {
         self.loads.push((name, l));
         self
     }
-    /// Add an optional effect (artificial viscosity, ... or your own).
+    /// Add an optional effect (artificial viscosity, ... or your own). The stabilisation
+    /// [`HourglassControl`] is on by default (`SolverParams::hourglass`); one given here
+    /// replaces the default one.
     pub fn effect(mut self, e: impl Effect + 'static) -> Self {
         self.effects.push(Box::new(e));
         self
@@ -152,6 +154,13 @@ impl SimulationBuilder {
                 name: "spacing",
                 value: cloud.spacing,
                 reason: "must be finite and > 0",
+            });
+        }
+        if let Some(&particle) = cloud.triangles.iter().flatten().find(|&&k| k >= n) {
+            return Err(ShellError::NoSuchParticle {
+                what: "triangle",
+                particle,
+                count: n,
             });
         }
         let material = self.material.ok_or(ShellError::InvalidParameter {
@@ -204,7 +213,13 @@ impl SimulationBuilder {
         for (name, l) in self.loads {
             loads.push(resolve_load(name, l, &geo, &material)?);
         }
-        let mut effects = self.effects;
+        // the default stabilisation, unless switched off or given by the user
+        let mut effects: Vec<Box<dyn Effect>> = Vec::with_capacity(self.effects.len() + 1);
+        let hg = HourglassControl::new(self.params.hourglass)?;
+        if self.params.hourglass > 0.0 && !self.effects.iter().any(|e| e.name() == hg.name()) {
+            effects.push(Box::new(hg));
+        }
+        effects.extend(self.effects);
         let ctx = SetupContext {
             geometry: &geo,
             material: &material,
@@ -251,6 +266,7 @@ impl SimulationBuilder {
             external_power: 0.0,
             energy: super::energy::Ledger::new(n_effects, n, noise),
             sets: cloud.sets,
+            triangles: cloud.triangles,
         };
         // a moment about the reference normal would be dropped from the first step
         sim.check_moments()?;
@@ -361,12 +377,8 @@ fn resolve_load(
             time_function,
         } => {
             check_vec(&force, "force")?;
-            mk(
-                vec![check_particle(particle, n)?],
-                vec![force],
-                vec![],
-                time_function,
-            )
+            let pi = check_particle(particle, n)?;
+            mk(vec![pi], vec![force], vec![], time_function)
         }
         Load::PointMoment {
             particle,

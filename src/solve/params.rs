@@ -40,6 +40,14 @@ pub struct SolverParams {
     /// Mass-proportional damping coefficient `c` \[1/s\] on translations and rotations.
     /// Default 0 (off).
     pub damping: f64,
+    /// Coefficient `c_hg` \[-\] of the stabilisation the builder adds,
+    /// [`crate::model::HourglassControl`] (penalty on what the second-order deformation
+    /// gradient does not explain, docs/theory.md §6). Default
+    /// [`crate::model::DEFAULT_HOURGLASS`]; `0` switches it off (the nodal gradient then
+    /// leaves odd–even modes without stiffness: a simply supported plate reads 43 % too
+    /// flexible). A [`crate::model::HourglassControl`] given to
+    /// [`crate::solve::SimulationBuilder::effect`] replaces this one.
+    pub hourglass: f64,
     /// How per-particle loops run. Default serial.
     pub parallelism: Parallelism,
 }
@@ -64,6 +72,7 @@ impl SolverParams {
             max_condition: crate::sph::DEFAULT_MAX_CONDITION,
             gradient: GradientCorrection::Cspm,
             damping: 0.0,
+            hourglass: crate::model::DEFAULT_HOURGLASS,
             parallelism: Parallelism::Serial,
         }
     }
@@ -117,6 +126,9 @@ impl SolverParams {
         }
         if !(self.damping.is_finite() && self.damping >= 0.0) {
             return bad("damping", self.damping, "must be finite and >= 0");
+        }
+        if !(self.hourglass.is_finite() && self.hourglass >= 0.0) {
+            return bad("hourglass", self.hourglass, "must be finite and >= 0");
         }
         Ok(())
     }

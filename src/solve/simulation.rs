@@ -35,6 +35,7 @@ pub struct Simulation {
     pub(crate) external_power: f64,
     pub(crate) energy: Ledger,
     pub(crate) sets: std::collections::BTreeMap<String, crate::model::ParticleSet>,
+    pub(crate) triangles: Vec<[usize; 3]>,
 }
 
 impl Simulation {
@@ -62,6 +63,11 @@ impl Simulation {
     /// builder, which is the order in which they act every step. Empty when none is on.
     pub fn effect_names(&self) -> Vec<&str> {
         self.effects.iter().map(|e| e.name()).collect()
+    }
+    /// The surface triangles of the particles ([`crate::model::ParticleCloud::triangles`]),
+    /// for output; empty where the particles came without them.
+    pub fn triangles(&self) -> &[[usize; 3]] {
+        &self.triangles
     }
     /// Names of the loads, in the order they were added to the builder.
     pub fn load_names(&self) -> Vec<&str> {
@@ -244,6 +250,40 @@ impl Simulation {
     pub fn strain_energy(&mut self) -> f64 {
         self.ensure_forces();
         self.work.stress.iter().map(|s| s.energy).sum()
+    }
+    /// Energy \[J\] stored by the effects (e.g. the hourglass penalty,
+    /// [`crate::effects::Effect::stored_energy`]) at the last force evaluation: compare it
+    /// with [`Self::strain_energy`] to see how much of the answer the stabilisation carries.
+    pub fn effect_energy(&mut self) -> f64 {
+        self.ensure_forces();
+        self.effect_energy_last()
+    }
+    /// [`Self::effect_energy`] over [`Self::strain_energy`] at the last force evaluation
+    /// \[-\] (`0` when nothing is strained): the share of the answer a stabilisation
+    /// carries. Does not re-evaluate forces, so it can be read from a solver observer.
+    pub fn stabilisation_fraction(&self) -> f64 {
+        let strain: f64 = self.work.stress.iter().map(|s| s.energy).sum();
+        if strain > 0.0 {
+            self.effect_energy_last() / strain
+        } else {
+            0.0
+        }
+    }
+    fn effect_energy_last(&self) -> f64 {
+        let s = &self.state;
+        let ctx = StepContext {
+            geometry: &self.geo,
+            material: &self.material,
+            x: &s.x,
+            v: &s.v,
+            d: &s.d,
+            omega: &s.omega,
+            stress: &self.work.stress,
+            time: s.time,
+            load_factor: self.load_factor,
+            parallelism: self.params.parallelism,
+        };
+        self.effects.iter().map(|e| e.stored_energy(&ctx)).sum()
     }
     /// Work done by the external loads since the start \[J\] (trapezoidal in time).
     pub fn external_work(&self) -> f64 {
