@@ -8,8 +8,8 @@
 //! ```
 //! `GRAD` is `cspm`, `quadratic` or both separated by commas.
 
-use shellsph_validation::{self as cases, CaseOptions};
 use shellsph::sph::GradientCorrection;
+use shellsph_validation::{self as cases, CaseOptions};
 
 fn list(s: &str) -> Vec<f64> {
     s.split(',').filter_map(|x| x.parse().ok()).collect()
