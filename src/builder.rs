@@ -5,11 +5,11 @@ use nalgebra::{UnitQuaternion, Vector3};
 use crate::constraints::{Constraint, LinkedTranslation, ResolvedConstraints};
 use crate::effects::{Effect, SetupContext};
 use crate::error::{Result, ShellError};
-use crate::geometry::{ParticleCloud, ParticleSet};
+use crate::geometry::{ParticleCloud, ParticleSet, Spacing};
 use crate::kinematics::{ReferenceGeometry, ReferenceInput};
 use crate::loads::{Load, NodalLoad, TimeFunction};
 use crate::material::{Integration, SaintVenantKirchhoff};
-use crate::neighbours::{AllPairs, PairFilter};
+use crate::neighbours::{AllPairs, PairFilter, local_spacing};
 use crate::simulation::{Simulation, SolverParams, State, Work};
 
 /// Thickness of the shell: one value or one per particle.
@@ -68,19 +68,22 @@ impl SimulationBuilder {
         self
     }
     /// Particles from plain arrays: positions \[m\], unit normals, areas \[m²\], and the
-    /// nominal spacing `dp` \[m\] that sets `h = h_over_dp · dp`.
+    /// spacing `dp` \[m\] that sets the smoothing length `h_i = h_over_dp · dp_i`: one value
+    /// (`0.1`), one per particle (`vec![...]`), or [`Spacing::FromNeighbours`] to let the
+    /// builder derive it from the layout ([`local_spacing`]). A pair interacts through
+    /// `h_ij = (h_i + h_j)/2`.
     pub fn particle_arrays(
         self,
         positions: Vec<Vector3<f64>>,
         normals: Vec<Vector3<f64>>,
         areas: Vec<f64>,
-        spacing: f64,
+        spacing: impl Into<Spacing>,
     ) -> Self {
         self.particles(ParticleCloud {
             positions,
             normals,
             areas,
-            spacing,
+            spacing: spacing.into(),
             sets: Default::default(),
         })
     }
@@ -147,13 +150,7 @@ impl SimulationBuilder {
         if n == 0 {
             return Err(ShellError::NoParticles);
         }
-        if !(cloud.spacing.is_finite() && cloud.spacing > 0.0) {
-            return Err(ShellError::InvalidParameter {
-                name: "spacing",
-                value: cloud.spacing,
-                reason: "must be finite and > 0",
-            });
-        }
+        let spacing = resolve_spacing(&cloud)?;
         let material = self.material.ok_or(ShellError::InvalidParameter {
             name: "material",
             value: f64::NAN,
@@ -171,7 +168,7 @@ impl SimulationBuilder {
             Some(Thickness::Uniform(t)) => vec![t; n],
             Some(Thickness::PerParticle(t)) => t,
         };
-        let h = self.params.h_over_dp * cloud.spacing;
+        let h: Vec<f64> = spacing.iter().map(|s| self.params.h_over_dp * s).collect();
         let kernel = self.params.kernel;
         let filter: &dyn PairFilter = match &self.filter {
             Some(f) => f.as_ref(),
@@ -183,7 +180,7 @@ impl SimulationBuilder {
                 normals: &cloud.normals,
                 areas: &cloud.areas,
                 thickness: &thickness,
-                h,
+                smoothing: &h,
                 max_condition: self.params.max_condition,
                 gradient: self.params.gradient,
             },
@@ -253,6 +250,51 @@ impl SimulationBuilder {
             sim.set_time_step(user)?;
         }
         Ok(sim)
+    }
+}
+
+/// The spacing `dp_i` \[m\] of every particle: given (checked: finite, > 0, one per
+/// particle) or derived from the layout ([`local_spacing`]).
+fn resolve_spacing(cloud: &ParticleCloud) -> Result<Vec<f64>> {
+    let n = cloud.len();
+    match &cloud.spacing {
+        Spacing::Uniform(s) => {
+            if s.is_finite() && *s > 0.0 {
+                Ok(vec![*s; n])
+            } else {
+                Err(ShellError::InvalidParameter {
+                    name: "spacing",
+                    value: *s,
+                    reason: "must be finite and > 0",
+                })
+            }
+        }
+        Spacing::PerParticle(s) => {
+            if s.len() != n {
+                return Err(ShellError::LengthMismatch {
+                    field: "spacing",
+                    found: s.len(),
+                    expected: n,
+                });
+            }
+            for (i, &v) in s.iter().enumerate() {
+                if !v.is_finite() {
+                    return Err(ShellError::NonFinite {
+                        particle: i,
+                        field: "spacing",
+                    });
+                }
+                if v <= 0.0 {
+                    return Err(ShellError::NonPositive {
+                        particle: i,
+                        field: "spacing",
+                        value: v,
+                    });
+                }
+            }
+            Ok(s.clone())
+        }
+        Spacing::FromNeighbours => local_spacing(&cloud.positions, &cloud.areas),
     }
 }
 

@@ -112,7 +112,7 @@ fn non_negative(name: &'static str, value: f64) -> Result<()> {
 /// Monaghan artificial viscosity in Total Lagrangian form.
 ///
 /// For an approaching pair (`v_ij · x_ij < 0`, `x_ij = x_i - x_j`):
-/// `μ_ij = h v_ij·x_ij / (|x_ij|² + 0.01 h²)`, `Π_ij = -α c μ_ij + β μ_ij²` [m²/s²], and
+/// `μ_ij = h_ij v_ij·x_ij / (|x_ij|² + 0.01 h_ij²)` (`h_ij` the pair smoothing length), `Π_ij = -α c μ_ij + β μ_ij²` [m²/s²], and
 /// `f_i += Σ_j V0_i V0_j (ρ t̄)_ij Π_ij |W'(|X_i - X_j|)| x_ij / |x_ij|`, with `c` the plate
 /// wave speed. Pairwise antisymmetric: conserves linear momentum.
 #[derive(Debug, Clone)]
@@ -122,7 +122,6 @@ pub struct ArtificialViscosity {
     /// Quadratic coefficient `β` \[-\].
     pub beta: f64,
     coef: Vec<f64>,
-    h: f64,
     c: f64,
 }
 
@@ -135,7 +134,6 @@ impl ArtificialViscosity {
             alpha,
             beta,
             coef: Vec::new(),
-            h: 0.0,
             c: 0.0,
         })
     }
@@ -149,7 +147,6 @@ impl Effect for ArtificialViscosity {
         let g = ctx.geometry;
         let nb = &g.neighbours;
         let rho = ctx.material.density;
-        self.h = g.h;
         self.c = ctx.material.wave_speed();
         self.coef = (0..g.len())
             .flat_map(|i| nb.range(i).map(move |p| (i, p)))
@@ -157,7 +154,8 @@ impl Effect for ArtificialViscosity {
                 let j = nb.index[p] as usize;
                 let t = 0.5 * (g.thickness[i] + g.thickness[j]);
                 let r = g.pair_distance(i, p);
-                g.area[i] * g.area[j] * rho * t * ctx.kernel.dw_dr(r, g.h).abs()
+                let h = g.pair_smoothing(i, j);
+                g.area[i] * g.area[j] * rho * t * ctx.kernel.dw_dr(r, h).abs()
             })
             .collect();
         Ok(())
@@ -168,8 +166,9 @@ impl Effect for ArtificialViscosity {
         force: &mut [Vector3<f64>],
         _torque: &mut [Vector3<f64>],
     ) {
-        let nb = &ctx.geometry.neighbours;
-        let (h, c, a, b) = (self.h, self.c, self.alpha, self.beta);
+        let g = ctx.geometry;
+        let nb = &g.neighbours;
+        let (c, a, b) = (self.c, self.alpha, self.beta);
         for_each(ctx.parallelism, force, |i, f| {
             let mut acc = Vector3::zeros();
             for p in nb.range(i) {
@@ -177,6 +176,7 @@ impl Effect for ArtificialViscosity {
                 let xij = ctx.x[i] - ctx.x[j];
                 let vx = (ctx.v[i] - ctx.v[j]).dot(&xij);
                 if vx < 0.0 {
+                    let h = g.pair_smoothing(i, j);
                     let r2 = xij.norm_squared();
                     let mu = h * vx / (r2 + 0.01 * h * h);
                     let pi = -a * c * mu + b * mu * mu;
@@ -204,7 +204,8 @@ impl Effect for ArtificialViscosity {
 /// by the bending stiffness scale `E t³/h²`, so that each competes with the physics it
 /// can pollute (a transverse penalty at membrane strength would stiffen bending by tens
 /// of per cent):
-/// `f_i = -c_hg Σ_j V0_i V0_j W(|ΔX_ij|)/|ΔX_ij|² E t̄ (δ_t + (t̄/h)² δ_n)`.
+/// `f_i = -c_hg Σ_j V0_i V0_j W(|ΔX_ij|, h_ij)/|ΔX_ij|² E t̄ (δ_t + (t̄/h_ij)² δ_n)`, with
+/// `h_ij` the pair smoothing length ([`ReferenceGeometry::pair_smoothing`]).
 /// Pairwise antisymmetric (momentum conserving) and zero for rigid motions.
 #[derive(Debug, Clone)]
 pub struct HourglassControl {
@@ -239,8 +240,9 @@ impl Effect for HourglassControl {
                 let j = nb.index[p] as usize;
                 let t = 0.5 * (g.thickness[i] + g.thickness[j]);
                 let r = g.pair_distance(i, p);
-                let k = c * e * t * g.area[i] * g.area[j] * ctx.kernel.w(r, g.h) / (r * r);
-                [k, k * (t / g.h) * (t / g.h)]
+                let h = g.pair_smoothing(i, j);
+                let k = c * e * t * g.area[i] * g.area[j] * ctx.kernel.w(r, h) / (r * r);
+                [k, k * (t / h) * (t / h)]
             })
             .collect();
         Ok(())

@@ -47,8 +47,12 @@ pub struct ReferenceGeometry {
     pub grad_sum: Vec<Vector2<f64>>,
     /// The neighbour list with corrected gradients.
     pub neighbours: Neighbours,
-    /// Smoothing length `h` \[m\].
+    /// The smallest smoothing length `min_i h_i` \[m\] (the one that bounds the stable
+    /// time step); equal to every `h_i` on a uniform layout.
     pub h: f64,
+    /// Smoothing length `h_i = (h/dp) dp_i` \[m\] of every particle; a pair uses
+    /// `h_ij = (h_i + h_j)/2`, see [`Self::pair_smoothing`].
+    pub smoothing: Vec<f64>,
     /// Whether every `K` is zero (a flat sheet): the bending gradient then skips `K`.
     pub flat: bool,
 }
@@ -64,8 +68,8 @@ pub struct ReferenceInput<'a> {
     pub areas: &'a [f64],
     /// Thicknesses \[m\].
     pub thickness: &'a [f64],
-    /// Smoothing length \[m\].
-    pub h: f64,
+    /// Smoothing length `h_i` \[m\] of every particle.
+    pub smoothing: &'a [f64],
     /// Largest accepted CSPM condition number.
     pub max_condition: f64,
     /// How the kernel gradient is corrected.
@@ -87,6 +91,7 @@ impl ReferenceGeometry {
             ("normals", inp.normals.len()),
             ("areas", inp.areas.len()),
             ("thickness", inp.thickness.len()),
+            ("smoothing", inp.smoothing.len()),
         ] {
             if len != n {
                 return Err(ShellError::LengthMismatch {
@@ -117,7 +122,11 @@ impl ReferenceGeometry {
                     length: len,
                 });
             }
-            for (field, v) in [("area", inp.areas[i]), ("thickness", inp.thickness[i])] {
+            for (field, v) in [
+                ("area", inp.areas[i]),
+                ("thickness", inp.thickness[i]),
+                ("smoothing length", inp.smoothing[i]),
+            ] {
                 if !v.is_finite() {
                     return Err(ShellError::NonFinite { particle: i, field });
                 }
@@ -130,13 +139,7 @@ impl ReferenceGeometry {
                 }
             }
         }
-        if !(inp.h.is_finite() && inp.h > 0.0) {
-            return Err(ShellError::InvalidParameter {
-                name: "h",
-                value: inp.h,
-                reason: "must be finite and > 0",
-            });
-        }
+        let h_min = inp.smoothing.iter().copied().fold(f64::INFINITY, f64::min);
         let normal: Vec<Vector3<f64>> = inp.normals.iter().map(|v| v.normalize()).collect();
         let (e1, e2): (Vec<_>, Vec<_>) = normal.iter().map(tangent_basis).unzip();
         let search = SearchInput {
@@ -144,10 +147,10 @@ impl ReferenceGeometry {
             e1: &e1,
             e2: &e2,
             areas: inp.areas,
-            h: inp.h,
+            smoothing: inp.smoothing,
             max_condition: inp.max_condition,
             gradient: inp.gradient,
-            duplicate_tolerance: 1e-9 * inp.h,
+            duplicate_tolerance: 1e-9 * h_min,
         };
         let neighbours = Neighbours::build(&search, kernel, filter)?;
         let x = inp.positions;
@@ -189,7 +192,8 @@ impl ReferenceGeometry {
             curvature,
             grad_sum,
             neighbours,
-            h: inp.h,
+            h: h_min,
+            smoothing: inp.smoothing.to_vec(),
             flat,
         })
     }
@@ -201,6 +205,13 @@ impl ReferenceGeometry {
     /// Whether there are no particles.
     pub fn is_empty(&self) -> bool {
         self.position.is_empty()
+    }
+
+    /// Pair smoothing length `h_ij = (h_i + h_j)/2` \[m\] of particles `i` and `j`: the
+    /// support of the pair is `2 h_ij` and its kernel values are `W(r, h_ij)`.
+    #[inline]
+    pub fn pair_smoothing(&self, i: usize, j: usize) -> f64 {
+        0.5 * (self.smoothing[i] + self.smoothing[j])
     }
 
     /// Reference distance `|X_j - X_i|` \[m\] of pair `p` of particle `i` (`j` its

@@ -58,8 +58,9 @@ pub struct SearchInput<'a> {
     pub e2: &'a [Vector3<f64>],
     /// Particle areas `V0` \[m²\].
     pub areas: &'a [f64],
-    /// Smoothing length `h` \[m\] (support radius is `kernel.support() * h`).
-    pub h: f64,
+    /// Smoothing length `h_i` \[m\] of every particle; a pair interacts through
+    /// `h_ij = (h_i + h_j)/2` (support radius `kernel.support() * h_ij`).
+    pub smoothing: &'a [f64],
     /// Largest accepted condition number of the CSPM moment matrix (the quadratic
     /// correction accepts its square, see [`quadratic_max_condition`]).
     pub max_condition: f64,
@@ -136,11 +137,21 @@ impl Neighbours {
                 });
             }
         }
-        let radius = kernel.support_radius(input.h);
+        let h = input.smoothing;
+        if h.len() != n {
+            return Err(ShellError::LengthMismatch {
+                field: "smoothing",
+                found: h.len(),
+                expected: n,
+            });
+        }
+        // symmetric pair smoothing length; (h + h)/2 == h exactly, so a uniform layout is
+        // bit-identical to a single smoothing length
+        let pair_h = |i: usize, j: usize| 0.5 * (h[i] + h[j]);
+        let h_max = h.iter().copied().fold(0.0, f64::max);
         let pts: Vec<[f64; 3]> = x.iter().map(|p| [p.x, p.y, p.z]).collect();
         let tree: ImmutableKdTree<f64, 3> = ImmutableKdTree::new_from_slice(&pts)
             .map_err(|e| ShellError::Geometry(format!("k-d tree construction failed: {e:?}")))?;
-        let r2 = radius * radius;
         let mut offsets = Vec::with_capacity(n + 1);
         offsets.push(0usize);
         let mut index: Vec<u32> = Vec::new();
@@ -148,6 +159,9 @@ impl Neighbours {
         let mut row: Vec<(u32, f64)> = Vec::new();
         for (i, pi) in pts.iter().enumerate() {
             row.clear();
+            // every j with |X_j - X_i| < support h_ij lies within support (h_i + h_max)/2
+            let query = kernel.support_radius(0.5 * (h[i] + h_max));
+            let r2 = query * query;
             let found = tree
                 .query(pi)
                 .within::<SquaredEuclidean<f64>>(r2)
@@ -163,7 +177,7 @@ impl Neighbours {
                     let (a, b) = (i.min(j), i.max(j));
                     return Err(ShellError::DuplicateParticles { a, b, distance: d });
                 }
-                if d >= radius {
+                if d >= kernel.support_radius(pair_h(i, j)) {
                     continue;
                 }
                 let (a, b) = (i.min(j), i.max(j));
@@ -189,8 +203,8 @@ impl Neighbours {
             Vector2::new(input.e1[i].dot(&dx), input.e2[i].dot(&dx))
         };
         let grad_w = |i: usize, j: usize, r: f64| {
-            // ∇_i W(|X_i - X_j|) = W'(r) (X_i - X_j)/r, projected on i's tangent plane
-            -kernel.dw_dr(r, input.h) / r * tangential(i, j)
+            // ∇_i W(|X_i - X_j|, h_ij) = W'(r) (X_i - X_j)/r, projected on i's tangent plane
+            -kernel.dw_dr(r, pair_h(i, j)) / r * tangential(i, j)
         };
         let mut fit: Vec<(Vector2<f64>, f64)> = Vec::new();
         for i in 0..n {
@@ -209,13 +223,13 @@ impl Neighbours {
                 fit.clear();
                 fit.extend(rg.clone().map(|p| {
                     let j = index[p] as usize;
-                    let w = input.areas[j] * kernel.w(distance[p], input.h);
+                    let w = input.areas[j] * kernel.w(distance[p], pair_h(i, j));
                     (tangential(i, j), w)
                 }));
                 quadratic_weights(
                     i,
                     &fit,
-                    input.h,
+                    h[i],
                     quadratic_max_condition(input.max_condition),
                     &mut g[rg],
                 )?;
@@ -244,6 +258,76 @@ impl Neighbours {
             correction,
         })
     }
+}
+
+/// Number of nearest neighbours [`local_spacing`] looks at.
+pub const LOCAL_SPACING_NEIGHBOURS: usize = 4;
+
+/// The spacing `dp_i` \[m\] of every particle derived from the layout:
+///
+/// `dp_i = max_{j ∈ {i} ∪ N_k(i)} sqrt(V0_j)`, `k =` [`LOCAL_SPACING_NEIGHBOURS`],
+///
+/// the square root of the largest particle area among the particle and its `k` nearest
+/// neighbours (reference positions). On a regular square grid of spacing `dp` this is
+/// `dp` at every particle: an edge particle (area `dp²/2`) and a corner particle
+/// (`dp²/4`) both have an interior particle among their four nearest neighbours. On a
+/// graded layout it follows the grading (biased by at most one neighbour's step towards
+/// the coarser side); on a stretched layout `dx × dy` it is the geometric mean
+/// `sqrt(dx dy)`.
+///
+/// Errors: [`ShellError::NoParticles`], non-finite positions or areas
+/// ([`ShellError::NonFinite`]), areas `<= 0` ([`ShellError::NonPositive`]), and
+/// [`ShellError::LengthMismatch`] when `areas` and `positions` differ in length.
+pub fn local_spacing(positions: &[Vector3<f64>], areas: &[f64]) -> Result<Vec<f64>> {
+    let n = positions.len();
+    if n == 0 {
+        return Err(ShellError::NoParticles);
+    }
+    if areas.len() != n {
+        return Err(ShellError::LengthMismatch {
+            field: "areas",
+            found: areas.len(),
+            expected: n,
+        });
+    }
+    for (i, (p, &a)) in positions.iter().zip(areas).enumerate() {
+        if !p.iter().all(|c| c.is_finite()) {
+            return Err(ShellError::NonFinite {
+                particle: i,
+                field: "position",
+            });
+        }
+        if !a.is_finite() {
+            return Err(ShellError::NonFinite {
+                particle: i,
+                field: "area",
+            });
+        }
+        if a <= 0.0 {
+            return Err(ShellError::NonPositive {
+                particle: i,
+                field: "area",
+                value: a,
+            });
+        }
+    }
+    let pts: Vec<[f64; 3]> = positions.iter().map(|p| [p.x, p.y, p.z]).collect();
+    let tree: ImmutableKdTree<f64, 3> = ImmutableKdTree::new_from_slice(&pts)
+        .map_err(|e| ShellError::Geometry(format!("k-d tree construction failed: {e:?}")))?;
+    let k = std::num::NonZeroUsize::new((LOCAL_SPACING_NEIGHBOURS + 1).min(n))
+        .unwrap_or(std::num::NonZeroUsize::MIN);
+    Ok(pts
+        .iter()
+        .map(|p| {
+            tree.query(p)
+                .nearest_n::<SquaredEuclidean<f64>>(k)
+                .execute()
+                .iter()
+                .map(|q| areas[q.item as usize])
+                .fold(0.0, f64::max)
+                .sqrt()
+        })
+        .collect())
 }
 
 /// Sum of the weighted gradients `σ_i = Σ_j V0_j g_ij` per particle (zero in the interior

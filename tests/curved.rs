@@ -100,7 +100,7 @@ fn free_model(cloud: ParticleCloud, t: f64, e: f64) -> Simulation {
 /// rotation + translation of every particle: internal forces stay at round-off.
 fn rest_and_rigid_motion(cloud: ParticleCloud, t: f64) {
     let e = 1e7;
-    let scale = e * t * cloud.spacing; // a force of unit strain over one particle
+    let scale = e * t * cloud.spacing_of(0); // a force of unit strain over one particle
     let n = cloud.len();
     let mut sim = free_model(cloud, t, e);
     let (f0, t0) = max_forces(&mut sim);

@@ -2,7 +2,7 @@
 
 use nalgebra::Vector3;
 use proptest::prelude::*;
-use shellsph::geometry::rectangle;
+use shellsph::geometry::{Spacing, rectangle};
 use shellsph::prelude::*;
 
 fn plate() -> ParticleCloud {
@@ -25,11 +25,77 @@ fn no_particles() {
     assert_eq!(err(SimulationBuilder::new()), ShellError::NoParticles);
     assert_eq!(
         err(builder(ParticleCloud {
-            spacing: 0.1,
+            spacing: 0.1.into(),
             ..Default::default()
         })),
         ShellError::NoParticles
     );
+}
+
+/// Bad spacings (uniform or per particle) are typed errors naming the particle.
+#[test]
+fn bad_spacings_are_typed_errors() {
+    for s in [0.0, -0.1, f64::NAN, f64::INFINITY] {
+        let mut c = plate();
+        c.spacing = Spacing::Uniform(s);
+        assert!(matches!(
+            err(builder(c)),
+            ShellError::InvalidParameter {
+                name: "spacing",
+                ..
+            }
+        ));
+    }
+    let n = plate().len();
+    let per = |k: usize, v: f64| {
+        let mut c = plate();
+        c.spacing = Spacing::PerParticle((0..n).map(|i| if i == k { v } else { 0.125 }).collect());
+        err(builder(c))
+    };
+    assert!(matches!(
+        per(4, f64::NAN),
+        ShellError::NonFinite {
+            particle: 4,
+            field: "spacing"
+        }
+    ));
+    assert!(matches!(
+        per(9, f64::INFINITY),
+        ShellError::NonFinite { particle: 9, .. }
+    ));
+    assert!(matches!(
+        per(2, 0.0),
+        ShellError::NonPositive {
+            particle: 2,
+            field: "spacing",
+            ..
+        }
+    ));
+    assert!(matches!(
+        per(6, -1.0),
+        ShellError::NonPositive { particle: 6, .. }
+    ));
+    let mut c = plate();
+    c.spacing = Spacing::PerParticle(vec![0.125; n - 1]);
+    assert_eq!(
+        err(builder(c)),
+        ShellError::LengthMismatch {
+            field: "spacing",
+            found: n - 1,
+            expected: n
+        }
+    );
+    // derived spacing on bad areas: the area is named, not the spacing
+    let mut c = plate();
+    c.spacing = Spacing::FromNeighbours;
+    c.areas[11] = f64::NAN;
+    assert!(matches!(
+        err(builder(c)),
+        ShellError::NonFinite {
+            particle: 11,
+            field: "area"
+        }
+    ));
 }
 
 #[test]
@@ -313,9 +379,18 @@ proptest! {
         nz in prop_oneof![Just(1.0f64), Just(0.0), -1.0f64..1.0],
         area in prop_oneof![Just(0.01f64), Just(0.0), -1.0f64..1.0],
         t in prop_oneof![Just(0.01f64), Just(-0.1), 0.0f64..0.1],
-        spacing in prop_oneof![Just(0.1f64), Just(0.0), Just(f64::INFINITY)],
+        spacing_mode in 0usize..7,
     ) {
         let n = pts.len();
+        let spacing = match spacing_mode {
+            0 => Spacing::Uniform(0.1),
+            1 => Spacing::Uniform(0.0),
+            2 => Spacing::Uniform(f64::INFINITY),
+            3 => Spacing::FromNeighbours,
+            4 => Spacing::PerParticle(vec![0.1; n]),
+            5 => Spacing::PerParticle((0..n).map(|i| if i == 3 { f64::NAN } else { 0.1 }).collect()),
+            _ => Spacing::PerParticle(vec![0.1; n + 1]),
+        };
         let cloud = ParticleCloud {
             positions: pts.iter().map(|p| Vector3::from(*p)).collect(),
             normals: vec![Vector3::new(0.0, 0.0, nz); n],

@@ -34,7 +34,7 @@ fn geometry(
             normals: &cloud.normals,
             areas: &cloud.areas,
             thickness: &t,
-            h: h_over_dp * cloud.spacing,
+            smoothing: &vec![h_over_dp * cloud.spacing_of(0); cloud.len()],
             max_condition: 1e4,
             gradient,
         },

@@ -270,7 +270,7 @@ pub(super) fn ring_grid<S: RingSurface>(
         }
     }
     row_start.push(c.len());
-    c.spacing = s.meridian(g.u0, g.u0 + du).min(arc_max);
+    c.spacing = super::Spacing::Uniform(s.meridian(g.u0, g.u0 + du).min(arc_max));
 
     let n = g.names;
     let mut boundary = Vec::new();
@@ -514,12 +514,15 @@ pub(super) mod tests {
     pub(crate) fn check_cloud(c: &ParticleCloud) {
         assert_eq!(c.positions.len(), c.normals.len());
         assert_eq!(c.positions.len(), c.areas.len());
-        assert!(c.spacing > 0.0 && c.spacing.is_finite());
+        assert!(c.spacing_of(0) > 0.0 && c.spacing_of(0).is_finite());
         for (i, n) in c.normals.iter().enumerate() {
             assert!((n.norm() - 1.0).abs() < 1e-12, "normal {i} not unit");
             assert!(c.areas[i] > 0.0, "area {i} not positive");
         }
-        assert!(min_distance(c) > 0.1 * c.spacing, "duplicate particles");
+        assert!(
+            min_distance(c) > 0.1 * c.spacing_of(0),
+            "duplicate particles"
+        );
         for (name, s) in &c.sets {
             assert!(
                 s.indices.iter().all(|&k| k < c.len()),

@@ -23,8 +23,9 @@ use crate::error::{Result, ShellError};
 ///
 /// Particles are the vertices, in order. Areas \[m²\] are `1/3` of each adjacent triangle's
 /// area; normals are the area-weighted mean of the adjacent triangle normals
-/// (`(b − a) × (c − a)` direction), normalised. `spacing` \[m\] is the mean length of the
-/// mesh edges.
+/// (`(b − a) × (c − a)` direction), normalised. The spacing \[m\] of each particle
+/// ([`super::Spacing::PerParticle`]) is the mean length of the mesh edges meeting at its
+/// vertex, so a graded mesh gets a graded smoothing length.
 ///
 /// Named sets:
 /// * `boundary`: the vertices on boundary edges (edges used by exactly one triangle),
@@ -159,8 +160,21 @@ pub fn from_triangles(vertices: &[[f64; 3]], triangles: &[[usize; 3]]) -> Result
         normals.push(n / len);
     }
 
-    let total_edge: f64 = edges.keys().map(|&(a, b)| (p[b] - p[a]).norm()).sum();
-    let spacing = total_edge / edges.len() as f64;
+    // per-vertex spacing: the mean length of the edges meeting at the vertex
+    let mut edge_sum = vec![0.0; nv];
+    let mut edge_count = vec![0usize; nv];
+    for &(a, b) in edges.keys() {
+        let l = (p[b] - p[a]).norm();
+        for k in [a, b] {
+            edge_sum[k] += l;
+            edge_count[k] += 1;
+        }
+    }
+    let spacing: Vec<f64> = edge_sum
+        .iter()
+        .zip(&edge_count)
+        .map(|(s, &c)| s / c as f64)
+        .collect();
 
     // boundary: edges used once
     let mut trib: BTreeMap<usize, f64> = BTreeMap::new();
@@ -199,7 +213,7 @@ pub fn from_triangles(vertices: &[[f64; 3]], triangles: &[[usize; 3]]) -> Result
         positions: p,
         normals,
         areas,
-        spacing,
+        spacing: super::Spacing::PerParticle(spacing),
         ..Default::default()
     };
     c.insert_set(
@@ -347,10 +361,12 @@ mod tests {
         assert!((l - 6.0).abs() < 1e-14);
         assert_eq!(c.set("boundary_0").unwrap().len(), b.len());
         assert!(c.set("boundary_1").is_err());
-        // mean edge length: 6·5 + 7·4 axis edges plus 24 diagonals
+        // per-vertex spacing: the mean of the edges at the vertex; the corner (0, 0) has
+        // one edge along x, one along y and one diagonal, the corner (6, 0) no diagonal
         let (dx, dy) = (2.0 / 6.0, 0.25);
-        let mean = (30.0 * dx + 28.0 * dy + 24.0 * f64::hypot(dx, dy)) / 82.0;
-        assert!((c.spacing - mean).abs() < 1e-14);
+        let mean = (dx + dy + f64::hypot(dx, dy)) / 3.0;
+        assert!((c.spacing_of(0) - mean).abs() < 1e-14);
+        assert!((c.spacing_of(6) - 0.5 * (dx + dy)).abs() < 1e-14);
     }
 
     #[test]

@@ -66,6 +66,52 @@ impl ParticleSet {
     }
 }
 
+/// The particle spacing `dp_i` \[m\] that sets each particle's smoothing length
+/// `h_i = (h/dp) · dp_i` (see docs/geometry.md, "Per-particle spacing").
+///
+/// Two particles interact through the symmetric pair length `h_ij = (h_i + h_j)/2`: they
+/// are neighbours when `|X_j - X_i| < 2 h_ij` (the kernel support), and every kernel value
+/// and gradient of the pair is evaluated with `h_ij`. With one spacing for all particles
+/// `h_ij = h` and nothing differs from a single smoothing length.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub enum Spacing {
+    /// One spacing \[m\] for every particle (what the regular generators give).
+    Uniform(f64),
+    /// One spacing \[m\] per particle, in particle order (graded or stretched layouts
+    /// whose spacing the user knows).
+    PerParticle(Vec<f64>),
+    /// Derived by the builder from the layout (the default for hand-made clouds):
+    /// `dp_i = max_{j ∈ {i} ∪ N_4(i)} sqrt(V0_j)`, the square root of the largest particle
+    /// area among the particle and its four nearest neighbours. On a regular square grid
+    /// this is the grid spacing everywhere: the maximum lets an edge or corner particle,
+    /// whose own area is a half or a quarter of a full patch, take its interior
+    /// neighbour's value. See [`crate::neighbours::local_spacing`].
+    #[default]
+    FromNeighbours,
+}
+
+impl From<f64> for Spacing {
+    fn from(v: f64) -> Self {
+        Spacing::Uniform(v)
+    }
+}
+
+impl From<Vec<f64>> for Spacing {
+    fn from(v: Vec<f64>) -> Self {
+        Spacing::PerParticle(v)
+    }
+}
+
+impl Spacing {
+    /// The single spacing \[m\] of a uniform layout, `None` otherwise.
+    pub fn uniform(&self) -> Option<f64> {
+        match self {
+            Spacing::Uniform(v) => Some(*v),
+            _ => None,
+        }
+    }
+}
+
 /// Particles on a reference mid-surface, ready for the builder.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct ParticleCloud {
@@ -75,8 +121,9 @@ pub struct ParticleCloud {
     pub normals: Vec<Vector3<f64>>,
     /// Reference areas `V0` \[m²\] (sum = surface area).
     pub areas: Vec<f64>,
-    /// Nominal particle spacing `dp` \[m\]; the smoothing length is `h = (h/dp) * dp`.
-    pub spacing: f64,
+    /// Particle spacing `dp` \[m\], one value or one per particle (or derived by the
+    /// builder); the smoothing length is `h_i = (h/dp) · dp_i`, see [`Spacing`].
+    pub spacing: Spacing,
     /// Named particle sets (edges, points of interest).
     pub sets: BTreeMap<String, ParticleSet>,
 }
@@ -116,12 +163,22 @@ impl ParticleCloud {
             })
             .map(|(i, _)| i)
     }
+    /// The spacing \[m\] of particle `i` as given: the uniform or per-particle value, or
+    /// `sqrt(V0_i)` when the spacing is left to the builder ([`Spacing::FromNeighbours`];
+    /// the builder's value differs at edges, where it takes the interior neighbour's).
+    pub fn spacing_of(&self, i: usize) -> f64 {
+        match &self.spacing {
+            Spacing::Uniform(v) => *v,
+            Spacing::PerParticle(v) => v.get(i).copied().unwrap_or(f64::NAN),
+            Spacing::FromNeighbours => self.areas.get(i).map_or(f64::NAN, |a| a.sqrt()),
+        }
+    }
     /// Add (or replace) a named set.
     pub fn insert_set(&mut self, name: impl Into<String>, set: ParticleSet) {
         self.sets.insert(name.into(), set);
     }
     /// Displace every particle tangentially by a pseudo-random amount of at most
-    /// `fraction * spacing` (deterministic for a given `seed`), keeping particles flagged
+    /// `fraction * spacing_of(i)` (deterministic for a given `seed`), keeping particles flagged
     /// in any edge set fixed so the boundary stays where it is. Normals and areas are kept:
     /// this models irregular particle placement for robustness tests.
     pub fn jitter(&mut self, fraction: f64, seed: u64) {
@@ -141,8 +198,16 @@ impl ParticleCloud {
             state ^= state >> 27;
             (state.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
         };
-        let amp = fraction * self.spacing;
-        for ((x, n), &edge) in self.positions.iter_mut().zip(&self.normals).zip(&on_edge) {
+        let amp: Vec<f64> = (0..self.len())
+            .map(|i| fraction * self.spacing_of(i))
+            .collect();
+        for (((x, n), &edge), amp) in self
+            .positions
+            .iter_mut()
+            .zip(&self.normals)
+            .zip(&on_edge)
+            .zip(amp)
+        {
             let (a, b) = (next() * 2.0 - 1.0, next() * 2.0 - 1.0);
             if edge {
                 continue;
@@ -173,7 +238,7 @@ pub fn rectangle(lx: f64, ly: f64, nx: usize, ny: usize) -> Result<ParticleCloud
     let (dx, dy) = (lx / nx as f64, ly / ny as f64);
     let idx = |i: usize, j: usize| j * (nx + 1) + i;
     let mut c = ParticleCloud {
-        spacing: dx.min(dy),
+        spacing: Spacing::Uniform(dx.min(dy)),
         ..Default::default()
     };
     for j in 0..=ny {

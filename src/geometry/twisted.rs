@@ -115,7 +115,7 @@ pub fn twisted_strip(
         positions: Vec::with_capacity(total),
         normals: Vec::with_capacity(total),
         areas: Vec::with_capacity(total),
-        spacing: dx.min(ds),
+        spacing: super::Spacing::Uniform(dx.min(ds)),
         ..Default::default()
     };
     for i in 0..=n_len {
