@@ -13,6 +13,7 @@ use crate::quasistatic::QuasiStaticParams;
 use crate::simulation::SolverParams;
 
 pub mod curved;
+pub mod layouts;
 pub mod plates;
 pub mod strips;
 
