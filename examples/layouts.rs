@@ -15,10 +15,92 @@ use shellsph::cases::layouts::{Layout, cases};
 const BEGIN: &str = "<!-- layouts:begin (written by examples/layouts.rs) -->";
 const END: &str = "<!-- layouts:end -->";
 
+/// Cases the suite was not built against (`shellsph::cases::unseen`) and the
+/// latitude–longitude hemisphere under refinement, as a markdown table.
+fn unseen(opts: &CaseOptions) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "| case | quantity | particles | reference | measured | error | steps | wall [s] |\n|---|---|---|---|---|---|---|---|"
+    );
+    for across in [4, 8] {
+        match shellsph::cases::unseen::curved_beam(opts, across) {
+            Ok(ms) => {
+                for m in ms {
+                    println!("{}", m.to_json());
+                    let _ = writeln!(
+                        s,
+                        "| {} | {} | {} | {} | {:.6e} | {:+.2} % | {} | {:.1} |",
+                        m.case,
+                        m.quantity,
+                        m.particles,
+                        m.reference,
+                        m.measured,
+                        100.0 * m.rel_error(),
+                        m.steps,
+                        m.wall_s
+                    );
+                }
+            }
+            Err(e) => {
+                let _ = writeln!(
+                    s,
+                    "| macneal_harder_curved | {across} across | failed: {e} | | | | | |"
+                );
+            }
+        }
+    }
+    // the pinched hemisphere on the latitude–longitude grid against the near-uniform
+    // generator, against the classic 0.094 (thin-shell value, F = 2)
+    let dome = cases().into_iter().find(|c| c.name == "dome");
+    for case in dome.iter() {
+        for r in [2.0 / 3.0, 1.0, 4.0 / 3.0] {
+            for layout in [Layout::Generator, Layout::Stretched] {
+                let start = std::time::Instant::now();
+                let res = case.cloud(layout, r).and_then(|c| {
+                    let n = c.len();
+                    case.run(c, opts).map(|(v, st)| (n, v, st))
+                });
+                let wall = start.elapsed().as_secs_f64();
+                let what = if layout == Layout::Generator {
+                    "near-uniform generator"
+                } else {
+                    "latitude-longitude grid"
+                };
+                let m = (case.intervals as f64 * r).round();
+                match res {
+                    Ok((n, v, st)) => {
+                        println!("dome {what} {m} intervals: n={n} v={v:.6e} steps {st}");
+                        let _ = writeln!(
+                            s,
+                            "| pinched hemisphere (18° hole) | u_x at the load, {what}, {m} meridian intervals | {n} | 0.094 | {v:.6e} | {:+.2} % | {st} | {wall:.1} |",
+                            100.0 * (v / 0.094 - 1.0)
+                        );
+                    }
+                    Err(e) => {
+                        let _ = writeln!(
+                            s,
+                            "| pinched hemisphere | {what}, {m} intervals | failed: {e} | | | | | |"
+                        );
+                    }
+                }
+            }
+        }
+    }
+    s
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
+    if args.iter().any(|a| a == "--unseen") {
+        print!("{}", unseen(&CaseOptions::new()));
+        return;
+    }
     let refinement: f64 = args.iter().find_map(|a| a.parse().ok()).unwrap_or(1.0);
-    let filters: Vec<&String> = args.iter().filter(|a| a.parse::<f64>().is_err()).collect();
+    let filters: Vec<&String> = args
+        .iter()
+        .filter(|a| a.parse::<f64>().is_err() && !a.starts_with("--"))
+        .collect();
     let opts = CaseOptions::new();
     let mut table = String::new();
     let _ = writeln!(
@@ -105,6 +187,16 @@ fn main() {
     );
     for s in &summary {
         let _ = writeln!(section, "{s}");
+    }
+    if filters.is_empty() && refinement == 1.0 {
+        let _ = writeln!(
+            section,
+            "\n### Cases not in the suite\n\nMeasured with the same defaults; never tuned to. The MacNeal–Harder curved beam \
+             (`shellsph::cases::unseen::curved_beam`, polar grid of `annulus`) is a curved strip a few particles wide bent in and out of its plane; \
+             the hemisphere rows compare the near-uniform generator with the latitude–longitude grid under refinement (the classic 0.094 is a thin-shell value, \
+             printed for orientation).\n"
+        );
+        section.push_str(&unseen(&opts));
     }
     let _ = writeln!(section, "\n{END}");
     if filters.is_empty() && refinement == 1.0 {

@@ -76,7 +76,16 @@ fn main() {
         }
     }
     if filters.is_empty() {
-        let md = report(&rows, &failures);
+        let mut md = report(&rows, &failures);
+        // keep the section that examples/layouts.rs writes between its markers
+        if let Ok(old) = std::fs::read_to_string("docs/validation.md") {
+            let (begin, end) = ("<!-- layouts:begin", "<!-- layouts:end -->");
+            if let (Some(a), Some(b)) = (old.find(begin), old.find(end)) {
+                if b > a {
+                    md = format!("{}\n\n{}\n", md.trim_end(), &old[a..b + end.len()]);
+                }
+            }
+        }
         if let Err(e) =
             std::fs::create_dir_all("docs").and_then(|_| std::fs::write("docs/validation.md", md))
         {

@@ -83,3 +83,70 @@ fn graded_layout_pairs_are_symmetric_and_linear_fields_exact() {
         );
     }
 }
+
+/// Run `case` on every layout at `refinement`: (layout, particles, value).
+fn run_layouts(name: &str, refinement: f64) -> Vec<(Layout, usize, f64)> {
+    let case = cases().into_iter().find(|c| c.name == name).unwrap();
+    let opts = CaseOptions::new();
+    Layout::ALL
+        .iter()
+        .map(|&l| {
+            let c = case.cloud(l, refinement).unwrap();
+            let n = c.len();
+            let (v, _) = case.run(c, &opts).unwrap();
+            (l, n, v)
+        })
+        .collect()
+}
+
+fn spread(values: &[(Layout, usize, f64)]) -> f64 {
+    let v: Vec<f64> = values.iter().map(|x| x.2).collect();
+    let (lo, hi) = v.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |a, &x| {
+        (a.0.min(x), a.1.max(x))
+    });
+    (hi - lo) / (v.iter().sum::<f64>() / v.len() as f64)
+}
+
+/// The goal of issue 14 for the clamped plate and the pinched cylinder: every layout
+/// within the case tolerance and all within 1.5 % of each other. Not met with today's
+/// defaults (docs/validation.md, "Layout robustness": the jittered and stretched layouts
+/// read 3–11 % more flexible, and the stabilisation coefficient moves them by as much),
+/// so it is ignored until the defaults carry; run it with `--ignored`.
+#[test]
+#[ignore = "issue 14 goal, not met by the current defaults: see docs/validation.md, Layout robustness"]
+fn layouts_agree_within_one_and_a_half_percent() {
+    for (name, reference, tol) in [
+        ("plate_cccc_uniform", 0.001_265_32, 0.03),
+        ("pinched_cylinder", 1.8248e-5, 0.02),
+    ] {
+        let r = run_layouts(name, 1.0);
+        for (l, n, v) in &r {
+            let e = v / reference - 1.0;
+            assert!(e.abs() < tol, "{name} {l:?} ({n} particles): {e:+.4}");
+        }
+        assert!(spread(&r) < 0.015, "{name}: spread {:.4}", spread(&r));
+    }
+}
+
+/// What holds today, at a cheap resolution (the clamped plate at 20 intervals, about 440
+/// particles per layout): every layout builds and converges; the graded layout, whose
+/// spacing varies 1:3, agrees with the generator within 1.5 % because each particle gets
+/// its own smoothing length (with one spacing for all, the largest, it reads 15 % too
+/// flexible at 40 intervals); all layouts lie within 10 % of the series value and within
+/// 5 % of each other (measured: +4.4 to +8.3 %, spread 3.8 %).
+#[test]
+fn layouts_of_the_clamped_plate_at_a_cheap_resolution() {
+    let reference = 0.001_265_32;
+    let r = run_layouts("plate_cccc_uniform", 0.5);
+    let generator = r[0].2;
+    for (l, n, v) in &r {
+        let e = v / reference - 1.0;
+        assert!(e.abs() < 0.10, "{l:?} ({n} particles): {e:+.4}");
+    }
+    let graded = r.iter().find(|x| x.0 == Layout::Graded).unwrap().2;
+    assert!(
+        (graded / generator - 1.0).abs() < 0.015,
+        "graded {graded:e} vs generator {generator:e}"
+    );
+    assert!(spread(&r) < 0.05, "spread {:.4}", spread(&r));
+}

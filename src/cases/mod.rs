@@ -16,6 +16,7 @@ pub mod curved;
 pub mod layouts;
 pub mod plates;
 pub mod strips;
+pub mod unseen;
 
 /// Options shared by all cases: resolution and numerical choices.
 #[derive(Debug, Clone, PartialEq)]
