@@ -156,6 +156,34 @@ fn main() {
                 }
             }
         }
+        // the graded layout as it had to be run before per-particle spacing: one spacing
+        // for all, the largest (a smaller one leaves the coarse particles without
+        // neighbours); not counted in the spread
+        let start = std::time::Instant::now();
+        let before = case.cloud(Layout::Graded, refinement).and_then(|mut c| {
+            let s = shellsph::neighbours::local_spacing(&c.positions, &c.areas)?;
+            c.spacing = shellsph::geometry::Spacing::Uniform(s.iter().copied().fold(0.0, f64::max));
+            let n = c.len();
+            case.run(c, &opts).map(|(v, st)| (n, v, st))
+        });
+        let wall = start.elapsed().as_secs_f64();
+        if let Ok((n, v, steps)) = before {
+            let rf = case.reference.map_or("–".to_string(), |r| {
+                format!("{:+.2} %", 100.0 * (v / r - 1.0))
+            });
+            let rg = gen_value.map_or("–".to_string(), |g| {
+                format!("{:+.2} %", 100.0 * (v / g - 1.0))
+            });
+            println!(
+                "{} graded, one spacing: n={n} value={v:.6e} ref {rf} gen {rg}",
+                case.name
+            );
+            let _ = writeln!(
+                table,
+                "| {} | (graded 1:3 with one spacing, the largest: before per-particle h) | {n} | {v:.6e} | {rf} | {rg} | {steps} | {wall:.1} |",
+                case.name
+            );
+        }
         if !values.is_empty() {
             let lo = values.iter().copied().fold(f64::INFINITY, f64::min);
             let hi = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
@@ -187,6 +215,33 @@ fn main() {
     );
     for s in &summary {
         let _ = writeln!(section, "{s}");
+    }
+    if filters.is_empty() || filters.iter().any(|f| "plate".contains(f.as_str())) {
+        let _ = writeln!(
+            section,
+            "\n### Integration consistency of the layouts\n\n`cases::layouts::divergence_residual` on the clamped plate's layouts: the force that a constant stress \
+             puts on an interior particle, `e_j = Σ_i V0_i V0_j g_ij − V0_j σ_j` (zero in the continuum: the linear patch test of the symmetric form), \
+             in units of one term of the sum. Zero on point-symmetric neighbourhoods; on the jittered layout it is about two terms, \
+             and it does not shrink under refinement (the jitter is a fixed fraction of the spacing).\n\n| layout | refinement | particles | mean | max |\n|---|---|---|---|---|"
+        );
+        if let Some(plate) = cases().into_iter().find(|c| c.name == "plate_cccc_uniform") {
+            for (layout, r) in Layout::ALL
+                .iter()
+                .map(|&l| (l, refinement))
+                .chain([(Layout::Jittered, 2.0 * refinement)])
+            {
+                if let Ok(c) = plate.cloud(layout, r) {
+                    let n = c.len();
+                    if let Ok((mean, max)) = shellsph::cases::layouts::divergence_residual(&c) {
+                        let _ = writeln!(
+                            section,
+                            "| {} | {r} | {n} | {mean:.2e} | {max:.2e} |",
+                            layout.name()
+                        );
+                    }
+                }
+            }
+        }
     }
     if filters.is_empty() && refinement == 1.0 {
         let _ = writeln!(

@@ -712,3 +712,52 @@ impl LayoutCase {
         Ok((u.dot(&dir) / lambda, path[0].steps))
     }
 }
+
+/// Integration (divergence) consistency of the corrected gradient on a flat cloud: the
+/// force a *constant* stress puts on an interior particle `j`,
+///
+/// `e_j = Σ_{i ∈ N(j)} V0_i V0_j g_ij − V0_j σ_j`,  `σ_j = Σ_{i ∈ N(j)} V0_i g_ji`,
+///
+/// which the continuum says is zero (the linear patch test of the symmetric form). It is
+/// zero to round-off on point-symmetric neighbourhoods (regular and tensor grids) and not
+/// on irregular ones. Returns the mean and largest `|e_j|` over the particles whose
+/// neighbours' neighbourhoods do not reach the sets `u0`, `u1`, `v0`, `v1`, in units of
+/// the mean magnitude of one term `V0_i V0_j |g_ij|` of the sum. Default solver set-up,
+/// frames of a flat sheet (all alike).
+pub fn divergence_residual(cloud: &ParticleCloud) -> Result<(f64, f64)> {
+    let sim = SimulationBuilder::new()
+        .particles(cloud.clone())
+        .thickness(0.01)
+        .material(SaintVenantKirchhoff::new(1.0e6, 0.3, 1.0)?)
+        .build()?;
+    let g = sim.reference();
+    let nb = &g.neighbours;
+    let mut boundary = vec![false; cloud.len()];
+    for s in ["u0", "u1", "v0", "v1"] {
+        for &i in cloud.indices(s)? {
+            boundary[i] = true;
+        }
+    }
+    let touches = |k: usize| boundary[k] || nb.of(k).iter().any(|&i| boundary[i as usize]);
+    let (mut sum, mut worst, mut count) = (0.0, 0.0f64, 0usize);
+    for j in 0..cloud.len() {
+        if touches(j) || nb.of(j).iter().any(|&i| touches(i as usize)) {
+            continue;
+        }
+        let (mut e, mut terms) = (nalgebra::Vector2::zeros(), 0.0);
+        for p in nb.range(j) {
+            let i = nb.index[p] as usize;
+            let rev = nalgebra::Vector2::new(nb.grad_rev[p][0], nb.grad_rev[p][1]) * g.area[i];
+            terms += rev.norm();
+            e += rev - nalgebra::Vector2::new(nb.grad[p][0], nb.grad[p][1]) * g.area[j];
+        }
+        let rel = e.norm() / (terms / nb.range(j).len().max(1) as f64);
+        sum += rel;
+        worst = worst.max(rel);
+        count += 1;
+    }
+    if count == 0 {
+        return Err(ShellError::Geometry("no interior particle".into()));
+    }
+    Ok((sum / count as f64, worst))
+}
