@@ -2,7 +2,7 @@
 
 use nalgebra::Vector3;
 use proptest::prelude::*;
-use shellsph::geometry::{Spacing, rectangle};
+use shellsph::model::{Spacing, rectangle};
 use shellsph::prelude::*;
 
 fn plate() -> ParticleCloud {

@@ -1,0 +1,152 @@
+//! Per-particle spacing and layout robustness (issue 14).
+//!
+//! The spacing tests are cheap; the layout comparison runs the clamped plate on every
+//! layout of `shellsph_validation::layouts` at a cheap resolution (docs/validation.md,
+//! "Layout robustness", has the full table).
+
+use nalgebra::{Vector2, Vector3};
+use shellsph::model::{Spacing, rectangle};
+use shellsph::prelude::*;
+use shellsph::sph::local_spacing;
+use shellsph_validation::CaseOptions;
+use shellsph_validation::layouts::{Layout, cases};
+
+fn build(cloud: ParticleCloud) -> Simulation {
+    SimulationBuilder::new()
+        .particles(cloud)
+        .thickness(0.01)
+        .material(SaintVenantKirchhoff::new(1e6, 0.3, 1.0).unwrap())
+        .build()
+        .unwrap()
+}
+
+/// On a regular square grid the derived spacing is the grid spacing at every particle,
+/// edges and corners included, and the model is the generator's, bit for bit.
+#[test]
+fn derived_spacing_of_a_regular_grid_is_the_grid_spacing() {
+    let c = rectangle(1.0, 1.0, 10, 10).unwrap();
+    let s = local_spacing(&c.positions, &c.areas).unwrap();
+    assert!(s.iter().all(|v| (v - 0.1).abs() < 1e-15), "{s:?}");
+    let uniform = build(c.clone());
+    let mut per = c.clone();
+    per.spacing = Spacing::PerParticle(vec![0.1; c.len()]);
+    let per = build(per);
+    assert_eq!(uniform.reference().neighbours, per.reference().neighbours);
+    assert_eq!(uniform.reference().smoothing, per.reference().smoothing);
+}
+
+/// On a graded layout the smoothing length follows the grading, pairs are symmetric and
+/// exactly those within `2 h_ij`, and the corrected gradient still reproduces every
+/// linear field.
+#[test]
+fn graded_layout_pairs_are_symmetric_and_linear_fields_exact() {
+    let case = cases()
+        .into_iter()
+        .find(|c| c.name == "plate_cccc_uniform")
+        .unwrap();
+    let c = case.cloud(Layout::Graded, 0.4).unwrap();
+    let sim = build(c.clone());
+    let g = sim.reference();
+    let h = &g.smoothing;
+    let (lo, hi) = h
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |a, &v| (a.0.min(v), a.1.max(v)));
+    assert!(hi / lo > 2.0, "h from {lo} to {hi}: not graded");
+    let nb = &g.neighbours;
+    let x = &c.positions;
+    for i in 0..c.len() {
+        for j in 0..c.len() {
+            if i == j {
+                continue;
+            }
+            let inside = (x[j] - x[i]).norm() < 2.0 * g.pair_smoothing(i, j);
+            assert_eq!(
+                nb.of(i).binary_search(&(j as u32)).is_ok(),
+                inside,
+                "{i}-{j}"
+            );
+        }
+    }
+    // (∇f)_i = Σ_j V0_j (f_j − f_i) g_ij for f = 0.3 + 2 x − 1.5 y (local frame = x, y)
+    let f = |p: &Vector3<f64>| 0.3 + 2.0 * p.x - 1.5 * p.y;
+    for i in 0..c.len() {
+        let mut grad = Vector2::zeros();
+        for p in nb.range(i) {
+            let j = nb.index[p] as usize;
+            grad += Vector2::new(nb.grad[p][0], nb.grad[p][1]) * (f(&x[j]) - f(&x[i]));
+        }
+        let e1 = g.e1[i];
+        let want = Vector2::new(2.0 * e1.x - 1.5 * e1.y, 2.0 * g.e2[i].x - 1.5 * g.e2[i].y);
+        assert!(
+            (grad - want).norm() < 1e-9,
+            "particle {i}: {grad} vs {want}"
+        );
+    }
+}
+
+/// Run `case` on every layout at `refinement`: (layout, particles, value).
+fn run_layouts(name: &str, refinement: f64) -> Vec<(Layout, usize, f64)> {
+    let case = cases().into_iter().find(|c| c.name == name).unwrap();
+    let opts = CaseOptions::new();
+    Layout::ALL
+        .iter()
+        .map(|&l| {
+            let c = case.cloud(l, refinement).unwrap();
+            let n = c.len();
+            let (v, _) = case.run(c, &opts).unwrap();
+            (l, n, v)
+        })
+        .collect()
+}
+
+fn spread(values: &[(Layout, usize, f64)]) -> f64 {
+    let v: Vec<f64> = values.iter().map(|x| x.2).collect();
+    let (lo, hi) = v.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |a, &x| {
+        (a.0.min(x), a.1.max(x))
+    });
+    (hi - lo) / (v.iter().sum::<f64>() / v.len() as f64)
+}
+
+/// The goal of issue 14 for the clamped plate and the pinched cylinder: every layout
+/// within the case tolerance and all within 1.5 % of each other. Not met with today's
+/// defaults (docs/validation.md, "Layout robustness": the jittered and stretched layouts
+/// read 3–11 % more flexible, and the stabilisation coefficient moves them by as much),
+/// so it is ignored until the defaults carry; run it with `--ignored`.
+#[test]
+#[ignore = "issue 14 goal, not met by the current defaults: see docs/validation.md, Layout robustness"]
+fn layouts_agree_within_one_and_a_half_percent() {
+    for (name, reference, tol) in [
+        ("plate_cccc_uniform", 0.001_265_32, 0.03),
+        ("pinched_cylinder", 1.8248e-5, 0.02),
+    ] {
+        let r = run_layouts(name, 1.0);
+        for (l, n, v) in &r {
+            let e = v / reference - 1.0;
+            assert!(e.abs() < tol, "{name} {l:?} ({n} particles): {e:+.4}");
+        }
+        assert!(spread(&r) < 0.015, "{name}: spread {:.4}", spread(&r));
+    }
+}
+
+/// What holds today, at a cheap resolution (the clamped plate at 20 intervals, about 440
+/// particles per layout): every layout builds and converges; the graded layout, whose
+/// spacing varies 1:3, agrees with the generator within 1.5 % because each particle gets
+/// its own smoothing length (with one spacing for all, the largest, it reads 15 % too
+/// flexible at 40 intervals); all layouts lie within 10 % of the series value and within
+/// 5 % of each other (measured: +4.4 to +8.3 %, spread 3.8 %).
+#[test]
+fn layouts_of_the_clamped_plate_at_a_cheap_resolution() {
+    let reference = 0.001_265_32;
+    let r = run_layouts("plate_cccc_uniform", 0.5);
+    let generator = r[0].2;
+    for (l, n, v) in &r {
+        let e = v / reference - 1.0;
+        assert!(e.abs() < 0.10, "{l:?} ({n} particles): {e:+.4}");
+    }
+    let graded = r.iter().find(|x| x.0 == Layout::Graded).unwrap().2;
+    assert!(
+        (graded / generator - 1.0).abs() < 0.015,
+        "graded {graded:e} vs generator {generator:e}"
+    );
+    assert!(spread(&r) < 0.05, "spread {:.4}", spread(&r));
+}
