@@ -84,7 +84,7 @@ impl SimulationBuilder {
             normals,
             areas,
             spacing: spacing.into(),
-            sets: Default::default(),
+            ..Default::default()
         })
     }
     /// Uniform thickness \[m\].
@@ -151,6 +151,13 @@ impl SimulationBuilder {
             return Err(ShellError::NoParticles);
         }
         let spacing = resolve_spacing(&cloud)?;
+        if let Some(&particle) = cloud.triangles.iter().flatten().find(|&&k| k >= n) {
+            return Err(ShellError::NoSuchParticle {
+                what: "triangle",
+                particle,
+                count: n,
+            });
+        }
         let material = self.material.ok_or(ShellError::InvalidParameter {
             name: "material",
             value: f64::NAN,
@@ -243,6 +250,7 @@ impl SimulationBuilder {
             external_work: 0.0,
             external_power: 0.0,
             sets: cloud.sets,
+            triangles: cloud.triangles,
         };
         let dt = sim.params.time_step_safety * sim.critical_time_step();
         sim.dt = dt;

@@ -387,27 +387,26 @@ fn row_areas(rows: &Rows, surface: &Surface) -> Vec<f64> {
 fn cloud_from_rows(rows: &Rows, surface: &Surface, layout: Layout) -> Result<ParticleCloud> {
     let pts: Vec<(f64, f64)> = rows.iter().flatten().copied().collect();
     let positions: Vec<Vector3<f64>> = pts.iter().map(|p| surface.point(p.0, p.1)).collect();
+    let scale = (surface.row_length(0.5), surface.across_length());
+    let mut triangles = triangulate(rows, scale);
+    // orient every triangle along the surface normal
+    for tri in triangles.iter_mut() {
+        let [a, b, c] = *tri;
+        let n = (positions[b] - positions[a]).cross(&(positions[c] - positions[a]));
+        if n.dot(&surface.normal(pts[a].0, pts[a].1)) < 0.0 {
+            tri.swap(1, 2);
+        }
+    }
     let mut c = match layout {
         Layout::Mesh => {
             let v: Vec<[f64; 3]> = positions.iter().map(|p| [p.x, p.y, p.z]).collect();
-            let scale = (surface.row_length(0.5), surface.across_length());
-            let mut t = triangulate(rows, scale);
-            // orient every triangle along the surface normal
-            for tri in t.iter_mut() {
-                let [a, b, c] = *tri;
-                let n = (positions[b] - positions[a]).cross(&(positions[c] - positions[a]));
-                if n.dot(&surface.normal(pts[a].0, pts[a].1)) < 0.0 {
-                    tri.swap(1, 2);
-                }
-            }
-            from_triangles(&v, &t)?
+            from_triangles(&v, &triangles)?
         }
         _ => {
             let normals = pts.iter().map(|p| surface.normal(p.0, p.1)).collect();
             let areas = if layout == Layout::Jittered {
-                let scale = (surface.row_length(0.5), surface.across_length());
                 let mut a = vec![0.0; pts.len()];
-                for tri in triangulate(rows, scale) {
+                for &tri in &triangles {
                     let [p, q, r] = tri.map(|k| positions[k]);
                     let area = 0.5 * (q - p).cross(&(r - p)).norm();
                     for k in tri {
@@ -424,6 +423,7 @@ fn cloud_from_rows(rows: &Rows, surface: &Surface, layout: Layout) -> Result<Par
                 areas,
                 spacing: Spacing::FromNeighbours,
                 sets: Default::default(),
+                triangles,
             }
         }
     };

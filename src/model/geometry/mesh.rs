@@ -214,6 +214,7 @@ pub fn from_triangles(vertices: &[[f64; 3]], triangles: &[[usize; 3]]) -> Result
         normals,
         areas,
         spacing: super::Spacing::PerParticle(spacing),
+        triangles: triangles.to_vec(),
         ..Default::default()
     };
     c.insert_set(
