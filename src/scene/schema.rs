@@ -52,6 +52,9 @@ pub struct Scene {
     /// Expected values, compared against after the run.
     #[serde(default)]
     pub expect: Vec<ExpectSpec>,
+    /// Resource budgets (defaults of [`super::LimitsSpec`]).
+    #[serde(default)]
+    pub limits: super::LimitsSpec,
     /// Directory of the scene file (relative mesh paths are resolved against it).
     #[serde(skip)]
     pub base_dir: Option<PathBuf>,

@@ -232,6 +232,10 @@ impl SimulationBuilder {
             omega: vec![Vector3::zeros(); n],
         };
         let work = Work::new(n);
+        let n_effects = effects.len();
+        let noise = f64::EPSILON
+            * material.youngs_modulus
+            * (0..n).map(|i| geo.thickness[i] * geo.area[i]).sum::<f64>();
         let integration = Integration::from_points(self.params.gauss_points)?;
         let mut sim = Simulation {
             geo,
@@ -249,9 +253,12 @@ impl SimulationBuilder {
             load_factor: None,
             external_work: 0.0,
             external_power: 0.0,
+            energy: super::energy::Ledger::new(n_effects, n, noise),
             sets: cloud.sets,
             triangles: cloud.triangles,
         };
+        // a moment about the reference normal would be dropped from the first step
+        sim.check_moments()?;
         let dt = sim.params.time_step_safety * sim.critical_time_step();
         sim.dt = dt;
         if let Some(user) = self.time_step {
@@ -349,6 +356,13 @@ fn edge_weights(set: &ParticleSet) -> Result<&[f64]> {
             field: "tributary_lengths",
             found: l.len(),
             expected: set.indices.len(),
+        });
+    }
+    if let Some(&bad) = l.iter().find(|w| !(w.is_finite() && **w >= 0.0)) {
+        return Err(ShellError::InvalidParameter {
+            name: "tributary length",
+            value: bad,
+            reason: "must be finite and >= 0",
         });
     }
     Ok(l)
