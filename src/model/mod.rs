@@ -10,8 +10,8 @@ mod pressure;
 pub(crate) use constraints::ResolvedConstraints;
 pub use constraints::{Constraint, ConstraintFrame, Dofs, LinkedTranslation, PrescribedMotion};
 pub use effects::{
-    ArtificialViscosity, Effect, EnergyKind, HourglassControl, KelvinVoigtDamping, SetupContext,
-    StepContext,
+    ArtificialViscosity, DEFAULT_HOURGLASS, Effect, EnergyKind, HourglassControl,
+    KelvinVoigtDamping, SetupContext, StepContext,
 };
 #[cfg(feature = "obj")]
 pub use geometry::{MAX_OBJ_BYTES, read_obj, read_obj_capped};

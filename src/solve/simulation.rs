@@ -251,6 +251,40 @@ impl Simulation {
         self.ensure_forces();
         self.work.stress.iter().map(|s| s.energy).sum()
     }
+    /// Energy \[J\] stored by the effects (e.g. the hourglass penalty,
+    /// [`crate::effects::Effect::stored_energy`]) at the last force evaluation: compare it
+    /// with [`Self::strain_energy`] to see how much of the answer the stabilisation carries.
+    pub fn effect_energy(&mut self) -> f64 {
+        self.ensure_forces();
+        self.effect_energy_last()
+    }
+    /// [`Self::effect_energy`] over [`Self::strain_energy`] at the last force evaluation
+    /// \[-\] (`0` when nothing is strained): the share of the answer a stabilisation
+    /// carries. Does not re-evaluate forces, so it can be read from a solver observer.
+    pub fn stabilisation_fraction(&self) -> f64 {
+        let strain: f64 = self.work.stress.iter().map(|s| s.energy).sum();
+        if strain > 0.0 {
+            self.effect_energy_last() / strain
+        } else {
+            0.0
+        }
+    }
+    fn effect_energy_last(&self) -> f64 {
+        let s = &self.state;
+        let ctx = StepContext {
+            geometry: &self.geo,
+            material: &self.material,
+            x: &s.x,
+            v: &s.v,
+            d: &s.d,
+            omega: &s.omega,
+            stress: &self.work.stress,
+            time: s.time,
+            load_factor: self.load_factor,
+            parallelism: self.params.parallelism,
+        };
+        self.effects.iter().map(|e| e.stored_energy(&ctx)).sum()
+    }
     /// Work done by the external loads since the start \[J\] (trapezoidal in time).
     pub fn external_work(&self) -> f64 {
         self.external_work

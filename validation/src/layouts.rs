@@ -32,7 +32,7 @@ use nalgebra::Vector3;
 
 use super::CaseOptions;
 use shellsph::error::{Result, ShellError};
-use shellsph::model::{Constraint, Dofs, HourglassControl};
+use shellsph::model::{Constraint, Dofs};
 use shellsph::model::{Load, TimeFunction};
 use shellsph::model::{
     ParticleCloud, ParticleSet, Spacing, cylindrical_panel, from_triangles, rectangle,
@@ -592,9 +592,6 @@ impl LayoutCase {
             Ok(Constraint::symmetry_per_particle(ids, plane, &normals))
         };
         let mut b = SimulationBuilder::new().params(opts.params.clone());
-        if opts.hourglass > 0.0 {
-            b = b.effect(HourglassControl::new(opts.hourglass)?);
-        }
         let (probe, dir, lambda): (usize, Vector3<f64>, f64);
         match (self.name, self.surface) {
             ("scordelis_lo", _) => {

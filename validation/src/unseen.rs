@@ -14,8 +14,8 @@ use nalgebra::Vector3;
 
 use super::{CaseOptions, Measurement, timed};
 use shellsph::error::Result;
+use shellsph::model::Constraint;
 use shellsph::model::annulus;
-use shellsph::model::{Constraint, HourglassControl};
 use shellsph::model::{Load, TimeFunction};
 use shellsph::shell::SaintVenantKirchhoff;
 use shellsph::solve::{SimulationBuilder, solve};
@@ -32,11 +32,11 @@ pub fn curved_beam(opts: &CaseOptions, across: usize) -> Result<Vec<Measurement>
         (Vector3::y(), 0.08734, "in-plane (radial) tip load"),
         (Vector3::z(), 0.5022, "out-of-plane tip load"),
     ] {
-        let ((w, n, steps), wall) = timed(|| {
+        let ((w, n, steps, stabilisation), wall) = timed(|| {
             let cloud = annulus(r0, r1, 0.0, FRAC_PI_2, across, n_angle)?;
             let tip = cloud.set("edge_angle1")?.clone();
             let centre = cloud.nearest(Vector3::new(0.0, rm, 0.0)).unwrap_or(0);
-            let mut b = SimulationBuilder::new()
+            let b = SimulationBuilder::new()
                 .params(opts.params.clone())
                 .thickness(t)
                 .material(SaintVenantKirchhoff::new(1.0e7, 0.25, 1.0)?)
@@ -47,14 +47,11 @@ pub fn curved_beam(opts: &CaseOptions, across: usize) -> Result<Vec<Measurement>
                     time_function: TimeFunction::Constant,
                 })
                 .particles(cloud);
-            if opts.hourglass > 0.0 {
-                b = b.effect(HourglassControl::new(opts.hourglass)?);
-            }
             let mut sim = b.build()?;
             let lambda = 0.1;
             let path = solve(&mut sim, &[lambda], &opts.quasi_static, |_, _| {})?;
             let w = sim.displacement(centre)?.dot(&dir) / lambda;
-            Ok((w, sim.len(), path[0].steps))
+            Ok((w, sim.len(), path[0].steps, sim.stabilisation_fraction()))
         })?;
         out.push(Measurement {
             case: "macneal_harder_curved".into(),
@@ -65,6 +62,7 @@ pub fn curved_beam(opts: &CaseOptions, across: usize) -> Result<Vec<Measurement>
             steps,
             wall_s: wall,
             source: "MacNeal & Harder 1985",
+            stabilisation,
         });
     }
     Ok(out)
