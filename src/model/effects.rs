@@ -139,7 +139,7 @@ fn non_negative(name: &'static str, value: f64) -> Result<()> {
 /// Monaghan artificial viscosity in Total Lagrangian form.
 ///
 /// For an approaching pair (`v_ij · x_ij < 0`, `x_ij = x_i - x_j`):
-/// `μ_ij = h v_ij·x_ij / (|x_ij|² + 0.01 h²)`, `Π_ij = -α c μ_ij + β μ_ij²` [m²/s²], and
+/// `μ_ij = h_ij v_ij·x_ij / (|x_ij|² + 0.01 h_ij²)` (`h_ij` the pair smoothing length), `Π_ij = -α c μ_ij + β μ_ij²` [m²/s²], and
 /// `f_i += Σ_j V0_i V0_j (ρ t̄)_ij Π_ij |W'(|X_i - X_j|)| x_ij / |x_ij|`, with `c` the plate
 /// wave speed. Pairwise antisymmetric: conserves linear momentum.
 #[derive(Debug, Clone)]
@@ -149,7 +149,6 @@ pub struct ArtificialViscosity {
     /// Quadratic coefficient `β` \[-\].
     pub beta: f64,
     coef: Vec<f64>,
-    h: f64,
     c: f64,
 }
 
@@ -162,7 +161,6 @@ impl ArtificialViscosity {
             alpha,
             beta,
             coef: Vec::new(),
-            h: 0.0,
             c: 0.0,
         })
     }
@@ -179,7 +177,6 @@ impl Effect for ArtificialViscosity {
         let g = ctx.geometry;
         let nb = &g.neighbours;
         let rho = ctx.material.density;
-        self.h = g.h;
         self.c = ctx.material.wave_speed();
         self.coef = (0..g.len())
             .flat_map(|i| nb.range(i).map(move |p| (i, p)))
@@ -187,7 +184,8 @@ impl Effect for ArtificialViscosity {
                 let j = nb.index[p] as usize;
                 let t = 0.5 * (g.thickness[i] + g.thickness[j]);
                 let r = g.pair_distance(i, p);
-                g.area[i] * g.area[j] * rho * t * ctx.kernel.dw_dr(r, g.h).abs()
+                let h = g.pair_smoothing(i, j);
+                g.area[i] * g.area[j] * rho * t * ctx.kernel.dw_dr(r, h).abs()
             })
             .collect();
         Ok(())
@@ -198,8 +196,9 @@ impl Effect for ArtificialViscosity {
         force: &mut [Vector3<f64>],
         _torque: &mut [Vector3<f64>],
     ) {
-        let nb = &ctx.geometry.neighbours;
-        let (h, c, a, b) = (self.h, self.c, self.alpha, self.beta);
+        let g = ctx.geometry;
+        let nb = &g.neighbours;
+        let (c, a, b) = (self.c, self.alpha, self.beta);
         for_each(ctx.parallelism, force, |i, f| {
             let mut acc = Vector3::zeros();
             for p in nb.range(i) {
@@ -207,6 +206,7 @@ impl Effect for ArtificialViscosity {
                 let xij = ctx.x[i] - ctx.x[j];
                 let vx = (ctx.v[i] - ctx.v[j]).dot(&xij);
                 if vx < 0.0 {
+                    let h = g.pair_smoothing(i, j);
                     let r2 = xij.norm_squared();
                     let mu = h * vx / (r2 + 0.01 * h * h);
                     let pi = -a * c * mu + b * mu * mu;
@@ -244,9 +244,10 @@ impl Effect for ArtificialViscosity {
 /// by the bending stiffness scale `E t³/h²`, so that each competes with the physics it
 /// can pollute (a transverse penalty at membrane strength would stiffen bending by tens
 /// of per cent):
-/// `f_i = -c_hg Σ_j V0_i V0_j W(|ΔX_ij|)/|ΔX_ij|² E t̄ (δ_t + (t̄/h)² δ_n)`,
+/// `f_i = -c_hg Σ_j V0_i V0_j W(|ΔX_ij|, h_ij)/|ΔX_ij|² E t̄ (δ_t + (t̄/h_ij)² δ_n)`
+/// (`h_ij` the pair smoothing length, [`ReferenceGeometry::pair_smoothing`]),
 /// the derivative with respect to `x_i` (at fixed `F`) of the penalty energy
-/// `Π_hg = ½ Σ_{pairs} k_ij (|δ_t|² + (t̄/h)² |δ_n|²)` ([`HourglassControl::energy`]).
+/// `Π_hg = ½ Σ_{pairs} k_ij (|δ_t|² + (t̄/h_ij)² |δ_n|²)` ([`HourglassControl::energy`]).
 /// Pairwise antisymmetric (momentum conserving) and zero for rigid motions.
 #[derive(Debug)]
 pub struct HourglassControl {
@@ -370,8 +371,9 @@ impl Effect for HourglassControl {
                 let j = nb.index[p] as usize;
                 let t = 0.5 * (g.thickness[i] + g.thickness[j]);
                 let r = g.pair_distance(i, p);
-                let k = c * e * t * g.area[i] * g.area[j] * ctx.kernel.w(r, g.h) / (r * r);
-                [k, k * (t / g.h) * (t / g.h)]
+                let h = g.pair_smoothing(i, j);
+                let k = c * e * t * g.area[i] * g.area[j] * ctx.kernel.w(r, h) / (r * r);
+                [k, k * (t / h) * (t / h)]
             })
             .collect();
         self.weight = nb.grad.clone();
@@ -388,12 +390,15 @@ impl Effect for HourglassControl {
                 fit.extend(rg.clone().map(|p| {
                     let j = nb.index[p] as usize;
                     let r = g.pair_distance(i, p);
-                    (tangential(j), g.area[j] * ctx.kernel.w(r, g.h))
+                    (
+                        tangential(j),
+                        g.area[j] * ctx.kernel.w(r, g.pair_smoothing(i, j)),
+                    )
                 }));
                 let mut q = self.weight[rg.clone()].to_vec();
                 let limit = quadratic_max_condition(DEFAULT_MAX_CONDITION);
                 // an ill-conditioned fit keeps the first-order weights of this particle
-                if quadratic_weights(i, &fit, g.h, limit, &mut q).is_ok() {
+                if quadratic_weights(i, &fit, g.smoothing[i], limit, &mut q).is_ok() {
                     self.weight[rg.clone()].copy_from_slice(&q);
                 }
             }

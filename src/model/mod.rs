@@ -16,7 +16,7 @@ pub use effects::{
 #[cfg(feature = "obj")]
 pub use geometry::{MAX_OBJ_BYTES, read_obj, read_obj_capped};
 pub use geometry::{
-    MAX_PARTICLES, ParticleCloud, ParticleSet, annulus, annulus_uniform, cylinder,
+    MAX_PARTICLES, ParticleCloud, ParticleSet, Spacing, annulus, annulus_uniform, cylinder,
     cylindrical_panel, cylindrical_panel_with_spacing, from_triangles, rectangle,
     rectangle_with_spacing, spherical_sector_uniform, spherical_zone, spherical_zone_uniform,
     twisted_strip, twisted_strip_with_spacing,

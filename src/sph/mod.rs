@@ -13,5 +13,5 @@ pub(crate) use correction::{
 };
 pub use cut::{Cut, Cuts};
 pub use kernel::{CubicSpline, Kernel, KernelKind, WendlandC2};
-pub use neighbours::{AllPairs, Neighbours, PairFilter};
+pub use neighbours::{AllPairs, LOCAL_SPACING_NEIGHBOURS, Neighbours, PairFilter, local_spacing};
 pub(crate) use neighbours::{SearchInput, gradient_sums};

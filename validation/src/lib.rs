@@ -13,8 +13,10 @@ use shellsph::solve::QuasiStaticParams;
 use shellsph::solve::SolverParams;
 
 pub mod curved;
+pub mod layouts;
 pub mod plates;
 pub mod strips;
+pub mod unseen;
 
 /// Options shared by all cases: resolution and numerical choices.
 #[derive(Debug, Clone, PartialEq)]

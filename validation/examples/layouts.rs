@@ -1,0 +1,279 @@
+//! Layout robustness (issue 14): every shell of [`shellsph_validation::layouts`] on every
+//! layout, with the defaults of `CaseOptions::new()`; writes the section "Layout
+//! robustness" of docs/validation.md (the rest of the file is left as it is).
+//!
+//! ```text
+//! cargo run --release --example layouts              # refinement 1, write the section
+//! cargo run --release --example layouts -- 0.5 roof  # another refinement, only some cases, print only
+//! ```
+
+use std::fmt::Write as _;
+
+use shellsph_validation::CaseOptions;
+use shellsph_validation::layouts::{Layout, cases};
+
+const BEGIN: &str = "<!-- layouts:begin (written by examples/layouts.rs) -->";
+const END: &str = "<!-- layouts:end -->";
+
+/// Cases the suite was not built against (`shellsph_validation::unseen`) and the
+/// latitude–longitude hemisphere under refinement, as a markdown table.
+fn unseen(opts: &CaseOptions) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "| case | quantity | particles | reference | measured | error | steps | wall [s] |\n|---|---|---|---|---|---|---|---|"
+    );
+    for across in [4, 8] {
+        match shellsph_validation::unseen::curved_beam(opts, across) {
+            Ok(ms) => {
+                for m in ms {
+                    println!("{}", m.to_json());
+                    let _ = writeln!(
+                        s,
+                        "| {} | {} | {} | {} | {:.6e} | {:+.2} % | {} | {:.1} |",
+                        m.case,
+                        m.quantity,
+                        m.particles,
+                        m.reference,
+                        m.measured,
+                        100.0 * m.rel_error(),
+                        m.steps,
+                        m.wall_s
+                    );
+                }
+            }
+            Err(e) => {
+                let _ = writeln!(
+                    s,
+                    "| macneal_harder_curved | {across} across | failed: {e} | | | | | |"
+                );
+            }
+        }
+    }
+    // the pinched hemisphere on the latitude–longitude grid against the near-uniform
+    // generator, against the classic 0.094 (thin-shell value, F = 2)
+    let dome = cases().into_iter().find(|c| c.name == "dome");
+    for case in dome.iter() {
+        for r in [2.0 / 3.0, 1.0, 4.0 / 3.0] {
+            for layout in [Layout::Generator, Layout::Stretched] {
+                let start = std::time::Instant::now();
+                let res = case.cloud(layout, r).and_then(|c| {
+                    let n = c.len();
+                    case.run(c, opts).map(|(v, st)| (n, v, st))
+                });
+                let wall = start.elapsed().as_secs_f64();
+                let what = if layout == Layout::Generator {
+                    "near-uniform generator"
+                } else {
+                    "latitude-longitude grid"
+                };
+                let m = (case.intervals as f64 * r).round();
+                match res {
+                    Ok((n, v, st)) => {
+                        println!("dome {what} {m} intervals: n={n} v={v:.6e} steps {st}");
+                        let _ = writeln!(
+                            s,
+                            "| pinched hemisphere (18° hole) | u_x at the load, {what}, {m} meridian intervals | {n} | 0.094 | {v:.6e} | {:+.2} % | {st} | {wall:.1} |",
+                            100.0 * (v / 0.094 - 1.0)
+                        );
+                    }
+                    Err(e) => {
+                        let _ = writeln!(
+                            s,
+                            "| pinched hemisphere | {what}, {m} intervals | failed: {e} | | | | | |"
+                        );
+                    }
+                }
+            }
+        }
+    }
+    s
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    if args.iter().any(|a| a == "--unseen") {
+        print!("{}", unseen(&CaseOptions::new()));
+        return;
+    }
+    let refinement: f64 = args.iter().find_map(|a| a.parse().ok()).unwrap_or(1.0);
+    let filters: Vec<&String> = args
+        .iter()
+        .filter(|a| a.parse::<f64>().is_err() && !a.starts_with("--"))
+        .collect();
+    let opts = CaseOptions::new();
+    let mut table = String::new();
+    let _ = writeln!(
+        table,
+        "| case | layout | particles | measured | vs reference | vs generator | steps | wall [s] |\n|---|---|---|---|---|---|---|---|"
+    );
+    let mut summary = Vec::new();
+    for case in cases() {
+        if !filters.is_empty() && !filters.iter().any(|f| case.name.contains(f.as_str())) {
+            continue;
+        }
+        let mut values = Vec::new();
+        let mut gen_value = None;
+        for layout in Layout::ALL {
+            let start = std::time::Instant::now();
+            let res = case.cloud(layout, refinement).and_then(|c| {
+                let n = c.len();
+                case.run(c, &opts).map(|(v, s)| (n, v, s))
+            });
+            let wall = start.elapsed().as_secs_f64();
+            match res {
+                Ok((n, v, steps)) => {
+                    if layout == Layout::Generator {
+                        gen_value = Some(v);
+                    }
+                    let rf = case.reference.map_or("–".to_string(), |r| {
+                        format!("{:+.2} %", 100.0 * (v / r - 1.0))
+                    });
+                    let rg = gen_value.map_or("–".to_string(), |g| {
+                        format!("{:+.2} %", 100.0 * (v / g - 1.0))
+                    });
+                    println!(
+                        "{} {:14} n={n:5} value={v:.6e} ref {rf} gen {rg} steps {steps} {wall:.1}s",
+                        case.name,
+                        layout.name()
+                    );
+                    let _ = writeln!(
+                        table,
+                        "| {} | {} | {n} | {v:.6e} | {rf} | {rg} | {steps} | {wall:.1} |",
+                        case.name,
+                        layout.name()
+                    );
+                    values.push(v);
+                }
+                Err(e) => {
+                    println!("{} {:14} failed: {e}", case.name, layout.name());
+                    let _ = writeln!(
+                        table,
+                        "| {} | {} | – | failed: {e} | | | | |",
+                        case.name,
+                        layout.name()
+                    );
+                }
+            }
+        }
+        // the graded layout as it had to be run before per-particle spacing: one spacing
+        // for all, the largest (a smaller one leaves the coarse particles without
+        // neighbours); not counted in the spread
+        let start = std::time::Instant::now();
+        let before = case.cloud(Layout::Graded, refinement).and_then(|mut c| {
+            let s = shellsph::sph::local_spacing(&c.positions, &c.areas)?;
+            c.spacing = shellsph::model::Spacing::Uniform(s.iter().copied().fold(0.0, f64::max));
+            let n = c.len();
+            case.run(c, &opts).map(|(v, st)| (n, v, st))
+        });
+        let wall = start.elapsed().as_secs_f64();
+        if let Ok((n, v, steps)) = before {
+            let rf = case.reference.map_or("–".to_string(), |r| {
+                format!("{:+.2} %", 100.0 * (v / r - 1.0))
+            });
+            let rg = gen_value.map_or("–".to_string(), |g| {
+                format!("{:+.2} %", 100.0 * (v / g - 1.0))
+            });
+            println!(
+                "{} graded, one spacing: n={n} value={v:.6e} ref {rf} gen {rg}",
+                case.name
+            );
+            let _ = writeln!(
+                table,
+                "| {} | (graded 1:3 with one spacing, the largest: before per-particle h) | {n} | {v:.6e} | {rf} | {rg} | {steps} | {wall:.1} |",
+                case.name
+            );
+        }
+        if !values.is_empty() {
+            let lo = values.iter().copied().fold(f64::INFINITY, f64::min);
+            let hi = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            let mean = values.iter().sum::<f64>() / values.len() as f64;
+            let spread = 100.0 * (hi - lo) / mean.abs();
+            println!("{}: spread (max - min)/mean = {spread:.2} %", case.name);
+            summary.push(format!(
+                "| {} | {} | {spread:.2} % |",
+                case.name,
+                values.len()
+            ));
+        }
+    }
+    let mut section = String::new();
+    let _ = writeln!(section, "{BEGIN}\n## Layout robustness\n");
+    let _ = writeln!(
+        section,
+        "Generated by `cargo run --release --example layouts` (refinement {refinement}, defaults of `CaseOptions::new()`). \
+         Each shell on five particle layouts at comparable particle counts (`shellsph_validation::layouts`): the library's generator; \
+         graded rows (spacing growing 1:3 across the surface); a 3:1 stretched tensor grid (on the hemisphere the latitude–longitude grid, 3.2:1 at the hole); \
+         the near-uniform layout jittered by 25 % with areas from its triangulation; an equilateral triangle mesh through `from_triangles`. \
+         All but the generator go through the user's path with no spacing given: the builder derives the per-particle spacing (docs/geometry.md §9). \
+         The dome (examples/dome.rs, quarter model, F = 2 scaled to a linear level) has no published value here: only the spread counts.\n"
+    );
+    section.push_str(&table);
+    let _ = writeln!(
+        section,
+        "\nSpread between layouts, (max − min)/mean:\n\n| case | layouts | spread |\n|---|---|---|"
+    );
+    for s in &summary {
+        let _ = writeln!(section, "{s}");
+    }
+    if filters.is_empty() || filters.iter().any(|f| "plate".contains(f.as_str())) {
+        let _ = writeln!(
+            section,
+            "\n### Integration consistency of the layouts\n\n`shellsph_validation::layouts::divergence_residual` on the clamped plate's layouts: the force that a constant stress \
+             puts on an interior particle, `e_j = Σ_i V0_i V0_j g_ij − V0_j σ_j` (zero in the continuum: the linear patch test of the symmetric form), \
+             in units of one term of the sum. Zero on point-symmetric neighbourhoods; on the jittered layout it is about two terms, \
+             and it does not shrink under refinement (the jitter is a fixed fraction of the spacing).\n\n| layout | refinement | particles | mean | max |\n|---|---|---|---|---|"
+        );
+        if let Some(plate) = cases().into_iter().find(|c| c.name == "plate_cccc_uniform") {
+            for (layout, r) in Layout::ALL
+                .iter()
+                .map(|&l| (l, refinement))
+                .chain([(Layout::Jittered, 2.0 * refinement)])
+            {
+                if let Ok(c) = plate.cloud(layout, r) {
+                    let n = c.len();
+                    if let Ok((mean, max)) = shellsph_validation::layouts::divergence_residual(&c) {
+                        let _ = writeln!(
+                            section,
+                            "| {} | {r} | {n} | {mean:.2e} | {max:.2e} |",
+                            layout.name()
+                        );
+                    }
+                }
+            }
+        }
+    }
+    if filters.is_empty() && refinement == 1.0 {
+        let _ = writeln!(
+            section,
+            "\n### Cases not in the suite\n\nMeasured with the same defaults; never tuned to. The MacNeal–Harder curved beam \
+             (`shellsph_validation::unseen::curved_beam`, polar grid of `annulus`) is a curved strip a few particles wide bent in and out of its plane; \
+             the hemisphere rows compare the near-uniform generator with the latitude–longitude grid under refinement (the classic 0.094 is a thin-shell value, \
+             printed for orientation).\n"
+        );
+        section.push_str(&unseen(&opts));
+    }
+    let _ = writeln!(section, "\n{END}");
+    if filters.is_empty() && refinement == 1.0 {
+        let path = "docs/validation.md";
+        let old = std::fs::read_to_string(path).unwrap_or_default();
+        let new = match (old.find(BEGIN), old.find(END)) {
+            (Some(a), Some(b)) if b > a => {
+                format!(
+                    "{}{}{}",
+                    &old[..a],
+                    section.trim_end(),
+                    &old[b + END.len()..]
+                )
+            }
+            _ => format!("{}\n{}", old.trim_end(), section),
+        };
+        if let Err(e) = std::fs::write(path, new) {
+            eprintln!("could not write {path}: {e}");
+            std::process::exit(1);
+        }
+        eprintln!("wrote the layout section of {path}");
+    } else {
+        print!("{section}");
+    }
+}
