@@ -5,9 +5,7 @@
 //!
 //! `cargo run --release --example clamped_plate_paraview -- [INTERVALS]` (default 20).
 
-use shellsph::output::SeriesWriter;
 use shellsph::prelude::*;
-use shellsph::solve::{QuasiStaticParams, solve};
 
 fn main() -> shellsph::Result<()> {
     let n = std::env::args()
@@ -33,7 +31,7 @@ fn main() -> shellsph::Result<()> {
     let mut out = SeriesWriter::new("out/clamped_plate", "plate")?;
     out.write_at(0.0, &sim)?;
     for level in [0.25, 0.5, 1.0] {
-        solve(&mut sim, &[level], &QuasiStaticParams::new(), |_, _| {})?;
+        solve(&mut sim, &[level], &QuasiStaticParams::new(), keep_going)?;
         out.write_at(level, &sim)?;
     }
     let w = sim.displacement(centre)?.z;

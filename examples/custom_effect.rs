@@ -9,6 +9,7 @@
 use nalgebra::Vector3;
 use shellsph::model::{SetupContext, StepContext};
 use shellsph::prelude::*;
+use shellsph::solve::keep_going;
 use shellsph::solve::{QuasiStaticParams, solve};
 
 /// Winkler foundation under every particle.
@@ -94,7 +95,7 @@ fn centre_deflection(foundation: Option<f64>) -> Result<f64> {
         b = b.effect(WinklerFoundation::new(k)?);
     }
     let mut sim = b.build()?;
-    solve(&mut sim, &[1.0], &QuasiStaticParams::new(), |_, _| {})?;
+    solve(&mut sim, &[1.0], &QuasiStaticParams::new(), keep_going)?;
     Ok(-sim.displacement(centre)?.z)
 }
 

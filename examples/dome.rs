@@ -26,7 +26,9 @@ use shellsph::prelude::*;
 
 mod common;
 use common::{Options, picture};
+use shellsph::solve::{Event, keep_going};
 use shellsph::solve::{QuasiStaticParams, solve};
+use std::ops::ControlFlow;
 
 fn main() -> Result<()> {
     let start = std::time::Instant::now();
@@ -81,7 +83,10 @@ fn main() -> Result<()> {
         ..QuasiStaticParams::new()
     };
     let mut frame_err = None;
-    solve(&mut sim, &levels, &qs, |s, p| {
+    solve(&mut sim, &levels, &qs, |s, e| {
+        let Event::Level(p) = e else {
+            return keep_going(s, e);
+        };
         let (ua, ub) = (
             s.displacement(a).unwrap_or_default(),
             s.displacement(b).unwrap_or_default(),
@@ -109,6 +114,7 @@ fn main() -> Result<()> {
         ) {
             frame_err = Some(e);
         }
+        Ok(ControlFlow::Continue(()))
     })?;
     if let Some(e) = frame_err {
         return Err(e);

@@ -23,7 +23,9 @@ use shellsph::sph::Cut;
 
 mod common;
 use common::{Options, picture};
+use shellsph::solve::{Event, keep_going};
 use shellsph::solve::{QuasiStaticParams, solve};
+use std::ops::ControlFlow;
 
 fn main() -> Result<()> {
     let start = std::time::Instant::now();
@@ -79,7 +81,10 @@ fn main() -> Result<()> {
         ..QuasiStaticParams::new()
     };
     let mut frame_err = None;
-    solve(&mut sim, &levels, &qs, |s, p| {
+    solve(&mut sim, &levels, &qs, |s, e| {
+        let Event::Level(p) = e else {
+            return keep_going(s, e);
+        };
         let (wa, wb) = (
             s.displacement(pa).map(|u| u.z).unwrap_or(f64::NAN),
             s.displacement(pb).map(|u| u.z).unwrap_or(f64::NAN),
@@ -101,6 +106,7 @@ fn main() -> Result<()> {
         ) {
             frame_err = Some(e);
         }
+        Ok(ControlFlow::Continue(()))
     })?;
     if let Some(e) = frame_err {
         return Err(e);

@@ -100,8 +100,13 @@ pub enum ShellError {
         count: usize,
     },
     /// A named particle set does not exist.
-    #[error("no particle set named `{0}`")]
-    NoSuchSet(String),
+    #[error("no particle set named `{name}` (known sets: {})", known.join(", "))]
+    NoSuchSet {
+        /// The name asked for.
+        name: String,
+        /// The sets that exist, in name order.
+        known: Vec<String>,
+    },
     /// A requested time step is above the stable limit.
     #[error("time step {requested:e} s exceeds the stable limit {stable:e} s")]
     TimeStepTooLarge {

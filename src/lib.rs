@@ -1,4 +1,71 @@
-#![doc = include_str!("../README.md")]
+//! Meshless shell-based SPH for thin and thick shells — plates, panels, cylinders,
+//! domes — under large deformation.
+//!
+//! One layer of particles on the mid-surface, five degrees of freedom per particle (three
+//! translations, two rotations of the director), Reissner–Mindlin kinematics with
+//! transverse shear, a Total Lagrangian formulation with CSPM-corrected kernel gradients
+//! computed once, explicit central-difference time integration ([`solve::Simulation`]),
+//! and dynamic relaxation for quasi-static answers ([`solve::solve`]).
+//!
+//! # A first program
+//!
+//! A clamped square plate under uniform pressure, solved quasi-statically and written for
+//! ParaView (`examples/clamped_plate_paraview.rs` is the same program):
+//!
+//! ```no_run
+//! use shellsph::prelude::*;
+//!
+//! let plate = shellsph::model::rectangle(1.0, 1.0, 20, 20)?;
+//! let edges = plate.indices("boundary")?.to_vec();
+//! let mut sim = SimulationBuilder::new()
+//!     .particles(plate)
+//!     .thickness(0.01)
+//!     .material(SaintVenantKirchhoff::new(2.1e11, 0.3, 7850.0)?)
+//!     .constraint(Constraint::clamped(edges))
+//!     .load(Load::DeadPressure {
+//!         pressure: -2.0e4,
+//!         particles: None,
+//!         time_function: TimeFunction::Constant,
+//!     })
+//!     .build()?;
+//! let mut out = SeriesWriter::new("out/clamped_plate", "plate")?;
+//! for level in [0.25, 0.5, 1.0] {
+//!     solve(&mut sim, &[level], &QuasiStaticParams::new(), keep_going)?;
+//!     out.write_at(level, &sim)?; // displacement, N, M, Q, von Mises on the surface
+//! }
+//! # Ok::<(), shellsph::ShellError>(())
+//! ```
+//!
+//! # Layers
+//!
+//! Lowest first; each imports only from itself and the layers before it:
+//!
+//! | module | holds |
+//! |---|---|
+//! | [`error`], [`Parallelism`] | the typed error; serial or parallel loops |
+//! | [`sph`] | kernels, CSPM gradient correction, neighbour search, cuts |
+//! | [`shell`] | local frames, kinematics, the constitutive law, force passes |
+//! | [`model`] | particle geometry and mesh input, loads, constraints, effects |
+//! | [`solve`] | parameters, state, integrator, builder, quasi-static solver |
+//! | [`output`] | shell result fields, VTU/PVD series, CSV, probes, SVG pictures |
+//! | `scene` | TOML scene files (feature `serde`) |
+//!
+//! [`prelude`] has the names most programs need; [`nalgebra`] is re-exported.
+//!
+//! # Features
+//!
+//! All off by default and additive: `rayon` (parallel gather loops, bit-identical to
+//! serial; without it [`Parallelism::Rayon`] is rejected by
+//! [`SolverParams::validate`](solve::SolverParams::validate)), `obj` (Wavefront OBJ
+//! meshes), `serde` (scene files), `plot` (SVG pictures), `bench-internals` (the solver's
+//! passes as methods, for benchmarks only).
+//!
+//! # Documents
+//!
+//! The repository's `docs/` folder holds the theory as implemented (`docs/theory.md`), the
+//! validation against published benchmarks (`docs/validation.md`), accuracy against cost
+//! (`docs/accuracy.md`), performance, geometry input and the scene file format.
+#![cfg_attr(docsrs, feature(doc_cfg))]
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
@@ -12,17 +79,31 @@
 //   solve            simulation state, time integration, builder, quasi-static solver
 //   output           VTU/PVD, CSV, SVG pictures, probes
 //   scene            scene files (feature `serde`): schema, build, run, expectations
+/// A `tracing` event at debug level with the feature `tracing`; nothing otherwise.
+macro_rules! trace_event {
+    ($($t:tt)*) => {
+        #[cfg(feature = "tracing")]
+        {
+            tracing::debug!($($t)*);
+        }
+    };
+}
+
 pub mod error;
 pub mod model;
 pub mod output;
 pub(crate) mod parallel;
 #[cfg(feature = "serde")]
+#[cfg_attr(docsrs, doc(cfg(feature = "serde")))]
 pub mod scene;
 pub mod shell;
 pub mod solve;
 pub mod sph;
 
 pub use error::{Result, ShellError};
+/// The linear-algebra crate of the API (vectors, matrices, quaternions), re-exported so
+/// that user code uses the same version.
+pub use nalgebra;
 pub use parallel::Parallelism;
 
 /// The names most programs need.
@@ -33,9 +114,13 @@ pub mod prelude {
         HourglassControl, KelvinVoigtDamping, LinkedTranslation, Load, ParticleCloud, ParticleSet,
         PrescribedMotion, TimeFunction,
     };
+    pub use crate::output::{SeriesWriter, ShellFields};
     pub use crate::parallel::Parallelism;
     pub use crate::shell::{ForceForm, Kinematics, SaintVenantKirchhoff};
-    pub use crate::solve::{Simulation, SimulationBuilder, SolverParams};
-    pub use crate::sph::KernelKind;
-    pub use nalgebra::Vector3;
+    pub use crate::solve::{
+        Event, Flow, LoadPathPoint, QuasiStaticParams, Simulation, SimulationBuilder, SolverParams,
+        keep_going, solve,
+    };
+    pub use crate::sph::{GradientCorrection, KernelKind};
+    pub use nalgebra::{Point3, UnitQuaternion, Vector3};
 }

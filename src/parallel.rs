@@ -7,13 +7,29 @@
 
 /// How per-particle loops run.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum Parallelism {
     /// One thread.
     #[default]
     Serial,
-    /// Rayon's global thread pool (feature `rayon`).
-    #[cfg(feature = "rayon")]
+    /// Rayon's global thread pool. The variant exists with or without the feature
+    /// `rayon` (features are additive); without it, [`SolverParams::validate`] (and so
+    /// the builder) rejects it with [`ShellError::InvalidParameter`] naming
+    /// `parallelism`, instead of running serially behind the caller's back.
+    ///
+    /// [`SolverParams::validate`]: crate::solve::SolverParams::validate
+    /// [`ShellError::InvalidParameter`]: crate::ShellError::InvalidParameter
     Rayon,
+}
+
+impl Parallelism {
+    /// Whether this build can run it (`Rayon` needs the feature `rayon`).
+    pub fn is_available(self) -> bool {
+        match self {
+            Parallelism::Serial => true,
+            Parallelism::Rayon => cfg!(feature = "rayon"),
+        }
+    }
 }
 
 /// Minimum particles per task for the parallel loops.
@@ -29,6 +45,9 @@ where
 {
     match par {
         Parallelism::Serial => out.iter_mut().enumerate().for_each(|(i, o)| f(i, o)),
+        // rejected by SolverParams::validate without the feature; serial if reached
+        #[cfg(not(feature = "rayon"))]
+        Parallelism::Rayon => out.iter_mut().enumerate().for_each(|(i, o)| f(i, o)),
         #[cfg(feature = "rayon")]
         Parallelism::Rayon => {
             use rayon::prelude::*;
@@ -51,6 +70,12 @@ where
     debug_assert_eq!(a.len(), b.len());
     match par {
         Parallelism::Serial => a
+            .iter_mut()
+            .zip(b.iter_mut())
+            .enumerate()
+            .for_each(|(i, (x, y))| f(i, x, y)),
+        #[cfg(not(feature = "rayon"))]
+        Parallelism::Rayon => a
             .iter_mut()
             .zip(b.iter_mut())
             .enumerate()

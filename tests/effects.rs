@@ -10,6 +10,7 @@ use shellsph::shell::SaintVenantKirchhoff;
 use shellsph::solve::Parallelism;
 use shellsph::solve::Simulation;
 use shellsph::solve::SimulationBuilder;
+use shellsph::solve::keep_going;
 use shellsph::solve::{QuasiStaticParams, solve};
 use shellsph::sph::KernelKind;
 
@@ -227,7 +228,7 @@ fn kelvin_voigt_leaves_static_answer_unchanged() {
             tolerance: 1e-7,
             ..QuasiStaticParams::new()
         };
-        solve(&mut sim, &[1.0], &q, |_, _| {}).unwrap();
+        solve(&mut sim, &[1.0], &q, keep_going).unwrap();
         sim.displacement(mid).unwrap().z
     };
     let (w0, w1) = (solve_with(false), solve_with(true));

@@ -235,8 +235,8 @@ fn constraints_and_loads_on_missing_particles() {
         Err(ShellError::NoSuchParticle { .. })
     ));
     assert!(matches!(
-        sim.set("no such set"),
-        Err(ShellError::NoSuchSet(_))
+        sim.particle_set("no such set"),
+        Err(ShellError::NoSuchSet { .. })
     ));
 }
 

@@ -5,6 +5,7 @@
 
 use shellsph::prelude::*;
 use shellsph::scene::Scene;
+use shellsph::solve::keep_going;
 
 const SZE: &str = include_str!("../scenes/sze_3_1_end_shear.toml");
 
@@ -31,7 +32,7 @@ fn sze(kinematics: &str, levels: &str, tol: f64) -> (f64, f64) {
             _ => Kinematics::Finite,
         }
     );
-    let r = scene.run(&mut sim, |_, _| Ok(())).expect("run");
+    let r = scene.run(&mut sim, keep_going).expect("run");
     (
         *r.probes[0].value.last().expect("-U record"),
         *r.probes[1].value.last().expect("W record"),

@@ -33,7 +33,7 @@ fn recorder_follows_a_falling_free_plate_and_writes_csv() {
     rec.add("work", Probe::ExternalWork, &sim).unwrap();
     sim.run_steps(0).unwrap();
     let dt = sim.time_step();
-    sim.run_for(200.0 * dt, |s| rec.observe(s)).unwrap();
+    sim.run_for(200.0 * dt, |s, e| rec.observe(s, e)).unwrap();
     assert_eq!(rec.len(), 40);
     // free fall: w = -g t²/2, kinetic energy = work of gravity
     let t = sim.time();

@@ -6,7 +6,9 @@
 //! load factor and counts in the residual's normalisation.
 
 use shellsph::prelude::*;
+use shellsph::solve::{Event, keep_going};
 use shellsph::solve::{FireParams, QuasiStaticParams, Relaxation, solve};
+use std::ops::ControlFlow;
 
 const L: f64 = 2.0;
 const T: f64 = 0.1;
@@ -52,7 +54,7 @@ fn omega1_of(t: f64) -> f64 {
 /// deflection, total steps).
 fn run_of(t: f64, q: f64, levels: &[f64], params: &QuasiStaticParams) -> (f64, u64) {
     let (mut sim, probe) = cantilever_of(t, q);
-    let path = solve(&mut sim, levels, params, |_, _| {}).expect("converges");
+    let path = solve(&mut sim, levels, params, keep_going).expect("converges");
     let w = sim.displacement(probe).expect("probe").z;
     (w, path.iter().map(|p| p.steps).sum())
 }
@@ -121,7 +123,7 @@ fn too_small_budget_is_not_converged() {
         check_interval: 50,
         ..QuasiStaticParams::new()
     };
-    match solve(&mut sim, &[1.0], &p, |_, _| {}) {
+    match solve(&mut sim, &[1.0], &p, keep_going) {
         Err(ShellError::NotConverged { steps, .. }) => assert_eq!(steps, 100),
         other => panic!("expected NotConverged, got {other:?}"),
     }
@@ -187,14 +189,18 @@ fn follower_pressure_counts_in_the_residual_and_follows_the_load_factor() {
     // p at λ = 0.5 (via 0.25) is the same equilibrium as p/2 at λ = 1, with the default
     // relative tolerance
     let mut half = 0.0;
-    solve(&mut sim, &[0.25, 0.5], &QuasiStaticParams::new(), |s, l| {
+    solve(&mut sim, &[0.25, 0.5], &QuasiStaticParams::new(), |s, e| {
+        let Event::Level(l) = e else {
+            return keep_going(s, e);
+        };
         if l.load_factor == 0.5 {
             half = s.displacement(centre).expect("probe").z;
         }
+        Ok(ControlFlow::Continue(()))
     })
     .expect("converges");
     let (mut other, _) = pressurised_plate(0.5 * p);
-    solve(&mut other, &[1.0], &QuasiStaticParams::new(), |_, _| {}).expect("converges");
+    solve(&mut other, &[1.0], &QuasiStaticParams::new(), keep_going).expect("converges");
     let w = other.displacement(centre).expect("probe").z;
     eprintln!("w(p, λ = 0.5) = {half}, w(p/2, λ = 1) = {w}");
     assert!(w > 1e-4, "the plate must deflect: {w}");

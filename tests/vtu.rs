@@ -98,7 +98,7 @@ fn sample() -> (Vec<[f64; 3]>, Vec<f64>, Vec<[f64; 3]>) {
 fn round_trip_is_bit_identical() {
     let mut vals = special_values();
     vals.extend(random_finite(3000, 7));
-    while vals.len() % 9 != 0 {
+    while !vals.len().is_multiple_of(9) {
         vals.push(-0.0);
     }
     let n = vals.len() / 3;

@@ -21,7 +21,8 @@ use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use shellsph::output::CsvWriter;
 use shellsph::output::SeriesWriter;
-use shellsph::scene::{RunEvent, RunSpec, Scene};
+use shellsph::scene::{RunSpec, Scene};
+use shellsph::solve::Event;
 use shellsph::{Result, ShellError};
 use vtu_reader::{read_pvd_file, read_vtu_file};
 
@@ -101,6 +102,7 @@ fn check(path: &Path) -> Result<bool> {
             end_time / sim.time_step()
         ),
         RunSpec::QuasiStatic { levels, .. } => println!("  quasi-static, load levels {levels:?}"),
+        other => println!("  run {other:?}"),
     }
     Ok(true)
 }
@@ -118,6 +120,7 @@ fn run(path: &Path, out: Option<PathBuf>) -> Result<bool> {
     let (total, unit) = match &scene.run {
         RunSpec::Dynamic { end_time } => ((end_time / sim.time_step()).ceil() as u64, "steps"),
         RunSpec::QuasiStatic { levels, .. } => (levels.len() as u64, "levels"),
+        _ => (0, "steps"),
     };
     let bar = ProgressBar::new(total);
     bar.set_style(
@@ -142,7 +145,7 @@ fn run(path: &Path, out: Option<PathBuf>) -> Result<bool> {
     let report = scene.run(&mut sim, |s, ev| {
         let rate = s.steps() as f64 / start.elapsed().as_secs_f64().max(1e-9);
         match ev {
-            RunEvent::Step => {
+            Event::Step => {
                 if s.steps() % 256 == 0 {
                     bar.set_position(s.steps());
                     bar.set_message(format!("t = {:.4e} s, {:.0} steps/s", s.time(), rate));
@@ -151,7 +154,7 @@ fn run(path: &Path, out: Option<PathBuf>) -> Result<bool> {
                     series.write(s)?;
                 }
             }
-            RunEvent::Level(p) => {
+            Event::Level(p) => {
                 bar.inc(1);
                 bar.set_message(format!(
                     "P = {}, step {}, {:.0} steps/s, residual {:.1e}",
@@ -164,8 +167,9 @@ fn run(path: &Path, out: Option<PathBuf>) -> Result<bool> {
                     series.write_at(p.load_factor, s)?;
                 }
             }
+            _ => {}
         }
-        Ok(())
+        Ok(std::ops::ControlFlow::Continue(()))
     })?;
     if dynamic && (every == 0 || sim.steps() % every != 0) {
         series.write(&sim)?;

@@ -50,6 +50,7 @@ impl Dofs {
 
 /// The axes in which a constraint's DOFs are counted.
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum ConstraintFrame {
     /// Global x, y, z.
     Global,
@@ -279,14 +280,14 @@ impl ResolvedConstraints {
         let mut touched = vec![false; n];
         let mut out = Self::default();
         for c in constraints {
-            if let ConstraintFrame::PerParticle(f) = &c.frame {
-                if f.len() != c.particles.len() {
-                    return Err(ShellError::LengthMismatch {
-                        field: "constraint frames",
-                        found: f.len(),
-                        expected: c.particles.len(),
-                    });
-                }
+            if let ConstraintFrame::PerParticle(f) = &c.frame
+                && f.len() != c.particles.len()
+            {
+                return Err(ShellError::LengthMismatch {
+                    field: "constraint frames",
+                    found: f.len(),
+                    expected: c.particles.len(),
+                });
             }
             for (k, &i) in c.particles.iter().enumerate() {
                 if i >= n {

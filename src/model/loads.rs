@@ -14,6 +14,7 @@ use nalgebra::Vector3;
 
 /// Scalar factor applied to a load as a function of time `t` \[s\].
 #[derive(Clone, Default)]
+#[non_exhaustive]
 pub enum TimeFunction {
     /// `1` for all `t`.
     #[default]
@@ -113,6 +114,7 @@ impl NodalLoad {
 
 /// A load as the user states it; reduced to a [`NodalLoad`] by the builder.
 #[derive(Debug, Clone)]
+#[non_exhaustive]
 pub enum Load {
     /// Force \[N\] on one particle.
     PointForce {

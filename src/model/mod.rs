@@ -12,8 +12,15 @@ pub use constraints::{Constraint, ConstraintFrame, Dofs, LinkedTranslation, Pres
 pub use effects::{
     ArtificialViscosity, Effect, HourglassControl, KelvinVoigtDamping, SetupContext, StepContext,
 };
+#[cfg(feature = "gmsh")]
+#[cfg_attr(docsrs, doc(cfg(feature = "gmsh")))]
+pub use geometry::read_msh;
 #[cfg(feature = "obj")]
+#[cfg_attr(docsrs, doc(cfg(feature = "obj")))]
 pub use geometry::read_obj;
+#[cfg(feature = "stl")]
+#[cfg_attr(docsrs, doc(cfg(feature = "stl")))]
+pub use geometry::read_stl;
 pub use geometry::{
     ParticleCloud, ParticleSet, annulus, annulus_uniform, cylinder, cylindrical_panel,
     cylindrical_panel_with_spacing, from_triangles, rectangle, rectangle_with_spacing,

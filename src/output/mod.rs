@@ -80,6 +80,7 @@ pub use probes::{Probe, ProbeRecorder};
 pub use pvd::PvdWriter;
 pub use series::SeriesWriter;
 #[cfg(feature = "plot")]
+#[cfg_attr(docsrs, doc(cfg(feature = "plot")))]
 pub use svg::{ShapeView, render_deformed_svg, write_deformed_svg};
 pub use vtu::{
     PointField, VtuFormat, VtuOptions, write_vtu, write_vtu_file, write_vtu_file_with,

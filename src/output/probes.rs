@@ -18,7 +18,7 @@
 //! let mut rec = ProbeRecorder::new(10);
 //! rec.add("w_centre", Probe::Displacement { particle: centre, component: 2 }, &sim)?;
 //! rec.add("kinetic", Probe::KineticEnergy, &sim)?;
-//! sim.run_for(100.0 * sim.time_step(), |s| rec.observe(s))?;
+//! sim.run_for(100.0 * sim.time_step(), |s, e| rec.observe(s, e))?;
 //! assert_eq!(rec.len(), 10);
 //! # Ok::<(), shellsph::ShellError>(())
 //! ```
@@ -28,10 +28,11 @@ use std::path::Path;
 
 use crate::error::{Result, ShellError};
 use crate::output::CsvWriter;
-use crate::solve::Simulation;
+use crate::solve::{Event, Flow, Simulation};
 
 /// A scalar read off the simulation.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub enum Probe {
     /// Component (0 = x, 1 = y, 2 = z) of the displacement `x - X` of a particle \[m\].
     Displacement {
@@ -87,14 +88,14 @@ impl Probe {
             Probe::DisplacementNorm { particle } => (Some(particle), 0),
             _ => (None, 0),
         };
-        if let Some(p) = p {
-            if p >= n {
-                return Err(ShellError::NoSuchParticle {
-                    what: "probe",
-                    particle: p,
-                    count: n,
-                });
-            }
+        if let Some(p) = p
+            && p >= n
+        {
+            return Err(ShellError::NoSuchParticle {
+                what: "probe",
+                particle: p,
+                count: n,
+            });
         }
         if c > 2 {
             return Err(ShellError::InvalidParameter {
@@ -180,12 +181,13 @@ impl ProbeRecorder {
         self.values
             .push(self.probes.iter().map(|p| p.read(sim)).collect());
     }
-    /// The observer: records when the step count is a multiple of the interval.
-    pub fn observe(&mut self, sim: &Simulation) -> ControlFlow<()> {
-        if sim.steps() % self.every == 0 {
+    /// The observer ([`Flow`]): records when the step count is a multiple of the
+    /// interval; never stops the run.
+    pub fn observe(&mut self, sim: &Simulation, _: &Event<'_>) -> Flow {
+        if sim.steps().is_multiple_of(self.every) {
             self.record(sim);
         }
-        ControlFlow::Continue(())
+        Ok(ControlFlow::Continue(()))
     }
     /// The series of probe `name`, if it exists.
     pub fn series(&self, name: &str) -> Option<Vec<f64>> {

@@ -108,14 +108,14 @@ impl PvdWriter {
                 reason: "frame times must be finite",
             });
         }
-        if let Some(&(last, _)) = self.frames.last() {
-            if time < last {
-                return Err(ShellError::InvalidParameter {
-                    name: "time",
-                    value: time,
-                    reason: "frame times must not decrease",
-                });
-            }
+        if let Some(&(last, _)) = self.frames.last()
+            && time < last
+        {
+            return Err(ShellError::InvalidParameter {
+                name: "time",
+                value: time,
+                reason: "frame times must not decrease",
+            });
         }
         let file = format!("{}_{:06}.vtu", self.basename, self.frames.len());
         let path = self.dir.join(&file);

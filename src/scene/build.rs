@@ -12,6 +12,7 @@ use crate::model::{
     HourglassControl, KelvinVoigtDamping, LinkedTranslation, Load, ParticleCloud, ParticleSet,
     PrescribedMotion,
 };
+use crate::parallel::Parallelism;
 use crate::shell::{ForceForm, Kinematics, SaintVenantKirchhoff};
 use crate::solve::{QuasiStaticParams, Relaxation, Simulation, SimulationBuilder, SolverParams};
 use crate::sph::{GradientCorrection, KernelKind};
@@ -227,16 +228,8 @@ impl Scene {
             p.damping = v;
         }
         if s.parallel {
-            #[cfg(feature = "rayon")]
-            {
-                p.parallelism = crate::parallel::Parallelism::Rayon;
-            }
-            #[cfg(not(feature = "rayon"))]
-            return Err(ShellError::InvalidParameter {
-                name: "parallel",
-                value: 1.0,
-                reason: "needs the `rayon` feature",
-            });
+            // without the `rayon` feature, SolverParams::validate rejects it
+            p.parallelism = Parallelism::Rayon;
         }
         Ok(p)
     }
@@ -497,7 +490,7 @@ impl Scene {
             .map(|p| {
                 let i = match (&p.particle, &p.set, &p.nearest) {
                     (Some(i), None, None) => *i,
-                    (None, Some(s), None) => middle(sim.set(s)?)?,
+                    (None, Some(s), None) => middle(sim.particle_set(s)?)?,
                     (None, None, Some(x)) => {
                         let x = v3(*x);
                         let r = &sim.reference().position;

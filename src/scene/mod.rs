@@ -24,7 +24,7 @@
 //! end_time = 1e-3
 //! "#, "tiny.toml")?;
 //! let mut sim = scene.build()?;
-//! let report = scene.run(&mut sim, |_, _| Ok(()))?;
+//! let report = scene.run(&mut sim, shellsph::solve::keep_going)?;
 //! assert!(report.steps > 0);
 //! # }
 //! # Ok::<(), shellsph::ShellError>(())
@@ -39,7 +39,7 @@ mod run;
 mod schema;
 
 pub use expect::{ExpectCheck, frequency};
-pub use run::{ProbeSeries, RunEvent, RunReport};
+pub use run::{ProbeSeries, RunReport};
 pub use schema::{
     ConstraintKind, ConstraintSpec, EffectSpec, ExpectSpec, FrameSpec, GeometrySpec,
     InitialVelocitySpec, LinkedSpec, LoadSpec, MaterialSpec, Measure, MotionSpec, OutputSpec,

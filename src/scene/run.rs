@@ -1,21 +1,10 @@
 //! Running a scene: dynamics to the end time or the quasi-static load path, probes
 //! recorded, the observer called after every step or level, expectations checked.
 
-use std::ops::ControlFlow;
-
 use super::expect::ExpectCheck;
 use super::schema::*;
 use crate::error::{Result, ShellError};
-use crate::solve::{LoadPathPoint, Simulation, solve};
-
-/// Something the run reports to its observer.
-#[derive(Debug, Clone)]
-pub enum RunEvent {
-    /// A dynamic step was taken.
-    Step,
-    /// A quasi-static load level converged.
-    Level(LoadPathPoint),
-}
+use crate::solve::{Event, Flow, LoadPathPoint, Simulation, solve};
 
 /// Recorded values of one probe.
 #[derive(Debug, Clone, Default)]
@@ -55,7 +44,7 @@ impl Scene {
     pub fn run(
         &self,
         sim: &mut Simulation,
-        mut observer: impl FnMut(&Simulation, &RunEvent) -> Result<()>,
+        mut observer: impl FnMut(&Simulation, &Event<'_>) -> Flow,
     ) -> Result<RunReport> {
         let ids = self.probe_particles(sim)?;
         let mut series: Vec<ProbeSeries> = self
@@ -77,7 +66,6 @@ impl Scene {
         };
         let start = std::time::Instant::now();
         let steps0 = sim.steps();
-        let mut failure: Option<ShellError> = None;
         let mut path = Vec::new();
         match &self.run {
             RunSpec::Dynamic { end_time } => {
@@ -90,34 +78,22 @@ impl Scene {
                 }
                 record(sim, &mut series, 1.0);
                 let every = self.output.probe_every.max(1);
-                sim.run_until(*end_time, |s| {
+                sim.run_until(*end_time, |s, e| {
                     if s.steps() % every == 0 {
                         record(s, &mut series, 1.0);
                     }
-                    match observer(s, &RunEvent::Step) {
-                        Ok(()) => ControlFlow::Continue(()),
-                        Err(e) => {
-                            failure = Some(e);
-                            ControlFlow::Break(())
-                        }
-                    }
+                    observer(s, e)
                 })?;
             }
             RunSpec::QuasiStatic { levels, .. } => {
                 let q = self.quasi_static_params()?;
-                let mut level_done = |s: &Simulation, p: &LoadPathPoint| {
-                    record(s, &mut series, p.load_factor);
-                    if failure.is_none() {
-                        if let Err(e) = observer(s, &RunEvent::Level(p.clone())) {
-                            failure = Some(e);
-                        }
+                path = solve(sim, levels, &q, |s, e| {
+                    if let Event::Level(p) = e {
+                        record(s, &mut series, p.load_factor);
                     }
-                };
-                path = solve(sim, levels, &q, &mut level_done)?;
+                    observer(s, e)
+                })?;
             }
-        }
-        if let Some(e) = failure {
-            return Err(e);
         }
         let checks = self.check(&series)?;
         Ok(RunReport {

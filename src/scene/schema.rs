@@ -60,6 +60,7 @@ pub struct Scene {
 /// The particle generator.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+#[non_exhaustive]
 pub enum GeometrySpec {
     /// Flat `lx × ly` rectangle in the xy plane, corner at the origin
     /// ([`geometry::rectangle`]); either `nx`, `ny` intervals or a `spacing` \[m\].
@@ -224,6 +225,7 @@ pub struct SolverSpec {
 /// What a constraint fixes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum ConstraintKind {
     /// All DOFs fixed.
     Clamped,
@@ -274,6 +276,7 @@ pub struct ConstraintSpec {
 /// Frame of a custom constraint.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+#[non_exhaustive]
 pub enum FrameSpec {
     /// Global axes.
     Global,
@@ -322,6 +325,7 @@ pub struct LinkedSpec {
 /// Time dependence of a load.
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+#[non_exhaustive]
 pub enum TimeFunctionSpec {
     /// 1.
     #[default]
@@ -394,6 +398,7 @@ impl TimeFunctionSpec {
 /// A load: every [`Load`] variant.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+#[non_exhaustive]
 pub enum LoadSpec {
     /// Force \[N\] on one particle.
     PointForce {
@@ -476,6 +481,7 @@ pub enum LoadSpec {
 /// An optional effect.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+#[non_exhaustive]
 pub enum EffectSpec {
     /// [`ArtificialViscosity`].
     ArtificialViscosity {
@@ -522,6 +528,7 @@ fn c_hg() -> f64 {
 /// Initial velocity field.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+#[non_exhaustive]
 pub enum InitialVelocitySpec {
     /// Uniform velocity \[m/s\] on all particles.
     Uniform {
@@ -546,6 +553,7 @@ pub enum InitialVelocitySpec {
 /// What a probe measures.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum ProbeQuantity {
     /// `x - X` \[m\] (default).
     #[default]
@@ -620,6 +628,7 @@ impl Default for OutputSpec {
 /// Run control.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+#[non_exhaustive]
 pub enum RunSpec {
     /// Explicit dynamics up to `end_time` \[s\].
     Dynamic {
@@ -653,6 +662,7 @@ pub enum RunSpec {
 /// How an expectation reduces a probe's record to one number.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
 #[serde(rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum Measure {
     /// The value (at `at_load_factor`, or at the end of the run).
     #[default]

@@ -37,6 +37,7 @@ use crate::shell::{Integration, Kinematics, Resultants, SaintVenantKirchhoff, re
 
 /// Which discretisation of the divergence the internal forces use.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash)]
+#[non_exhaustive]
 pub enum ForceForm {
     /// Variationally consistent symmetric sum (the default: stable, conserving).
     #[default]

@@ -168,6 +168,7 @@ pub fn gauss_legendre(n: usize) -> Result<&'static [(f64, f64)]> {
 /// Selected by [`crate::solve::SolverParams::gauss_points`]: `0` is
 /// [`Integration::Exact`], `1..=5` is [`Integration::Gauss`] with that many points.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub enum Integration {
     /// Closed form, exact for Saint Venant–Kirchhoff (see [`resultants_exact`]): the same
     /// resultants as 3 (or more) Gauss points to round-off.
@@ -208,6 +209,7 @@ impl Integration {
 /// Selected by [`crate::solve::SolverParams::kinematics`]; default
 /// [`Kinematics::Finite`].
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash)]
+#[non_exhaustive]
 pub enum Kinematics {
     /// Green–Lagrange strain `E = (F̂ᵀF̂ - I)/2`, `P = F̂ S` (Saint Venant–Kirchhoff:
     /// large rotations and displacements, small strains), integrated as selected by

@@ -14,6 +14,7 @@ use crate::sph::{AllPairs, PairFilter};
 
 /// Thickness of the shell: one value or one per particle.
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum Thickness {
     /// The same thickness \[m\] everywhere.
     Uniform(f64),
@@ -38,6 +39,7 @@ pub enum Thickness {
 /// # Ok::<(), shellsph::ShellError>(())
 /// ```
 #[derive(Debug, Default)]
+#[must_use = "a builder does nothing until `build()` is called"]
 pub struct SimulationBuilder {
     cloud: Option<ParticleCloud>,
     thickness: Option<Thickness>,
@@ -257,6 +259,7 @@ impl SimulationBuilder {
         };
         let dt = sim.params.time_step_safety * sim.critical_time_step();
         sim.dt = dt;
+        trace_event!(dt, particles = n, "simulation built");
         if let Some(user) = self.time_step {
             sim.set_time_step(user)?;
         }

@@ -4,6 +4,7 @@
 
 mod builder;
 mod integrator;
+mod observer;
 mod params;
 mod quasistatic;
 mod simulation;
@@ -12,6 +13,7 @@ mod state;
 pub use crate::parallel::Parallelism;
 pub use builder::{SimulationBuilder, Thickness};
 pub use integrator::{balanced_rotary_scaling, critical_time_step, time_step_bounds};
+pub use observer::{Event, Flow, keep_going};
 pub use params::SolverParams;
 pub use quasistatic::{FireParams, LoadPathPoint, QuasiStaticParams, Relaxation, solve};
 pub use simulation::Simulation;

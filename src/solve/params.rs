@@ -77,6 +77,13 @@ impl SolverParams {
                 reason,
             })
         };
+        if !self.parallelism.is_available() {
+            return bad(
+                "parallelism",
+                f64::NAN,
+                "Parallelism::Rayon needs the `rayon` feature",
+            );
+        }
         if !(self.h_over_dp.is_finite() && self.h_over_dp >= 0.8 && self.h_over_dp <= 3.0) {
             return bad("h_over_dp", self.h_over_dp, "must lie in [0.8, 3]");
         }

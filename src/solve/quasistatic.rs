@@ -32,12 +32,14 @@ use std::time::Instant;
 
 use nalgebra::{UnitQuaternion, Vector3};
 
+use super::observer::{Event, Flow};
 use crate::error::{Result, ShellError};
 use crate::solve::Simulation;
 use crate::solve::balanced_rotary_scaling;
 
 /// The relaxation scheme.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub enum Relaxation {
     /// Mass-proportional damping with a fixed coefficient `c` \[1/s\] at
     /// `time_step_safety ×` the a-priori critical step (plain viscous dynamic relaxation).
@@ -262,14 +264,14 @@ impl QuasiStaticParams {
                 "must be finite and > 0",
             );
         }
-        if let Relaxation::Viscous { coefficient } = self.relaxation {
-            if !(coefficient.is_finite() && coefficient > 0.0) {
-                return bad(
-                    "coefficient",
-                    coefficient,
-                    "viscous damping must be finite and > 0",
-                );
-            }
+        if let Relaxation::Viscous { coefficient } = self.relaxation
+            && !(coefficient.is_finite() && coefficient > 0.0)
+        {
+            return bad(
+                "coefficient",
+                coefficient,
+                "viscous damping must be finite and > 0",
+            );
         }
         self.fire.validate()
     }
@@ -296,16 +298,46 @@ pub struct LoadPathPoint {
 
 /// Solve for static equilibrium at each load factor of `levels` in turn (each level
 /// starts from the previous one, or from the predictor), calling `observer` after each
-/// converged level. The load factor replaces the time functions of the loads and is
-/// handed to the effects ([`crate::model::StepContext::load_factor`]).
+/// converged level with [`Event::Level`] (see [`Flow`]: `Ok(ControlFlow::Break(()))`
+/// stops after that level and returns the path so far, an error stops and is returned).
+/// The load factor replaces the time functions of the loads and is handed to the effects
+/// ([`crate::model::StepContext::load_factor`]).
 ///
-/// Returns [`ShellError::NotConverged`] if a level exhausts its step budget, and
-/// [`ShellError::Diverged`] if the solution blows up.
+/// ```
+/// use std::ops::ControlFlow;
+/// use shellsph::prelude::*;
+/// use shellsph::solve::Event;
+/// let strip = shellsph::model::rectangle(1.0, 0.1, 20, 2)?;
+/// let root = strip.indices("edge_x0")?.to_vec();
+/// let mut sim = SimulationBuilder::new()
+///     .particles(strip)
+///     .thickness(0.01)
+///     .material(SaintVenantKirchhoff::new(2.0e11, 0.3, 7800.0)?)
+///     .constraint(Constraint::clamped(root))
+///     .load(Load::Gravity { acceleration: -9.81 * Vector3::z(), time_function: TimeFunction::Constant })
+///     .build()?;
+/// let path = solve(&mut sim, &[0.5, 1.0], &QuasiStaticParams::new(), |_, e| {
+///     if let Event::Level(p) = e {
+///         println!("λ = {}: {} steps", p.load_factor, p.steps);
+///     }
+///     Ok(ControlFlow::Continue(()))
+/// })?;
+/// assert_eq!(path.len(), 2);
+/// # Ok::<(), shellsph::ShellError>(())
+/// ```
+///
+/// # Errors
+///
+/// [`ShellError::InvalidParameter`] for bad parameters or a non-finite load factor,
+/// [`ShellError::NotConverged`] if a level exhausts its step budget,
+/// [`ShellError::Diverged`] if the solution blows up, and any error of the observer. The
+/// dynamic set-up (time step, damping, rotary inertia, load factor) is restored whatever
+/// happens.
 pub fn solve(
     sim: &mut Simulation,
     levels: &[f64],
     params: &QuasiStaticParams,
-    mut observer: impl FnMut(&Simulation, &LoadPathPoint),
+    mut observer: impl FnMut(&Simulation, &Event<'_>) -> Flow,
 ) -> Result<Vec<LoadPathPoint>> {
     params.validate()?;
     for &l in levels {
@@ -413,7 +445,7 @@ fn solve_levels(
     sim: &mut Simulation,
     levels: &[f64],
     params: &QuasiStaticParams,
-    observer: &mut impl FnMut(&Simulation, &LoadPathPoint),
+    observer: &mut impl FnMut(&Simulation, &Event<'_>) -> Flow,
 ) -> Result<Vec<LoadPathPoint>> {
     let mut path = Vec::with_capacity(levels.len());
     let estimate = sim.critical_time_step();
@@ -472,7 +504,7 @@ fn solve_levels(
                 }
                 Relaxation::Fire => fire.update(sim),
             }
-            if steps % params.check_interval == 0 {
+            if steps.is_multiple_of(params.check_interval) {
                 let r = sim.residual();
                 if !r.is_finite() {
                     return Err(ShellError::Diverged {
@@ -494,8 +526,17 @@ fn solve_levels(
                             wall_s: start.elapsed().as_secs_f64(),
                             predicted,
                         };
-                        observer(sim, &p);
+                        trace_event!(
+                            load_factor = p.load_factor,
+                            steps = p.steps,
+                            residual = p.residual,
+                            "quasi-static level converged"
+                        );
+                        let flow = observer(sim, &Event::Level(&p))?;
                         path.push(p);
+                        if flow.is_break() {
+                            return Ok(path);
+                        }
                         break;
                     }
                 }
@@ -617,6 +658,7 @@ impl Fire {
                 self.alpha *= self.p.f_alpha;
             }
         } else {
+            trace_event!(step = self.steps, dt = sim.dt, "FIRE restart (power <= 0)");
             self.positive_steps = 0;
             if self.p.half_step_back {
                 let h = 0.5 * sim.dt;

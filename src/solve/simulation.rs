@@ -1,10 +1,9 @@
 //! The simulation: reference data, evolving state, and the explicit step.
 
-use std::ops::ControlFlow;
-
 use nalgebra::{UnitQuaternion, Vector3};
 
 use super::integrator::{self, critical_time_step};
+use super::observer::{Event, Flow};
 use super::params::SolverParams;
 use super::state::{State, Work};
 use crate::error::{Result, ShellError};
@@ -87,11 +86,16 @@ impl Simulation {
     pub fn time_step(&self) -> f64 {
         self.dt
     }
-    /// Named particle sets carried over from the geometry.
-    pub fn set(&self, name: &str) -> Result<&crate::model::ParticleSet> {
-        self.sets
-            .get(name)
-            .ok_or_else(|| ShellError::NoSuchSet(name.to_string()))
+    /// The named particle set carried over from the geometry.
+    ///
+    /// # Errors
+    ///
+    /// [`ShellError::NoSuchSet`] (listing the known sets) if there is none of that name.
+    pub fn particle_set(&self, name: &str) -> Result<&crate::model::ParticleSet> {
+        self.sets.get(name).ok_or_else(|| ShellError::NoSuchSet {
+            name: name.to_string(),
+            known: self.sets.keys().cloned().collect(),
+        })
     }
     /// Thinnest particle \[m\].
     fn min_thickness(&self) -> f64 {
@@ -134,6 +138,7 @@ impl Simulation {
             });
         }
         self.dt = dt;
+        trace_event!(dt, stable, "time step set");
         Ok(())
     }
     /// Set the mass-proportional damping coefficient \[1/s\].
@@ -581,16 +586,41 @@ impl Simulation {
     }
 
     /// Step until the time reaches `t_end` \[s\] (the last step is not shortened), calling
-    /// `observer` after every step; the observer may stop the run early with
-    /// `ControlFlow::Break(())`.
+    /// `observer` with [`Event::Step`] after every step; the observer may stop the run
+    /// early with `Ok(ControlFlow::Break(()))` or fail it with an error (see [`Flow`]).
+    ///
+    /// ```
+    /// use std::ops::ControlFlow;
+    /// use shellsph::prelude::*;
+    /// let strip = shellsph::model::rectangle(1.0, 0.1, 20, 2)?;
+    /// let root = strip.indices("edge_x0")?.to_vec();
+    /// let mut sim = SimulationBuilder::new()
+    ///     .particles(strip)
+    ///     .thickness(0.01)
+    ///     .material(SaintVenantKirchhoff::new(2.0e11, 0.3, 7800.0)?)
+    ///     .constraint(Constraint::clamped(root))
+    ///     .load(Load::Gravity { acceleration: -9.81 * Vector3::z(), time_function: TimeFunction::Constant })
+    ///     .build()?;
+    /// let mut lowest = 0.0f64;
+    /// sim.run_until(1e-3, |s, _| {
+    ///     lowest = lowest.min(s.positions().iter().map(|x| x.z).fold(0.0, f64::min));
+    ///     Ok(ControlFlow::Continue(()))
+    /// })?;
+    /// assert!(lowest < 0.0);
+    /// # Ok::<(), shellsph::ShellError>(())
+    /// ```
+    ///
+    /// # Errors
+    ///
+    /// [`ShellError::Diverged`] if the state blows up, and any error of the observer.
     pub fn run_until(
         &mut self,
         t_end: f64,
-        mut observer: impl FnMut(&Simulation) -> ControlFlow<()>,
+        mut observer: impl FnMut(&Simulation, &Event<'_>) -> Flow,
     ) -> Result<()> {
         while self.state.time < t_end - 1e-12 * self.dt {
             self.step()?;
-            if observer(self).is_break() {
+            if observer(self, &Event::Step)?.is_break() {
                 break;
             }
         }
@@ -598,10 +628,14 @@ impl Simulation {
     }
 
     /// Step for `duration` \[s\] of simulated time; see [`Self::run_until`].
+    ///
+    /// # Errors
+    ///
+    /// As [`Self::run_until`].
     pub fn run_for(
         &mut self,
         duration: f64,
-        observer: impl FnMut(&Simulation) -> ControlFlow<()>,
+        observer: impl FnMut(&Simulation, &Event<'_>) -> Flow,
     ) -> Result<()> {
         let t = self.state.time + duration;
         self.run_until(t, observer)

@@ -36,6 +36,7 @@ use crate::sph::PairFilter;
 
 /// One cut surface; see the [module docs](self).
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum Cut {
     /// A straight slit `a → b` \[m\] swept along `±normal` by `half_depth` \[m\].
     Slit {

@@ -286,10 +286,10 @@ type Series = Option<(usize, usize)>;
 /// The options of one run, or `None` where the alternative does not apply to the case.
 fn options(case: &CaseSpec, series: Series, refinement: f64) -> Option<CaseOptions> {
     let mut o = base_options(refinement);
-    if let Some((d, a)) = series {
-        if !(DIMENSIONS[d].alternatives[a])(&mut o, case.name) {
-            return None;
-        }
+    if let Some((d, a)) = series
+        && !(DIMENSIONS[d].alternatives[a])(&mut o, case.name)
+    {
+        return None;
     }
     o.quasi_static.max_steps_per_level = step_budget(case, refinement);
     Some(o)
@@ -1289,10 +1289,10 @@ fn report(results: &[Value], meta: &Meta) {
                     100.0 * ok.iter().map(|r| r.error).fold(f64::INFINITY, f64::min)
                 )),
             }
-            if let (Some(f), Some(b)) = (fewest, fastest) {
-                if !std::ptr::eq(f, b) {
-                    recommendations.push(line("fewest particle-steps", f));
-                }
+            if let (Some(f), Some(b)) = (fewest, fastest)
+                && !std::ptr::eq(f, b)
+            {
+                recommendations.push(line("fewest particle-steps", f));
             }
             match (defaults, fastest) {
                 (Some(d), Some(b)) if !std::ptr::eq(d, b) => {

@@ -18,6 +18,7 @@ use std::f64::consts::PI;
 use std::time::Instant;
 
 use shellsph::prelude::*;
+use shellsph::solve::keep_going;
 use shellsph::solve::{FireParams, QuasiStaticParams, Relaxation, solve};
 
 const E: f64 = 1.2e6;
@@ -253,10 +254,10 @@ fn main() -> Result<()> {
         }
         let mut plain_steps: Option<u64> = None;
         for (key, label, levels, params) in schemes(case.omega1) {
-            if let Some(o) = &only {
-                if !o.iter().any(|x| x == key) {
-                    continue;
-                }
+            if let Some(o) = &only
+                && !o.iter().any(|x| x == key)
+            {
+                continue;
             }
             let params = QuasiStaticParams {
                 max_steps_per_level: 3_000_000,
@@ -264,7 +265,7 @@ fn main() -> Result<()> {
             };
             let (mut sim, mid) = (case.build)()?;
             let t0 = Instant::now();
-            let row = solve(&mut sim, &levels, &params, |_, _| {});
+            let row = solve(&mut sim, &levels, &params, keep_going);
             let wall = t0.elapsed().as_secs_f64();
             let lv = levels
                 .iter()

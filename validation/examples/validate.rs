@@ -24,6 +24,7 @@ fn label(g: GradientCorrection) -> &'static str {
     match g {
         GradientCorrection::Cspm => "CSPM",
         GradientCorrection::Quadratic => "2nd order",
+        _ => "other",
     }
 }
 
@@ -42,7 +43,7 @@ fn main() {
     let default = CaseOptions::new().params.gradient;
     let other = match default {
         GradientCorrection::Cspm => GradientCorrection::Quadratic,
-        GradientCorrection::Quadratic => GradientCorrection::Cspm,
+        _ => GradientCorrection::Cspm,
     };
     let mut runs: Vec<(f64, GradientCorrection)> =
         refinements.iter().map(|&r| (r, default)).collect();
@@ -163,6 +164,7 @@ mod scenes {
     use std::time::Instant;
 
     use shellsph::scene::Scene;
+    use shellsph::solve::keep_going;
 
     pub fn run_all() {
         let mut files: Vec<_> = std::fs::read_dir("scenes")
@@ -188,7 +190,7 @@ mod scenes {
             let start = Instant::now();
             let outcome = Scene::from_file(f).and_then(|scene| {
                 let mut sim = scene.build()?;
-                let report = scene.run(&mut sim, |_, _| Ok(()))?;
+                let report = scene.run(&mut sim, keep_going)?;
                 Ok((scene.name.clone(), report))
             });
             let wall = start.elapsed().as_secs_f64();

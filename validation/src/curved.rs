@@ -23,7 +23,9 @@ use shellsph::model::{ParticleCloud, rectangle};
 use shellsph::shell::SaintVenantKirchhoff;
 use shellsph::solve::Simulation;
 use shellsph::solve::SimulationBuilder;
+use shellsph::solve::{Event, keep_going};
 use shellsph::solve::{LoadPathPoint, solve};
+use std::ops::ControlFlow;
 
 fn intervals(base: usize, opts: &CaseOptions) -> usize {
     ((base as f64 * opts.refinement).round() as usize).max(1)
@@ -74,7 +76,7 @@ fn linear_solve(
     opts: &CaseOptions,
     probe: impl Fn(&Simulation) -> f64,
 ) -> Result<(f64, LoadPathPoint)> {
-    let path = solve(sim, &[lambda], &opts.quasi_static, |_, _| {})?;
+    let path = solve(sim, &[lambda], &opts.quasi_static, keep_going)?;
     Ok((probe(sim) / lambda, path[0].clone()))
 }
 
@@ -345,7 +347,10 @@ pub fn sze_pinched_semicylinder(opts: &CaseOptions) -> Result<Vec<Measurement>> 
     let mut out = Vec::new();
     let mut wall = start.elapsed().as_secs_f64();
     let mut steps = 0;
-    solve(&mut sim, &levels, &opts.quasi_static, |s, p| {
+    solve(&mut sim, &levels, &opts.quasi_static, |s, e| {
+        let Event::Level(p) = e else {
+            return keep_going(s, e);
+        };
         wall += p.wall_s;
         steps += p.steps;
         if let Some(&(lf, rf)) = reference
@@ -366,6 +371,7 @@ pub fn sze_pinched_semicylinder(opts: &CaseOptions) -> Result<Vec<Measurement>> 
             wall = 0.0;
             steps = 0;
         }
+        Ok(ControlFlow::Continue(()))
     })?;
     Ok(out)
 }

@@ -11,6 +11,8 @@ use shellsph::model::{Load, TimeFunction};
 use shellsph::shell::SaintVenantKirchhoff;
 use shellsph::solve::SimulationBuilder;
 use shellsph::solve::solve;
+use shellsph::solve::{Event, keep_going};
+use std::ops::ControlFlow;
 
 const EDGES: [(&str, Vector3<f64>); 4] = [
     ("edge_x0", Vector3::new(0.0, 1.0, 0.0)),
@@ -85,10 +87,14 @@ fn run_plate(p: &Plate, opts: &CaseOptions, levels: &[f64]) -> Result<(PlatePath
         .build()?;
     let mut out = Vec::new();
     let mut setup = start.elapsed().as_secs_f64();
-    solve(&mut sim, levels, &opts.quasi_static, |s, pt| {
+    solve(&mut sim, levels, &opts.quasi_static, |s, e| {
+        let Event::Level(pt) = e else {
+            return keep_going(s, e);
+        };
         let w = -s.displacement(centre).map(|d| d.z).unwrap_or(f64::NAN);
         out.push((pt.load_factor, w, pt.steps, pt.wall_s + setup));
         setup = 0.0;
+        Ok(ControlFlow::Continue(()))
     })?;
     Ok((out, sim.len()))
 }

@@ -15,6 +15,7 @@ use shellsph::shell::SaintVenantKirchhoff;
 use shellsph::solve::Simulation;
 use shellsph::solve::SimulationBuilder;
 use shellsph::solve::solve;
+use shellsph::solve::{Event, keep_going};
 
 const E: f64 = 1.2e6;
 const T: f64 = 0.1;
@@ -63,7 +64,7 @@ pub fn cantilever_small_load(opts: &CaseOptions) -> Result<Vec<Measurement>> {
     let l: f64 = 10.0;
     let ((sim, path, mid), wall) = timed(|| {
         let (mut sim, mid) = end_shear_model(opts, p)?;
-        let path = solve(&mut sim, &[1.0], &opts.quasi_static, |_, _| {})?;
+        let path = solve(&mut sim, &[1.0], &opts.quasi_static, keep_going)?;
         Ok((sim, path, mid))
     })?;
     let w = sim.displacement(mid)?.z;
@@ -90,7 +91,10 @@ pub fn sze_end_shear(opts: &CaseOptions) -> Result<Vec<Measurement>> {
     let (mut sim, mid) = end_shear_model(opts, 4.0)?;
     let mut out = Vec::new();
     let mut last = start.elapsed().as_secs_f64();
-    solve(&mut sim, &levels, &opts.quasi_static, |s, p| {
+    solve(&mut sim, &levels, &opts.quasi_static, |s, e| {
+        let Event::Level(p) = e else {
+            return keep_going(s, e);
+        };
         let k = levels.iter().position(|&l| l == p.load_factor).unwrap_or(0);
         let u = s.displacement(mid).unwrap_or_default();
         let wall = last + p.wall_s;
@@ -110,6 +114,7 @@ pub fn sze_end_shear(opts: &CaseOptions) -> Result<Vec<Measurement>> {
                 source: "ABAQUS S4R 16x1 (Sze et al. 2004)",
             });
         }
+        Ok(ControlFlow::Continue(()))
     })?;
     Ok(out)
 }
@@ -133,7 +138,10 @@ pub fn sze_roll_up(opts: &CaseOptions) -> Result<Vec<Measurement>> {
     let levels = [0.25, 0.5, 1.0];
     let mut out = Vec::new();
     let mut last = start.elapsed().as_secs_f64();
-    solve(&mut sim, &levels, &opts.quasi_static, |s, p| {
+    solve(&mut sim, &levels, &opts.quasi_static, |s, e| {
+        let Event::Level(p) = e else {
+            return keep_going(s, e);
+        };
         let u = s.displacement(mid).unwrap_or_default();
         let wall = last + p.wall_s;
         last = 0.0;
@@ -174,6 +182,7 @@ pub fn sze_roll_up(opts: &CaseOptions) -> Result<Vec<Measurement>> {
                 "exact: full circle",
             );
         }
+        Ok(ControlFlow::Continue(()))
     })?;
     Ok(out)
 }
@@ -202,7 +211,7 @@ pub fn cantilever_frequency(opts: &CaseOptions) -> Result<Vec<Measurement>> {
         let mut crossings = Vec::new();
         let mut prev = 0.0;
         let t_end = 1.5 / reference;
-        sim.run_until(t_end, |s| {
+        sim.run_until(t_end, |s, _| {
             let w = s.positions()[mid].z;
             if s.steps() > 1 && (prev > 0.0 && w <= 0.0 || prev < 0.0 && w >= 0.0) {
                 // linear interpolation of the crossing time
@@ -211,9 +220,9 @@ pub fn cantilever_frequency(opts: &CaseOptions) -> Result<Vec<Measurement>> {
             }
             prev = w;
             if crossings.len() >= 2 {
-                ControlFlow::Break(())
+                Ok(ControlFlow::Break(()))
             } else {
-                ControlFlow::Continue(())
+                Ok(ControlFlow::Continue(()))
             }
         })?;
         let f = if crossings.len() >= 2 {

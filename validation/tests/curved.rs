@@ -8,6 +8,7 @@ use shellsph::model::annulus_uniform;
 use shellsph::model::cylindrical_panel;
 use shellsph::model::spherical_zone;
 use shellsph::prelude::*;
+use shellsph::solve::keep_going;
 use shellsph::sph::Cut;
 use shellsph::sph::GradientCorrection;
 use shellsph_validation::{CaseOptions, Measurement, curved};
@@ -210,11 +211,11 @@ fn follower_and_dead_pressure_agree_at_small_load() {
         (b.particles(c).build().unwrap(), centre, area_norm)
     };
     let (mut dead, centre, _) = build(false);
-    solve(&mut dead, &[1.0], &QuasiStaticParams::new(), |_, _| {}).unwrap();
+    solve(&mut dead, &[1.0], &QuasiStaticParams::new(), keep_going).unwrap();
     let (mut fol, _, _) = build(true);
     // the follower pressure counts as an external load in the residual: same relative
     // tolerance as for the dead pressure
-    solve(&mut fol, &[1.0], &QuasiStaticParams::new(), |_, _| {}).unwrap();
+    solve(&mut fol, &[1.0], &QuasiStaticParams::new(), keep_going).unwrap();
     let (wd, wf) = (
         dead.displacement(centre).unwrap().z,
         fol.displacement(centre).unwrap().z,

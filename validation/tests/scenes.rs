@@ -7,6 +7,7 @@ use std::path::PathBuf;
 
 use shellsph::ShellError;
 use shellsph::scene::Scene;
+use shellsph::solve::keep_going;
 use shellsph::sph::GradientCorrection;
 use shellsph_validation::{CaseOptions, strips};
 
@@ -71,7 +72,7 @@ fn every_scene_parses_and_builds() {
 fn cantilever_scene_matches_case_function_and_expectation() {
     let scene = Scene::from_file(scenes_dir().join("cantilever_small_load.toml")).unwrap();
     let mut sim = scene.build().unwrap();
-    let report = scene.run(&mut sim, |_, _| Ok(())).unwrap();
+    let report = scene.run(&mut sim, keep_going).unwrap();
     let w_scene = *report.probes[0].value.last().unwrap();
     let m = strips::cantilever_small_load(&CaseOptions::new()).unwrap();
     let w_case = m[0].measured;
@@ -96,7 +97,7 @@ fn fast_scenes_meet_their_expectations() {
     for name in ["plate_large_deflection"] {
         let scene = Scene::from_file(scenes_dir().join(format!("{name}.toml"))).unwrap();
         let mut sim = scene.build().unwrap();
-        let report = scene.run(&mut sim, |_, _| Ok(())).unwrap();
+        let report = scene.run(&mut sim, keep_going).unwrap();
         assert_eq!(report.checks.len(), scene.expect.len());
         for c in &report.checks {
             assert!(c.passed, "{name}: {c:?}");
@@ -166,7 +167,7 @@ fn bad_scene_files_give_parse_errors_with_lines() {
         "x.toml",
     )
     .unwrap();
-    assert!(matches!(s.build(), Err(ShellError::NoSuchSet(_))));
+    assert!(matches!(s.build(), Err(ShellError::NoSuchSet { .. })));
     let s = Scene::from_toml_str(&GOOD.replace("lx = 1.0", "lx = 1.0\nnx = 4"), "x.toml").unwrap();
     assert!(matches!(
         s.build(),
@@ -215,7 +216,7 @@ absolute = true
     let r = scene
         .run(&mut sim, |_, _| {
             events += 1;
-            Ok(())
+            Ok(std::ops::ControlFlow::Continue(()))
         })
         .unwrap();
     assert_eq!(events as u64, r.steps);
@@ -245,7 +246,7 @@ fn scenes_match_case(name: &str, scenes: &[&str], opts: &CaseOptions) {
     for file in scenes {
         let scene = Scene::from_file(scenes_dir().join(format!("{file}.toml"))).unwrap();
         let mut sim = scene.build().unwrap();
-        checks.extend(scene.run(&mut sim, |_, _| Ok(())).unwrap().checks);
+        checks.extend(scene.run(&mut sim, keep_going).unwrap().checks);
     }
     for m in &measurements {
         let e = m.measured - m.reference;
@@ -350,7 +351,7 @@ set = "centre"
     let run = |extra: &str| {
         let scene = Scene::from_toml_str(&format!("{base}{extra}"), "fp.toml").unwrap();
         let mut sim = scene.build().unwrap();
-        let r = scene.run(&mut sim, |_, _| Ok(())).unwrap();
+        let r = scene.run(&mut sim, keep_going).unwrap();
         r.probes[0].value.clone()
     };
     let dead = run(

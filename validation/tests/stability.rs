@@ -6,6 +6,7 @@ use std::ops::ControlFlow;
 use nalgebra::Vector3;
 use shellsph::model::{rectangle, rectangle_with_spacing};
 use shellsph::prelude::*;
+use shellsph::solve::keep_going;
 use shellsph::solve::{QuasiStaticParams, solve};
 use shellsph::sph::GradientCorrection;
 use shellsph_validation::{CaseOptions, strips};
@@ -34,7 +35,7 @@ fn very_thin_cantilever_converges_to_beam_theory() {
         })
         .build()
         .unwrap();
-    let path = solve(&mut sim, &[1.0], &QuasiStaticParams::new(), |_, _| {}).unwrap();
+    let path = solve(&mut sim, &[1.0], &QuasiStaticParams::new(), keep_going).unwrap();
     let w = sim.displacement(mid).unwrap().z;
     let ei = e * b * t.powi(3) / 12.0;
     let exact = p * l.powi(3) / (3.0 * ei) + p * l / (5.0 / 6.0 * e / 2.0 * b * t);
@@ -66,7 +67,7 @@ fn irregular_particles_sze_end_shear() {
         })
         .build()
         .unwrap();
-    solve(&mut sim, &[0.5, 1.0], &QuasiStaticParams::new(), |_, _| {}).unwrap();
+    solve(&mut sim, &[0.5, 1.0], &QuasiStaticParams::new(), keep_going).unwrap();
     let u = sim.displacement(mid).unwrap();
     println!("jittered: -U {} W {}", -u.x, u.z);
     assert!((u.z - 6.698).abs() / 6.698 < 0.05);
@@ -95,13 +96,13 @@ fn huge_rigid_rotation_of_a_free_plate() {
     let period = 2.0 * std::f64::consts::PI / w.norm();
     let mut max_strain: f64 = 0.0;
     let mut steps = 0u64;
-    sim.run_until(period, |s| {
+    sim.run_until(period, |s, _| {
         steps += 1;
-        if steps % 200 == 0 {
+        if steps.is_multiple_of(200) {
             let e: f64 = s.stresses().iter().map(|g| g.energy).sum();
             max_strain = max_strain.max(e);
         }
-        ControlFlow::Continue(())
+        Ok(ControlFlow::Continue(()))
     })
     .unwrap();
     let ke = sim.kinetic_energy();

@@ -19,16 +19,24 @@ use crate::error::{Result, ShellError};
 
 mod annulus;
 mod cylinder;
+#[cfg(feature = "gmsh")]
+mod gmsh;
 mod mesh;
 mod sphere;
+#[cfg(feature = "stl")]
+mod stl;
 mod twisted;
 
 pub use annulus::{annulus, annulus_uniform};
 pub use cylinder::{cylinder, cylindrical_panel, cylindrical_panel_with_spacing};
+#[cfg(feature = "gmsh")]
+pub use gmsh::read_msh;
 pub use mesh::from_triangles;
 #[cfg(feature = "obj")]
 pub use mesh::read_obj;
 pub use sphere::{spherical_sector_uniform, spherical_zone, spherical_zone_uniform};
+#[cfg(feature = "stl")]
+pub use stl::read_stl;
 pub use twisted::{twisted_strip, twisted_strip_with_spacing};
 
 /// A named set of particles, e.g. an edge, with optional tributary lengths.
@@ -97,9 +105,10 @@ impl ParticleCloud {
     }
     /// The named set, or [`ShellError::NoSuchSet`].
     pub fn set(&self, name: &str) -> Result<&ParticleSet> {
-        self.sets
-            .get(name)
-            .ok_or_else(|| ShellError::NoSuchSet(name.to_string()))
+        self.sets.get(name).ok_or_else(|| ShellError::NoSuchSet {
+            name: name.to_string(),
+            known: self.sets.keys().cloned().collect(),
+        })
     }
     /// Indices of the named set, or [`ShellError::NoSuchSet`].
     pub fn indices(&self, name: &str) -> Result<&[usize]> {
@@ -121,6 +130,111 @@ impl ParticleCloud {
             })
             .map(|(i, _)| i)
     }
+    /// Moves the cloud rigidly by `motion` (`x ↦ R x + t`): positions move, normals rotate,
+    /// areas, spacing, sets and triangles are unchanged.
+    ///
+    /// ```
+    /// use shellsph::nalgebra::{Isometry3, Vector3};
+    /// let mut wall = shellsph::model::rectangle(2.0, 1.0, 4, 2)?;
+    /// // stand the plate up: rotate +90° about x, then lift it by 1 m
+    /// let up = Isometry3::new(Vector3::z(), Vector3::x() * std::f64::consts::FRAC_PI_2);
+    /// wall.transform(&up);
+    /// assert!((wall.normals[0] - -Vector3::y()).norm() < 1e-12);
+    /// assert!((wall.positions[0].z - 1.0).abs() < 1e-12);
+    /// # Ok::<(), shellsph::ShellError>(())
+    /// ```
+    pub fn transform(&mut self, motion: &nalgebra::Isometry3<f64>) {
+        for x in &mut self.positions {
+            *x = motion.transform_point(&(*x).into()).coords;
+        }
+        for n in &mut self.normals {
+            *n = motion.rotation * *n;
+        }
+    }
+
+    /// Scales the cloud about the origin by `factor` > 0: positions and spacing by
+    /// `factor`, areas by `factor²`, tributary lengths by `factor`.
+    ///
+    /// # Errors
+    ///
+    /// [`ShellError::InvalidParameter`] if `factor` is not finite and positive.
+    pub fn scale(&mut self, factor: f64) -> Result<()> {
+        if !(factor.is_finite() && factor > 0.0) {
+            return Err(ShellError::InvalidParameter {
+                name: "scale factor",
+                value: factor,
+                reason: "must be finite and > 0",
+            });
+        }
+        for x in &mut self.positions {
+            *x *= factor;
+        }
+        for a in &mut self.areas {
+            *a *= factor * factor;
+        }
+        self.spacing *= factor;
+        for s in self.sets.values_mut() {
+            if let Some(l) = &mut s.tributary_lengths {
+                l.iter_mut().for_each(|l| *l *= factor);
+            }
+        }
+        Ok(())
+    }
+
+    /// Appends the particles of `other` (after this cloud's, so its indices shift by
+    /// `self.len()`), with its sets renamed `{prefix}{name}` and its triangles renumbered.
+    /// The spacing becomes the smaller of the two. Particles are not fused: two clouds
+    /// that share a seam give coincident particles, which the builder rejects
+    /// ([`ShellError::DuplicateParticles`]); build a seam from one mesh instead.
+    ///
+    /// ```
+    /// let mut a = shellsph::model::rectangle(1.0, 1.0, 2, 2)?;
+    /// let mut b = shellsph::model::rectangle(1.0, 1.0, 2, 2)?;
+    /// b.transform(&shellsph::nalgebra::Isometry3::translation(2.0, 0.0, 0.0));
+    /// a.merge(b, "right/")?;
+    /// assert_eq!(a.len(), 18);
+    /// assert_eq!(a.indices("right/corners")?[0], 9);
+    /// # Ok::<(), shellsph::ShellError>(())
+    /// ```
+    ///
+    /// # Errors
+    ///
+    /// [`ShellError::InvalidParameter`] (name `set`) if a renamed set of `other` already
+    /// exists in this cloud; the cloud is then unchanged.
+    pub fn merge(&mut self, other: ParticleCloud, prefix: &str) -> Result<()> {
+        if other
+            .sets
+            .keys()
+            .any(|k| self.sets.contains_key(&format!("{prefix}{k}")))
+        {
+            return Err(ShellError::InvalidParameter {
+                name: "set",
+                value: f64::NAN,
+                reason: "a set of the merged cloud has the name of an existing set: choose another prefix",
+            });
+        }
+        let offset = self.len();
+        self.positions.extend(other.positions);
+        self.normals.extend(other.normals);
+        self.areas.extend(other.areas);
+        self.spacing = if offset == 0 {
+            other.spacing
+        } else {
+            self.spacing.min(other.spacing)
+        };
+        for (name, mut set) in other.sets {
+            set.indices.iter_mut().for_each(|i| *i += offset);
+            self.sets.insert(format!("{prefix}{name}"), set);
+        }
+        self.triangles.extend(
+            other
+                .triangles
+                .into_iter()
+                .map(|t| [t[0] + offset, t[1] + offset, t[2] + offset]),
+        );
+        Ok(())
+    }
+
     /// Add (or replace) a named set.
     pub fn insert_set(&mut self, name: impl Into<String>, set: ParticleSet) {
         self.sets.insert(name.into(), set);

@@ -163,7 +163,7 @@ pub fn twisted_strip(
         ]),
     );
     let centre = |i: usize| {
-        if n_width % 2 == 0 {
+        if n_width.is_multiple_of(2) {
             vec![idx(i, n_width / 2)]
         } else {
             vec![idx(i, n_width / 2), idx(i, n_width / 2 + 1)]
