@@ -32,7 +32,6 @@ fn cantilever_of(t: f64, q: f64) -> (Simulation, usize) {
         .thickness(t)
         .material(SaintVenantKirchhoff::new(E, 0.0, RHO).expect("material"))
         .constraint(Constraint::clamped(root))
-        .effect(HourglassControl::new(0.03).expect("hourglass"))
         .load(Load::LineForce {
             set: tip,
             force_per_length: Vector3::new(0.0, 0.0, q),
@@ -163,7 +162,6 @@ fn pressurised_plate(p: f64) -> (Simulation, usize) {
         .thickness(0.02)
         .material(SaintVenantKirchhoff::new(1e7, 0.3, 1.0).expect("material"))
         .constraint(Constraint::clamped(boundary))
-        .effect(HourglassControl::new(0.03).expect("hourglass"))
         .effect(FollowerPressure::new(p, None, TimeFunction::Constant).expect("pressure"))
         .build()
         .expect("simulation");
@@ -205,4 +203,33 @@ fn follower_pressure_counts_in_the_residual_and_follows_the_load_factor() {
     eprintln!("w(p, λ = 0.5) = {half}, w(p/2, λ = 1) = {w}");
     assert!(w > 1e-4, "the plate must deflect: {w}");
     assert!((half - w).abs() <= 1e-3 * w, "{half} vs {w}");
+}
+
+/// A level at zero load, before and after a loaded one, and a model with no load at all
+/// converge at once (they used to burn the whole step budget: the kinetic-energy test was
+/// relative to a strain energy of zero).
+#[test]
+fn zero_load_levels_converge() {
+    let params = QuasiStaticParams {
+        max_steps_per_level: 20_000,
+        ..QuasiStaticParams::new()
+    };
+    let (mut sim, probe) = cantilever();
+    let path = solve(&mut sim, &[0.0, 1.0, 0.0], &params, keep_going).expect("converges");
+    println!("{:?}", path.iter().map(|p| p.steps).collect::<Vec<_>>());
+    assert!(path[0].steps <= 100, "{path:?}");
+    let w = sim.displacement(probe).unwrap().z;
+    assert!(w.abs() < 1e-6 * L, "back at rest: {w}");
+    // no load at all
+    let cloud = shellsph::model::rectangle_with_spacing(L, 0.5, 0.1).expect("geometry");
+    let root = cloud.indices("edge_x0").expect("set").to_vec();
+    let mut sim = SimulationBuilder::new()
+        .particles(cloud)
+        .thickness(T)
+        .material(SaintVenantKirchhoff::new(E, 0.0, RHO).expect("material"))
+        .constraint(Constraint::clamped(root))
+        .build()
+        .expect("simulation");
+    let path = solve(&mut sim, &[1.0], &params, keep_going).expect("converges");
+    assert!(path[0].steps <= 100, "{path:?}");
 }

@@ -5,6 +5,7 @@ use std::path::Path;
 
 use nalgebra::{Matrix3, Vector3};
 
+use super::limits::{MAX_SCENE_FILE_BYTES, bounded, read_capped, within};
 use super::schema::*;
 use crate::error::{Result, ShellError};
 use crate::model::{
@@ -54,19 +55,28 @@ impl Scene {
         let mut s: Scene = toml::from_str(src).map_err(|e| ShellError::Parse {
             path: path.display().to_string(),
             line: e.span().map(|r| line_of(src, r.start)).unwrap_or(0),
-            message: e.message().to_string(),
+            message: bounded(e.message().to_string()),
         })?;
         s.base_dir = path.parent().map(Path::to_path_buf);
+        s.validate().map_err(|e| match e {
+            ShellError::InvalidParameter {
+                name,
+                value,
+                reason,
+            } => ShellError::Parse {
+                path: path.display().to_string(),
+                line: 0,
+                message: bounded(format!("`{name}` = {value}: {reason}")),
+            },
+            other => other,
+        })?;
         Ok(s)
     }
 
     /// Read and parse a scene file.
     pub fn from_file(path: impl AsRef<Path>) -> Result<Self> {
         let path = path.as_ref();
-        let src = std::fs::read_to_string(path).map_err(|e| ShellError::Io {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        })?;
+        let src = read_capped(path, MAX_SCENE_FILE_BYTES)?;
         Self::from_toml_str(&src, path)
     }
 
@@ -167,7 +177,14 @@ impl Scene {
                     Some(d) if path.is_relative() => d.join(path),
                     _ => path.clone(),
                 };
-                read_obj(&p)?
+                let c = read_obj(&p, self.limits.max_input_bytes)?;
+                within(
+                    "particles",
+                    c.len() as f64,
+                    self.limits.max_particles,
+                    "max_particles",
+                )?;
+                c
             }
         })
     }
@@ -223,6 +240,9 @@ impl Scene {
         }
         if let Some(v) = s.max_condition {
             p.max_condition = v;
+        }
+        if let Some(v) = s.hourglass {
+            p.hourglass = v;
         }
         if let Some(v) = s.damping {
             p.damping = v;
@@ -634,12 +654,12 @@ fn constraint(c: &ConstraintSpec, ids: Vec<usize>, normals: &[Vector3<f64>]) -> 
 }
 
 #[cfg(feature = "obj")]
-fn read_obj(p: &Path) -> Result<ParticleCloud> {
-    model::read_obj(p)
+fn read_obj(p: &Path, max_bytes: u64) -> Result<ParticleCloud> {
+    model::read_obj_capped(p, max_bytes)
 }
 
 #[cfg(not(feature = "obj"))]
-fn read_obj(p: &Path) -> Result<ParticleCloud> {
+fn read_obj(p: &Path, _max_bytes: u64) -> Result<ParticleCloud> {
     Err(ShellError::Io {
         path: p.display().to_string(),
         message: "reading OBJ meshes needs the `obj` feature".into(),

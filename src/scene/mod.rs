@@ -35,10 +35,14 @@
 
 mod build;
 mod expect;
+mod limits;
 mod run;
 mod schema;
 
 pub use expect::{ExpectCheck, frequency};
+pub use limits::{
+    LimitsSpec, MAX_MESSAGE, MAX_SCENE_FILE_BYTES, bounded, probe_file_stem, valid_file_stem,
+};
 pub use run::{ProbeSeries, RunReport};
 pub use schema::{
     ConstraintKind, ConstraintSpec, EffectSpec, ExpectSpec, FrameSpec, GeometrySpec,

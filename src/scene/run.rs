@@ -46,6 +46,7 @@ impl Scene {
         sim: &mut Simulation,
         mut observer: impl FnMut(&Simulation, &Event<'_>) -> Flow,
     ) -> Result<RunReport> {
+        self.check_run_budget(sim)?;
         let ids = self.probe_particles(sim)?;
         let mut series: Vec<ProbeSeries> = self
             .probe

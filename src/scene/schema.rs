@@ -52,6 +52,9 @@ pub struct Scene {
     /// Expected values, compared against after the run.
     #[serde(default)]
     pub expect: Vec<ExpectSpec>,
+    /// Resource budgets (defaults of [`super::LimitsSpec`]).
+    #[serde(default)]
+    pub limits: super::LimitsSpec,
     /// Directory of the scene file (relative mesh paths are resolved against it).
     #[serde(skip)]
     pub base_dir: Option<PathBuf>,
@@ -213,6 +216,10 @@ pub struct SolverSpec {
     pub time_step_safety: Option<f64>,
     /// Largest CSPM condition number, default 1e3.
     pub max_condition: Option<f64>,
+    /// Stabilisation coefficient `c_hg` \[-\] (`SolverParams::hourglass`), default
+    /// [`crate::model::DEFAULT_HOURGLASS`]; 0 switches it off. An `[[effect]]` of kind
+    /// `"hourglass"` replaces it.
+    pub hourglass: Option<f64>,
     /// Mass-proportional damping `c` \[1/s\], default 0.
     pub damping: Option<f64>,
     /// Fixed time step \[s\] (checked against the critical estimate).

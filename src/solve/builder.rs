@@ -4,7 +4,7 @@ use nalgebra::{UnitQuaternion, Vector3};
 
 use crate::error::{Result, ShellError};
 use crate::model::{Constraint, LinkedTranslation, ResolvedConstraints};
-use crate::model::{Effect, SetupContext};
+use crate::model::{Effect, HourglassControl, SetupContext};
 use crate::model::{Load, NodalLoad, TimeFunction};
 use crate::model::{ParticleCloud, ParticleSet};
 use crate::shell::{Integration, SaintVenantKirchhoff};
@@ -123,7 +123,9 @@ impl SimulationBuilder {
         self.loads.push((name, l));
         self
     }
-    /// Add an optional effect (artificial viscosity, ... or your own).
+    /// Add an optional effect (artificial viscosity, ... or your own). The stabilisation
+    /// [`HourglassControl`] is on by default (`SolverParams::hourglass`); one given here
+    /// replaces the default one.
     pub fn effect(mut self, e: impl Effect + 'static) -> Self {
         self.effects.push(Box::new(e));
         self
@@ -213,7 +215,13 @@ impl SimulationBuilder {
         for (name, l) in self.loads {
             loads.push(resolve_load(name, l, &geo, &material)?);
         }
-        let mut effects = self.effects;
+        // the default stabilisation, unless switched off or given by the user
+        let mut effects: Vec<Box<dyn Effect>> = Vec::with_capacity(self.effects.len() + 1);
+        let hg = HourglassControl::new(self.params.hourglass)?;
+        if self.params.hourglass > 0.0 && !self.effects.iter().any(|e| e.name() == hg.name()) {
+            effects.push(Box::new(hg));
+        }
+        effects.extend(self.effects);
         let ctx = SetupContext {
             geometry: &geo,
             material: &material,
@@ -237,6 +245,10 @@ impl SimulationBuilder {
             omega: vec![Vector3::zeros(); n],
         };
         let work = Work::new(n);
+        let n_effects = effects.len();
+        let noise = f64::EPSILON
+            * material.youngs_modulus
+            * (0..n).map(|i| geo.thickness[i] * geo.area[i]).sum::<f64>();
         let integration = Integration::from_points(self.params.gauss_points)?;
         let mut sim = Simulation {
             geo,
@@ -254,9 +266,12 @@ impl SimulationBuilder {
             load_factor: None,
             external_work: 0.0,
             external_power: 0.0,
+            energy: super::energy::Ledger::new(n_effects, n, noise),
             sets: cloud.sets,
             triangles: cloud.triangles,
         };
+        // a moment about the reference normal would be dropped from the first step
+        sim.check_moments()?;
         let dt = sim.params.time_step_safety * sim.critical_time_step();
         sim.dt = dt;
         trace_event!(dt, particles = n, "simulation built");
@@ -312,6 +327,13 @@ fn edge_weights(set: &ParticleSet) -> Result<&[f64]> {
             expected: set.indices.len(),
         });
     }
+    if let Some(&bad) = l.iter().find(|w| !(w.is_finite() && **w >= 0.0)) {
+        return Err(ShellError::InvalidParameter {
+            name: "tributary length",
+            value: bad,
+            reason: "must be finite and >= 0",
+        });
+    }
     Ok(l)
 }
 
@@ -358,12 +380,8 @@ fn resolve_load(
             time_function,
         } => {
             check_vec(&force, "force")?;
-            mk(
-                vec![check_particle(particle, n)?],
-                vec![force],
-                vec![],
-                time_function,
-            )
+            let pi = check_particle(particle, n)?;
+            mk(vec![pi], vec![force], vec![], time_function)
         }
         Load::PointMoment {
             particle,

@@ -92,7 +92,6 @@ fn free_model(cloud: ParticleCloud, t: f64, e: f64) -> Simulation {
         .particles(cloud)
         .thickness(t)
         .material(SaintVenantKirchhoff::new(e, 0.3, 1.0).unwrap())
-        .effect(HourglassControl::new(0.03).unwrap())
         .build()
         .unwrap()
 }
@@ -140,7 +139,7 @@ fn hemisphere_lat_long_grid_at_rest_and_under_rigid_motion() {
 #[test]
 fn jittered_cylinder_panel_at_rest_and_under_rigid_motion() {
     let mut c = cylindrical_panel(5.0, 6.0, -0.6, 0.6, 20, 20).unwrap();
-    c.jitter(0.25, 7);
+    c.jitter(0.25, 7).unwrap();
     rest_and_rigid_motion(c, 0.05);
 }
 
@@ -196,8 +195,7 @@ fn follower_and_dead_pressure_agree_at_small_load() {
         let mut b = SimulationBuilder::new()
             .thickness(0.02)
             .material(SaintVenantKirchhoff::new(1e7, 0.3, 1.0).unwrap())
-            .constraint(Constraint::clamped(c.indices("boundary").unwrap().to_vec()))
-            .effect(HourglassControl::new(0.03).unwrap());
+            .constraint(Constraint::clamped(c.indices("boundary").unwrap().to_vec()));
         let area_norm = c.areas.iter().map(|a| a * a).sum::<f64>().sqrt();
         b = if follower {
             b.effect(FollowerPressure::new(p, None, TimeFunction::Constant).unwrap())
