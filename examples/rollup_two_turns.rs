@@ -10,7 +10,9 @@ use std::f64::consts::PI;
 use nalgebra::Vector3;
 use shellsph::model::rectangle_with_spacing;
 use shellsph::prelude::*;
+use shellsph::solve::{Event, keep_going};
 use shellsph::solve::{QuasiStaticParams, solve};
+use std::ops::ControlFlow;
 
 fn main() {
     let step: f64 = std::env::args()
@@ -41,7 +43,10 @@ fn main() {
     let mut levels: Vec<f64> = (1..=n).map(|k| k as f64 * step).collect();
     levels.extend((0..n).rev().map(|k| k as f64 * step));
     let x_root = |y: f64| Vector3::new(0.0, y, 0.0);
-    let r = solve(&mut sim, &levels, &QuasiStaticParams::new(), |s, p| {
+    let r = solve(&mut sim, &levels, &QuasiStaticParams::new(), |s, e| {
+        let Event::Level(p) = e else {
+            return keep_going(s, e);
+        };
         let x = s.positions()[mid];
         let u = s.displacement(mid).unwrap_or_default();
         let exact_gap = if (p.load_factor - p.load_factor.round()).abs() < 1e-9 {
@@ -59,6 +64,7 @@ fn main() {
             u.z / l,
             p.residual
         );
+        Ok(ControlFlow::Continue(()))
     });
     match r {
         Ok(path) => println!(

@@ -6,7 +6,9 @@
 //! load factor and counts in the residual's normalisation.
 
 use shellsph::prelude::*;
+use shellsph::solve::{Event, keep_going};
 use shellsph::solve::{FireParams, QuasiStaticParams, Relaxation, solve};
+use std::ops::ControlFlow;
 
 const L: f64 = 2.0;
 const T: f64 = 0.1;
@@ -51,7 +53,7 @@ fn omega1_of(t: f64) -> f64 {
 /// deflection, total steps).
 fn run_of(t: f64, q: f64, levels: &[f64], params: &QuasiStaticParams) -> (f64, u64) {
     let (mut sim, probe) = cantilever_of(t, q);
-    let path = solve(&mut sim, levels, params, |_, _| {}).expect("converges");
+    let path = solve(&mut sim, levels, params, keep_going).expect("converges");
     let w = sim.displacement(probe).expect("probe").z;
     (w, path.iter().map(|p| p.steps).sum())
 }
@@ -120,7 +122,7 @@ fn too_small_budget_is_not_converged() {
         check_interval: 50,
         ..QuasiStaticParams::new()
     };
-    match solve(&mut sim, &[1.0], &p, |_, _| {}) {
+    match solve(&mut sim, &[1.0], &p, keep_going) {
         Err(ShellError::NotConverged { steps, .. }) => assert_eq!(steps, 100),
         other => panic!("expected NotConverged, got {other:?}"),
     }
@@ -185,14 +187,18 @@ fn follower_pressure_counts_in_the_residual_and_follows_the_load_factor() {
     // p at λ = 0.5 (via 0.25) is the same equilibrium as p/2 at λ = 1, with the default
     // relative tolerance
     let mut half = 0.0;
-    solve(&mut sim, &[0.25, 0.5], &QuasiStaticParams::new(), |s, l| {
+    solve(&mut sim, &[0.25, 0.5], &QuasiStaticParams::new(), |s, e| {
+        let Event::Level(l) = e else {
+            return keep_going(s, e);
+        };
         if l.load_factor == 0.5 {
             half = s.displacement(centre).expect("probe").z;
         }
+        Ok(ControlFlow::Continue(()))
     })
     .expect("converges");
     let (mut other, _) = pressurised_plate(0.5 * p);
-    solve(&mut other, &[1.0], &QuasiStaticParams::new(), |_, _| {}).expect("converges");
+    solve(&mut other, &[1.0], &QuasiStaticParams::new(), keep_going).expect("converges");
     let w = other.displacement(centre).expect("probe").z;
     eprintln!("w(p, λ = 0.5) = {half}, w(p/2, λ = 1) = {w}");
     assert!(w > 1e-4, "the plate must deflect: {w}");
@@ -210,10 +216,13 @@ fn zero_load_levels_converge() {
     };
     let (mut sim, probe) = cantilever();
     let mut loaded = 0.0;
-    let path = solve(&mut sim, &[0.0, 1.0, 0.0], &params, |s, l| {
-        if l.load_factor == 1.0 {
-            loaded = s.displacement(probe).expect("probe").z;
+    let path = solve(&mut sim, &[0.0, 1.0, 0.0], &params, |s, e| {
+        if let Event::Level(l) = e {
+            if l.load_factor == 1.0 {
+                loaded = s.displacement(probe).expect("probe").z;
+            }
         }
+        keep_going(s, e)
     })
     .expect("converges");
     println!("{:?}", path.iter().map(|p| p.steps).collect::<Vec<_>>());
@@ -222,7 +231,10 @@ fn zero_load_levels_converge() {
     // path-independence test above), relative to the loaded deflection
     let w = sim.displacement(probe).unwrap().z;
     assert!(loaded.abs() > 1e-3 * L, "the strip must deflect: {loaded}");
-    assert!(w.abs() < 1e-3 * loaded.abs(), "back at rest: {w} (loaded {loaded})");
+    assert!(
+        w.abs() < 1e-3 * loaded.abs(),
+        "back at rest: {w} (loaded {loaded})"
+    );
     // no load at all
     let cloud = shellsph::model::rectangle_with_spacing(L, 0.5, 0.1).expect("geometry");
     let root = cloud.indices("edge_x0").expect("set").to_vec();
@@ -233,6 +245,6 @@ fn zero_load_levels_converge() {
         .constraint(Constraint::clamped(root))
         .build()
         .expect("simulation");
-    let path = solve(&mut sim, &[1.0], &params, |_, _| {}).expect("converges");
+    let path = solve(&mut sim, &[1.0], &params, keep_going).expect("converges");
     assert!(path[0].steps <= 100, "{path:?}");
 }

@@ -50,6 +50,7 @@ impl Dofs {
 
 /// The axes in which a constraint's DOFs are counted.
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum ConstraintFrame {
     /// Global x, y, z.
     Global,
@@ -279,14 +280,14 @@ impl ResolvedConstraints {
         let mut touched = vec![false; n];
         let mut out = Self::default();
         for c in constraints {
-            if let ConstraintFrame::PerParticle(f) = &c.frame {
-                if f.len() != c.particles.len() {
-                    return Err(ShellError::LengthMismatch {
-                        field: "constraint frames",
-                        found: f.len(),
-                        expected: c.particles.len(),
-                    });
-                }
+            if let ConstraintFrame::PerParticle(f) = &c.frame
+                && f.len() != c.particles.len()
+            {
+                return Err(ShellError::LengthMismatch {
+                    field: "constraint frames",
+                    found: f.len(),
+                    expected: c.particles.len(),
+                });
             }
             for (k, &i) in c.particles.iter().enumerate() {
                 if i >= n {
@@ -340,14 +341,13 @@ impl ResolvedConstraints {
                     }
                     if let TimeFunction::Ramp { duration } | TimeFunction::SmoothRamp { duration } =
                         &m.time_function
+                        && !(duration.is_finite() && *duration > 0.0)
                     {
-                        if !(duration.is_finite() && *duration > 0.0) {
-                            return Err(ShellError::InvalidParameter {
-                                name: "prescribed motion ramp duration",
-                                value: *duration,
-                                reason: "must be finite and > 0",
-                            });
-                        }
+                        return Err(ShellError::InvalidParameter {
+                            name: "prescribed motion ramp duration",
+                            value: *duration,
+                            reason: "must be finite and > 0",
+                        });
                     }
                     out.prescribed.push((
                         i as u32,

@@ -23,6 +23,7 @@ pub const MAX_DRILLING_FRACTION: f64 = 0.05;
 
 /// Scalar factor applied to a load as a function of time `t` \[s\].
 #[derive(Clone, Default)]
+#[non_exhaustive]
 pub enum TimeFunction {
     /// `1` for all `t`.
     #[default]
@@ -139,6 +140,7 @@ impl NodalLoad {
 
 /// A load as the user states it; reduced to a [`NodalLoad`] by the builder.
 #[derive(Debug, Clone)]
+#[non_exhaustive]
 pub enum Load {
     /// Force \[N\] on one particle.
     PointForce {

@@ -13,7 +13,14 @@ pub use effects::{
     ArtificialViscosity, DEFAULT_HOURGLASS, Effect, EnergyKind, HourglassControl,
     KelvinVoigtDamping, SetupContext, StepContext,
 };
+#[cfg(feature = "gmsh")]
+#[cfg_attr(docsrs, doc(cfg(feature = "gmsh")))]
+pub use geometry::read_msh;
+#[cfg(feature = "stl")]
+#[cfg_attr(docsrs, doc(cfg(feature = "stl")))]
+pub use geometry::read_stl;
 #[cfg(feature = "obj")]
+#[cfg_attr(docsrs, doc(cfg(feature = "obj")))]
 pub use geometry::{MAX_OBJ_BYTES, read_obj, read_obj_capped};
 pub use geometry::{
     MAX_PARTICLES, ParticleCloud, ParticleSet, Spacing, annulus, annulus_uniform, cylinder,

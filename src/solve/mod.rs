@@ -6,6 +6,7 @@ mod builder;
 mod checkpoint;
 mod energy;
 mod integrator;
+mod observer;
 mod params;
 mod quasistatic;
 mod simulation;
@@ -18,6 +19,7 @@ pub use energy::{
     DEFAULT_ENERGY_TOLERANCE, DEFAULT_STABILISATION_TOLERANCE, ENERGY_CHECK_INTERVAL, EnergyBalance,
 };
 pub use integrator::{balanced_rotary_scaling, critical_time_step, time_step_bounds};
+pub use observer::{Event, Flow, keep_going};
 pub use params::SolverParams;
 pub use quasistatic::{FireParams, LoadPathPoint, QuasiStaticParams, Relaxation, solve};
 pub use simulation::Simulation;

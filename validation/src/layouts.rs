@@ -39,7 +39,7 @@ use shellsph::model::{
     spherical_sector_uniform,
 };
 use shellsph::shell::SaintVenantKirchhoff;
-use shellsph::solve::{Simulation, SimulationBuilder, solve};
+use shellsph::solve::{Simulation, SimulationBuilder, keep_going, solve};
 
 /// A way of laying particles on a surface (see the module docs).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -701,7 +701,7 @@ impl LayoutCase {
             _ => return Err(ShellError::Geometry(format!("unknown case {}", self.name))),
         }
         let mut sim: Simulation = b.particles(cloud).build()?;
-        let path = solve(&mut sim, &[lambda], &opts.quasi_static, |_, _| {})?;
+        let path = solve(&mut sim, &[lambda], &opts.quasi_static, keep_going)?;
         let u = sim.displacement(probe)?;
         Ok((u.dot(&dir) / lambda, path[0].steps))
     }

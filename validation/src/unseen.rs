@@ -18,7 +18,7 @@ use shellsph::model::Constraint;
 use shellsph::model::annulus;
 use shellsph::model::{Load, TimeFunction};
 use shellsph::shell::SaintVenantKirchhoff;
-use shellsph::solve::{SimulationBuilder, solve};
+use shellsph::solve::{SimulationBuilder, keep_going, solve};
 
 /// MacNeal–Harder curved beam with `across` intervals over the width (the polar grid of
 /// [`annulus`], along-ring spacing matched at the mid radius), in-plane and out-of-plane
@@ -49,7 +49,7 @@ pub fn curved_beam(opts: &CaseOptions, across: usize) -> Result<Vec<Measurement>
                 .particles(cloud);
             let mut sim = b.build()?;
             let lambda = 0.1;
-            let path = solve(&mut sim, &[lambda], &opts.quasi_static, |_, _| {})?;
+            let path = solve(&mut sim, &[lambda], &opts.quasi_static, keep_going)?;
             let w = sim.displacement(centre)?.dot(&dir) / lambda;
             Ok((w, sim.len(), path[0].steps, sim.stabilisation_fraction()))
         })?;
