@@ -116,7 +116,7 @@ pub mod prelude {
     };
     pub use crate::output::{SeriesWriter, ShellFields};
     pub use crate::parallel::Parallelism;
-    pub use crate::shell::{ForceForm, Kinematics, SaintVenantKirchhoff};
+    pub use crate::shell::{Kinematics, SaintVenantKirchhoff};
     pub use crate::solve::{
         Event, Flow, LoadPathPoint, QuasiStaticParams, Simulation, SimulationBuilder, SolverParams,
         keep_going, solve,

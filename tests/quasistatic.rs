@@ -215,11 +215,26 @@ fn zero_load_levels_converge() {
         ..QuasiStaticParams::new()
     };
     let (mut sim, probe) = cantilever();
-    let path = solve(&mut sim, &[0.0, 1.0, 0.0], &params, keep_going).expect("converges");
+    let mut loaded = 0.0;
+    let path = solve(&mut sim, &[0.0, 1.0, 0.0], &params, |s, e| {
+        if let Event::Level(l) = e
+            && l.load_factor == 1.0
+        {
+            loaded = s.displacement(probe).expect("probe").z;
+        }
+        Ok(ControlFlow::Continue(()))
+    })
+    .expect("converges");
     println!("{:?}", path.iter().map(|p| p.steps).collect::<Vec<_>>());
     assert!(path[0].steps <= 100, "{path:?}");
+    // back at rest to the accuracy the stop rule gives a loaded level (the 1e-3 of the
+    // path-independence test above), relative to the loaded deflection
     let w = sim.displacement(probe).unwrap().z;
-    assert!(w.abs() < 1e-6 * L, "back at rest: {w}");
+    assert!(loaded.abs() > 1e-3 * L, "the strip must deflect: {loaded}");
+    assert!(
+        w.abs() < 1e-3 * loaded.abs(),
+        "back at rest: {w} (loaded {loaded})"
+    );
     // no load at all
     let cloud = shellsph::model::rectangle_with_spacing(L, 0.5, 0.1).expect("geometry");
     let root = cloud.indices("edge_x0").expect("set").to_vec();

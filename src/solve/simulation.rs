@@ -398,7 +398,7 @@ impl Simulation {
 
     /// Evaluate all generalised forces at the current state into the work arrays.
     /// Pass 1 of [`crate::shell`] at the current state, into the work arrays.
-    fn run_stress_pass(&mut self) {
+    pub(super) fn run_stress_pass(&mut self) {
         let s = &self.state;
         stress_pass(
             &self.geo,
@@ -417,7 +417,6 @@ impl Simulation {
     fn run_force_pass(&mut self) {
         force_pass(
             &self.geo,
-            self.params.force_form,
             &self.work.conj,
             &self.work.stress,
             &self.state.d,
