@@ -217,12 +217,12 @@ fn zero_load_levels_converge() {
     let (mut sim, probe) = cantilever();
     let mut loaded = 0.0;
     let path = solve(&mut sim, &[0.0, 1.0, 0.0], &params, |s, e| {
-        if let Event::Level(l) = e {
-            if l.load_factor == 1.0 {
-                loaded = s.displacement(probe).expect("probe").z;
-            }
+        if let Event::Level(l) = e
+            && l.load_factor == 1.0
+        {
+            loaded = s.displacement(probe).expect("probe").z;
         }
-        keep_going(s, e)
+        Ok(ControlFlow::Continue(()))
     })
     .expect("converges");
     println!("{:?}", path.iter().map(|p| p.steps).collect::<Vec<_>>());
