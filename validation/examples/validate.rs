@@ -84,10 +84,10 @@ fn main() {
         // keep the section that examples/layouts.rs writes between its markers
         if let Ok(old) = std::fs::read_to_string("docs/validation.md") {
             let (begin, end) = ("<!-- layouts:begin", "<!-- layouts:end -->");
-            if let (Some(a), Some(b)) = (old.find(begin), old.find(end)) {
-                if b > a {
-                    md = format!("{}\n\n{}\n", md.trim_end(), &old[a..b + end.len()]);
-                }
+            if let (Some(a), Some(b)) = (old.find(begin), old.find(end))
+                && b > a
+            {
+                md = format!("{}\n\n{}\n", md.trim_end(), &old[a..b + end.len()]);
             }
         }
         if let Err(e) =
