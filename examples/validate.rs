@@ -13,11 +13,25 @@
 //! Each case runs with the default options at refinement 1 and 0.5, and once more at
 //! refinement 1 with the other kernel-gradient correction (first-order CSPM against the
 //! default second-order one), so the table shows what that choice does on every case.
+//! Every quasi-static case is solved twice in each run, by dynamic relaxation (the
+//! default) and by Newton–Raphson (`shellsph::newton`); the JSON lines carry a `solver`
+//! field and, for both, `steps` counts residual (force) evaluations.
+//! `--solver=relaxation` or `--solver=newton` runs only one of them.
 
 use std::fmt::Write as _;
 
 use shellsph::cases::{self, CaseOptions, Measurement};
 use shellsph::correction::GradientCorrection;
+use shellsph::quasistatic::StaticSolver;
+
+/// Short label of a static solver.
+fn solver_label(s: StaticSolver) -> &'static str {
+    match s {
+        StaticSolver::Relaxation => "relaxation",
+        StaticSolver::Newton => "newton",
+        StaticSolver::ArcLength => "arc_length",
+    }
+}
 
 /// Short label of a gradient correction for the table.
 fn label(g: GradientCorrection) -> &'static str {
@@ -35,6 +49,15 @@ fn main() {
     }
     let full = args.iter().any(|a| a == "--full");
     let filters: Vec<&String> = args.iter().filter(|a| !a.starts_with("--")).collect();
+    let solvers: Vec<StaticSolver> = match args.iter().find_map(|a| a.strip_prefix("--solver=")) {
+        Some("relaxation") => vec![StaticSolver::Relaxation],
+        Some("newton") => vec![StaticSolver::Newton],
+        Some(other) => {
+            eprintln!("unknown solver `{other}` (relaxation, newton)");
+            std::process::exit(2);
+        }
+        None => vec![StaticSolver::Relaxation, StaticSolver::Newton],
+    };
     let mut refinements = vec![1.0, 0.5];
     if full {
         refinements.push(2.0);
@@ -54,23 +77,37 @@ fn main() {
             continue;
         }
         for &(r, g) in &runs {
-            let mut opts = CaseOptions::new().refined(r);
-            opts.params.gradient = g;
-            match (case.run)(&opts) {
-                Ok(ms) => {
-                    for m in ms {
-                        println!("{}", m.to_json());
-                        rows.push(Row {
-                            refinement: r,
-                            gradient: g,
-                            m,
-                        });
-                    }
+            for &solver in &solvers {
+                // the dynamic case has no static solver to choose
+                if case.name.contains("frequency") && solver != solvers[0] {
+                    continue;
                 }
-                Err(e) => {
-                    let what = format!("{} (refinement {r}, {}): {e}", case.name, label(g));
-                    eprintln!("{what}");
-                    failures.push(what);
+                let mut opts = CaseOptions::new().refined(r);
+                opts.params.gradient = g;
+                opts.quasi_static.solver = solver;
+                match (case.run)(&opts) {
+                    Ok(ms) => {
+                        for m in ms {
+                            let json = m.to_json();
+                            println!("{{\"solver\":\"{}\",{}", solver_label(solver), &json[1..]);
+                            rows.push(Row {
+                                refinement: r,
+                                gradient: g,
+                                solver,
+                                m,
+                            });
+                        }
+                    }
+                    Err(e) => {
+                        let what = format!(
+                            "{} (refinement {r}, {}, {}): {e}",
+                            case.name,
+                            label(g),
+                            solver_label(solver)
+                        );
+                        eprintln!("{what}");
+                        failures.push(what);
+                    }
                 }
             }
         }
@@ -91,6 +128,7 @@ fn main() {
 struct Row {
     refinement: f64,
     gradient: GradientCorrection,
+    solver: StaticSolver,
     m: Measurement,
 }
 
@@ -103,7 +141,9 @@ fn report(rows: &[Row], failures: &[String]) -> String {
          `CaseOptions::new()`: Wendland C2, h/dp = 1.3, first-order CSPM gradient correction, \
          exact (closed-form) through-thickness integration, symmetric force form, hourglass \
          control c_hg = 0.03, FIRE dynamic relaxation with the measured critical step to a \
-         relative residual of 1e-5). Refinement 1 is the resolution the tests check; 0.5 has \
+         relative residual of 1e-5; the rows marked newton solve the same cases by \
+         Newton–Raphson on the exact tangent to a relative residual of 1e-8, and for them \
+         `steps` counts residual evaluations, as an explicit step costs one). Refinement 1 is the resolution the tests check; 0.5 has \
          twice the spacing (convergence row); the rows marked 2nd order repeat refinement 1 \
          with the second-order gradient correction (`GradientCorrection::Quadratic`, which the \
          MacNeal–Harder test and scene files use). References are external (BENCHMARKS.md) \
@@ -112,9 +152,9 @@ fn report(rows: &[Row], failures: &[String]) -> String {
     );
     let _ = writeln!(
         s,
-        "| case | quantity | refinement | gradient | particles | reference | measured | error | steps | wall [s] |"
+        "| case | quantity | refinement | gradient | solver | particles | reference | measured | error | steps | wall [s] |"
     );
-    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|");
     let mut sorted: Vec<&Row> = rows.iter().collect();
     sorted.sort_by(|a, b| {
         a.m.case
@@ -122,16 +162,18 @@ fn report(rows: &[Row], failures: &[String]) -> String {
             .then(a.m.quantity.cmp(&b.m.quantity))
             .then(a.refinement.total_cmp(&b.refinement))
             .then(label(b.gradient).cmp(label(a.gradient)))
+            .then(solver_label(b.solver).cmp(solver_label(a.solver)))
     });
     for row in sorted {
         let m = &row.m;
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {} | {} | {:.6} | {:.6} | {:+.2} % | {} | {:.2} |",
+            "| {} | {} | {} | {} | {} | {} | {:.6} | {:.6} | {:+.2} % | {} | {:.2} |",
             m.case,
             m.quantity,
             row.refinement,
             label(row.gradient),
+            solver_label(row.solver),
             m.particles,
             m.reference,
             m.measured,

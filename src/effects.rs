@@ -6,7 +6,7 @@
 
 use std::fmt::Debug;
 
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Vector3};
 
 use crate::error::{Result, ShellError};
 use crate::forces::GeneralisedStress;
@@ -68,6 +68,23 @@ impl StepContext<'_> {
     }
 }
 
+/// Receives Jacobian blocks of generalised forces from [`Effect::tangent`] (the static
+/// solvers assemble them into the tangent stiffness).
+pub trait TangentSink {
+    /// Add `block = ∂q_row / ∂u_col`: the row quantity `q` of particle `row` is its force
+    /// \[N\] (`torque = false`) or torque \[N·m\] (`torque = true`); the column variable
+    /// `u` of particle `col` is its translation \[m\] (`rotation = false`) or a rotation
+    /// vector `θ` \[rad\] composed onto its orientation (`rotation = true`, so that the
+    /// director moves by `δd = θ × d`: `∂/∂θ = ∂/∂d · (-[d]×)`).
+    fn add(&mut self, row: usize, torque: bool, col: usize, rotation: bool, block: &Matrix3<f64>);
+}
+
+/// The cross-product matrix `[a]×` (`[a]× b = a × b`).
+#[inline]
+pub fn skew(a: &Vector3<f64>) -> Matrix3<f64> {
+    Matrix3::new(0.0, -a.z, a.y, a.z, 0.0, -a.x, -a.y, a.x, 0.0)
+}
+
 /// An optional contribution to the generalised forces.
 pub trait Effect: Send + Sync + Debug {
     /// Short name for reports.
@@ -93,6 +110,15 @@ pub trait Effect: Send + Sync + Debug {
         _force: &mut [Vector3<f64>],
         _torque: &mut [Vector3<f64>],
     ) {
+    }
+    /// The exact Jacobian of what [`Self::accumulate`] adds *at rest* (all velocities
+    /// zero) with respect to the translations and rotations of the particles, given
+    /// block by block to `sink` ([`TangentSink::add`]); used by the Newton and arc-length
+    /// solvers ([`crate::newton`]). Returns `false` (the default) if the effect cannot
+    /// give one: those solvers then refuse the model with [`ShellError::NoTangent`] and
+    /// dynamic relaxation ([`crate::quasistatic`]) must be used.
+    fn tangent(&self, _ctx: &StepContext<'_>, _sink: &mut dyn TangentSink) -> bool {
+        false
     }
 }
 
@@ -186,6 +212,11 @@ impl Effect for ArtificialViscosity {
             *f += acc;
         });
     }
+    /// The viscous force vanishes at rest, and so does its derivative with respect to
+    /// the positions: no static stiffness.
+    fn tangent(&self, _ctx: &StepContext<'_>, _sink: &mut dyn TangentSink) -> bool {
+        true
+    }
 }
 
 /// Hourglass control: a penalty on the part of the relative position of two neighbours
@@ -267,6 +298,60 @@ impl Effect for HourglassControl {
             }
             *f += acc;
         });
+    }
+    /// Exact Jacobian of `f_i = -Σ_j P_ij δ_ij`, `P_ij = k_t I + (k_n - k_t) n̄ n̄ᵀ`:
+    /// `δ_ij = ½ (F_i + F_j) ΔX_ij - (x_j - x_i)` with `F_i ΔX = A_i v_i + d_i v_i3`,
+    /// `v_i = H_i Q0_iᵀ ΔX_ij` (so `δ` is linear in the positions of both
+    /// neighbourhoods and in `d_i`, `d_j`), and `∂n̄/∂d_{i,j} = (I - n̄n̄ᵀ)/|d_i + d_j|`.
+    fn tangent(&self, ctx: &StepContext<'_>, sink: &mut dyn TangentSink) -> bool {
+        let g = ctx.geometry;
+        let nb = &g.neighbours;
+        // v = H Q0ᵀ ΔX for particle `i` and offset `dx`
+        let local = |i: usize, dx: &Vector3<f64>| -> Vector3<f64> {
+            let q = Vector3::new(g.e1[i].dot(dx), g.e2[i].dot(dx), g.normal[i].dot(dx));
+            g.metric[i] * q
+        };
+        // Σ_k c_k x_k of F_a ΔX: (particle, coefficient) over a's neighbourhood and a
+        let spread = |a: usize, v: &Vector3<f64>, scale: f64, out: &mut Vec<(usize, f64)>| {
+            let sig = g.grad_sum[a];
+            out.push((a, -scale * (sig.x * v.x + sig.y * v.y)));
+            for p in nb.range(a) {
+                let w = nb.grad[p];
+                out.push((nb.index[p] as usize, scale * (w[0] * v.x + w[1] * v.y)));
+            }
+        };
+        let mut coef: Vec<(usize, f64)> = Vec::new();
+        for i in 0..g.len() {
+            let fi = ctx.stress[i].fm;
+            for p in nb.range(i) {
+                let j = nb.index[p] as usize;
+                let dx0 = g.position[j] - g.position[i];
+                let delta = (fi + ctx.stress[j].fm) * dx0 * 0.5 - (ctx.x[j] - ctx.x[i]);
+                let sum = ctx.d[i] + ctx.d[j];
+                let len = sum.norm();
+                let nbar = sum / len;
+                let [kt, kn] = self.coef[p];
+                let pm = Matrix3::identity() * kt + nbar * nbar.transpose() * (kn - kt);
+                let (vi, vj) = (local(i, &dx0), local(j, &dx0));
+                coef.clear();
+                spread(i, &vi, 0.5, &mut coef);
+                spread(j, &vj, 0.5, &mut coef);
+                coef.push((i, 1.0));
+                coef.push((j, -1.0));
+                for &(k, c) in &coef {
+                    sink.add(i, false, k, false, &(pm * (-c)));
+                }
+                // d-dependence: through F (v3 terms) and through n̄
+                let dn = (Matrix3::identity() * nbar.dot(&delta) + nbar * delta.transpose())
+                    * (Matrix3::identity() - nbar * nbar.transpose())
+                    * ((kn - kt) / len);
+                for (k, v3) in [(i, vi.z), (j, vj.z)] {
+                    let dfd = -(pm * (0.5 * v3) + dn);
+                    sink.add(i, false, k, true, &(dfd * (-skew(&ctx.d[k]))));
+                }
+            }
+        }
+        true
     }
 }
 
@@ -466,5 +551,10 @@ impl Effect for KelvinVoigtDamping {
             *f += fa;
             *tq += ctx.d[i].cross(&gd);
         });
+    }
+    /// The viscous stress vanishes at rest with its derivative with respect to the
+    /// positions (it is linear in the rates): no static stiffness.
+    fn tangent(&self, _ctx: &StepContext<'_>, _sink: &mut dyn TangentSink) -> bool {
+        true
     }
 }

@@ -20,6 +20,7 @@ pub mod kinematics;
 pub mod loads;
 pub mod material;
 pub mod neighbours;
+pub mod newton;
 pub mod parallel;
 pub mod pressure;
 pub mod probes;

@@ -179,6 +179,42 @@ impl Effect for FollowerPressure {
             }
         });
     }
+    /// Exact Jacobian of `f_i = p V0 a × b`, `a = F_m e1 = A_i H_i[0..2, 0] + d_i H_i[2, 0]`,
+    /// `b = F_m e2` (column 1 of `H`): `∂f = p V0 (∂a × b + a × ∂b)`, with `a`, `b` linear
+    /// in the positions of `i`'s neighbourhood and in `d_i` (a follower load: not
+    /// symmetric).
+    fn tangent(&self, ctx: &StepContext<'_>, sink: &mut dyn crate::effects::TangentSink) -> bool {
+        use crate::effects::skew;
+        let p = self.pressure * ctx.load_scale(&self.time_function) * self.scale.get();
+        if p == 0.0 {
+            return true;
+        }
+        let g = ctx.geometry;
+        let nb = &g.neighbours;
+        for &(i, _, _) in &self.loaded {
+            let fm = ctx.stress[i].fm;
+            let pv = p * g.area[i];
+            let a = fm * g.e1[i];
+            let b = fm * g.e2[i];
+            let (sa, sb) = (skew(&a) * pv, skew(&b) * pv);
+            let h = &g.metric[i];
+            // ∂a/∂x_k = α_k I, ∂b/∂x_k = β_k I
+            let block = |w0: f64, w1: f64| {
+                let alpha = w0 * h[(0, 0)] + w1 * h[(1, 0)];
+                let beta = w0 * h[(0, 1)] + w1 * h[(1, 1)];
+                sa * beta - sb * alpha
+            };
+            let sig = g.grad_sum[i];
+            sink.add(i, false, i, false, &block(-sig.x, -sig.y));
+            for q in nb.range(i) {
+                let w = nb.grad[q];
+                sink.add(i, false, nb.index[q] as usize, false, &block(w[0], w[1]));
+            }
+            let dfd = sa * h[(2, 1)] - sb * h[(2, 0)];
+            sink.add(i, false, i, true, &(dfd * (-skew(&ctx.d[i]))));
+        }
+        true
+    }
     /// The whole pressure force is an external load.
     fn external_load(
         &self,

@@ -190,6 +190,28 @@ pub struct QuasiStaticParams {
     /// membrane and shear residuals (≈ 10⁴ × the load) and are rejected, and accepting them
     /// always cost 8 % more steps (docs/quasistatic.md).
     pub predictor: bool,
+    /// Which static solver [`solve`] uses. Default [`StaticSolver::Relaxation`] (the
+    /// schemes above); [`StaticSolver::Newton`] and [`StaticSolver::ArcLength`] solve the
+    /// same equilibrium implicitly ([`crate::newton`]) and refuse models without a
+    /// tangent ([`ShellError::NoTangent`]).
+    pub solver: StaticSolver,
+    /// Newton–Raphson parameters (used by [`StaticSolver::Newton`] and for the requested
+    /// levels of [`StaticSolver::ArcLength`]).
+    pub newton: crate::newton::NewtonParams,
+}
+
+/// The static solver of [`solve`].
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash)]
+pub enum StaticSolver {
+    /// Dynamic relaxation ([`QuasiStaticParams::relaxation`]): needs no tangent.
+    #[default]
+    Relaxation,
+    /// Newton–Raphson with load stepping ([`crate::newton::solve_levels`]).
+    Newton,
+    /// Arc-length continuation between the levels, each level then reached by Newton
+    /// ([`crate::newton::arc_length`]): the same answers as `Newton` on paths without
+    /// limit points; use [`crate::newton::follow`] to trace a path through them.
+    ArcLength,
 }
 
 impl Default for QuasiStaticParams {
@@ -213,6 +235,8 @@ impl QuasiStaticParams {
             max_time_step_factor: 0.9,
             measured_critical_step: true,
             predictor: false,
+            solver: StaticSolver::Relaxation,
+            newton: crate::newton::NewtonParams::new(),
         }
     }
     /// Plain viscous dynamic relaxation, the baseline of docs/quasistatic.md: fixed
@@ -280,8 +304,11 @@ impl QuasiStaticParams {
 pub struct LoadPathPoint {
     /// Load factor `λ` (loads are `λ ×` their nominal value).
     pub load_factor: f64,
-    /// Steps spent on this level.
+    /// Steps spent on this level; for the implicit solvers the residual (force)
+    /// evaluations, which an explicit step also costs one of.
     pub steps: u64,
+    /// Newton iterations (tangent factorisations) of this level; 0 for relaxation.
+    pub iterations: u64,
     /// Relative residual reached.
     pub residual: f64,
     /// Kinetic energy at convergence \[J\].
@@ -316,6 +343,9 @@ pub fn solve(
                 reason: "must be finite",
             });
         }
+    }
+    if params.solver != StaticSolver::Relaxation {
+        return crate::newton::solve_path(sim, levels, params, observer);
     }
     let saved_alpha = sim.params.rotary_inertia_scaling;
     let saved_dt = sim.dt;
@@ -488,6 +518,7 @@ fn solve_levels(
                         let p = LoadPathPoint {
                             load_factor: lambda,
                             steps,
+                            iterations: 0,
                             residual: r,
                             kinetic_energy: ke,
                             strain_energy: se,
