@@ -164,7 +164,7 @@ pub fn follow(
             lambda = lambda0;
             // load pattern and tangent at the converged point
             load_pattern(&mut imp, sim, lambda, &mut r, &mut r1, &mut f);
-            let (mut dqt, fac) = imp.newton_step(sim, &f)?;
+            let (mut dqt, _) = imp.newton_step(sim, &f)?;
             let nt = dot(&w, &dqt, &dqt).sqrt();
             let len = *dl.get_or_insert_with(|| {
                 let l = params.initial_increment.abs() * nt;
@@ -176,7 +176,6 @@ pub fn follow(
                 Some(_) => 1.0,
                 None => params.initial_increment.signum(),
             };
-            drop(fac);
             let dlam = sign * len / nt;
             dqt.iter_mut().for_each(|v| *v *= dlam);
             let mut dq = dqt;
@@ -198,12 +197,12 @@ pub fn follow(
                 if !rel.is_finite() {
                     break;
                 }
-                let (dqr, fac) = match imp.newton_step(sim, &r) {
+                let (dqr, tangent) = match imp.newton_step(sim, &r) {
                     Ok(v) => v,
                     Err(_) => break,
                 };
                 let mut dqt = f.clone();
-                fac.solve(&mut dqt);
+                imp.solve_with(&tangent, &mut dqt)?;
                 // |Δq + δq_r + δλ δq_t|² = Δl²
                 let base_v: Vec<f64> = dq.iter().zip(&dqr).map(|(a, b)| a + b).collect();
                 let a = dot(&w, &dqt, &dqt);

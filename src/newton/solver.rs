@@ -7,7 +7,7 @@ use std::time::Instant;
 use nalgebra::{UnitQuaternion, Vector3};
 
 use super::dofs::DofMap;
-use super::linear::{Factor, SparseSolver};
+use super::linear::{Factor, SparseSolver, Tangent, gmres};
 use super::tangent::{Assembly, BlockPattern, Model, assemble_internal, moment_jacobian};
 use crate::effects::StepContext;
 use crate::error::{Result, ShellError};
@@ -21,8 +21,12 @@ pub struct Cost {
     pub iterations: u64,
     /// Residual (force) evaluations, line search included.
     pub residual_evaluations: u64,
-    /// Tangent assemblies and factorisations.
+    /// Tangent assemblies.
     pub tangent_evaluations: u64,
+    /// Sparse factorisations (a factor is reused while it preconditions well).
+    pub factorisations: u64,
+    /// GMRES iterations (one per factor application).
+    pub krylov_iterations: u64,
     /// Time spent assembling tangents \[s\].
     pub assembly_s: f64,
     /// Time spent factorising \[s\].
@@ -36,6 +40,8 @@ impl Cost {
             iterations: self.iterations - earlier.iterations,
             residual_evaluations: self.residual_evaluations - earlier.residual_evaluations,
             tangent_evaluations: self.tangent_evaluations - earlier.tangent_evaluations,
+            factorisations: self.factorisations - earlier.factorisations,
+            krylov_iterations: self.krylov_iterations - earlier.krylov_iterations,
             assembly_s: self.assembly_s - earlier.assembly_s,
             factor_s: self.factor_s - earlier.factor_s,
         }
@@ -78,6 +84,16 @@ pub struct Implicit {
     pub cost: Cost,
     /// Wall time of the symbolic analysis \[s\].
     pub symbolic_s: f64,
+    /// DOFs pinned to remove force-free rigid modes (see [`Self::factor`]).
+    pub pinned: Vec<usize>,
+    /// Value positions in the rows and columns of pinned DOFs: `(position, diagonal)`.
+    pinned_entries: Vec<(usize, bool)>,
+    /// Largest diagonal entry of the first tangent (the scale of pinned diagonals).
+    diag_scale: f64,
+    /// The factor kept from an earlier iteration.
+    cache: Option<Factor>,
+    /// Set once the symmetric part failed as a preconditioner: LU from then on.
+    lu_only: bool,
 }
 
 impl Implicit {
@@ -117,6 +133,11 @@ impl Implicit {
             solver,
             cost: Cost::default(),
             symbolic_s: 0.0,
+            pinned: Vec::new(),
+            pinned_entries: Vec::new(),
+            diag_scale: 1.0,
+            cache: None,
+            lu_only: false,
         };
         me.symbolic_s = start.elapsed().as_secs_f64();
         Ok(me)
@@ -180,24 +201,98 @@ impl Implicit {
         Ok(asm.values)
     }
 
-    /// Assemble and factorise the tangent at the current state; the first time, check
-    /// for rigid modes that no constraint holds ([`ShellError::SingularTangent`]).
-    pub fn factor(&mut self, sim: &Simulation) -> Result<Factor> {
-        let values = self.assemble(sim)?;
+    /// Assemble the tangent matrix at the current state. The first time, look
+    /// for rigid modes of the particle graph's pieces that no constraint holds: one that
+    /// the loads push on is a [`ShellError::SingularTangent`]; one they do not (e.g. the
+    /// in-plane translation of a plate with free in-plane edges) is removed by pinning
+    /// the DOF it moves most (the residual of a pinned DOF vanishes with the others,
+    /// since the mode is force-free), so the answer is the relaxation's, whose rigid
+    /// motion stays zero.
+    pub fn factor(&mut self, sim: &mut Simulation) -> Result<Tangent> {
+        let mut values = self.assemble(sim)?;
         if self.cost.tangent_evaluations == 0 {
+            self.diag_scale = self
+                .entries
+                .iter()
+                .zip(&values)
+                .filter(|((r, c), _)| r == c)
+                .map(|(_, v)| v.abs())
+                .fold(0.0, f64::max)
+                .max(f64::MIN_POSITIVE);
             self.check_rigid_modes(sim, &values)?;
+            self.pinned_entries = self
+                .entries
+                .iter()
+                .enumerate()
+                .filter(|(_, (r, c))| self.pinned.contains(r) || self.pinned.contains(c))
+                .map(|(p, (r, c))| (p, r == c))
+                .collect();
+        }
+        let mut diag_seen: Vec<usize> = Vec::new();
+        for &(p, diag) in &self.pinned_entries {
+            values[p] = 0.0;
+            if diag && !diag_seen.contains(&self.entries[p].0) {
+                diag_seen.push(self.entries[p].0);
+                values[p] = self.diag_scale;
+            }
+        }
+        self.cost.tangent_evaluations += 1;
+        self.solver.matrix(&values)
+    }
+
+    /// Solve `K x = b` in place with the assembled tangent `t` (pinned DOFs zero): GMRES
+    /// preconditioned by the kept factor if it converges within 6 iterations, else by a
+    /// fresh factorisation of `t` (Cholesky of its symmetric part, or LU).
+    pub fn solve_with(&mut self, t: &Tangent, b: &mut [f64]) -> Result<()> {
+        for &g in &self.pinned {
+            b[g] = 0.0;
         }
         let start = Instant::now();
-        let f = self.solver.factor(&values)?;
+        let rhs = b.to_vec();
+        if let Some(f) = &self.cache {
+            if let Some(k) = gmres(f, t, b, 6) {
+                self.cost.krylov_iterations += k as u64;
+                self.cost.factor_s += start.elapsed().as_secs_f64();
+                return Ok(());
+            }
+            self.cost.krylov_iterations += 6;
+            b.copy_from_slice(&rhs);
+        }
+        let mut f = if self.lu_only {
+            self.solver.lu(t)?
+        } else {
+            self.solver.factor(t)?
+        };
+        self.cost.factorisations += 1;
+        let mut done = gmres(&f, t, b, if f.is_cholesky() { 40 } else { 3 });
+        if done.is_none() && f.is_cholesky() {
+            self.lu_only = true;
+            b.copy_from_slice(&rhs);
+            f = self.solver.lu(t)?;
+            self.cost.factorisations += 1;
+            done = gmres(&f, t, b, 3);
+        } else if done.is_none() {
+            // an LU: its solution is as accurate as the conditioning allows
+            done = Some(3);
+        }
+        self.cost.krylov_iterations += done.unwrap_or(3) as u64;
+        if std::env::var("SHELLSPH_DEBUG_LU").is_ok() {
+            eprintln!(
+                "factor: cholesky {} gmres {:?} in {:.3} s",
+                f.is_cholesky(),
+                done,
+                start.elapsed().as_secs_f64()
+            );
+        }
+        self.cache = Some(f);
         self.cost.factor_s += start.elapsed().as_secs_f64();
-        self.cost.tangent_evaluations += 1;
-        Ok(f)
+        Ok(())
     }
 
     /// The six rigid motions of every connected piece of the particle graph: any that
     /// the free DOFs can represent exactly and the tangent maps to (nearly) zero is an
     /// unheld rigid mode, reported with its particles.
-    fn check_rigid_modes(&self, sim: &Simulation, values: &[f64]) -> Result<()> {
+    fn check_rigid_modes(&mut self, sim: &mut Simulation, values: &[f64]) -> Result<()> {
         let n = sim.len();
         let nb = &sim.geo.neighbours;
         let mut comp = vec![usize::MAX; n];
@@ -224,15 +319,19 @@ impl Implicit {
             pieces.push(members);
         }
         let nd = self.dofs.ndof;
-        let diag_max = self
-            .entries
-            .iter()
-            .zip(values)
-            .filter(|((r, c), _)| r == c)
-            .map(|(_, v)| v.abs())
-            .fold(0.0, f64::max);
+        let diag_max = self.diag_scale;
         let h = sim.geo.h;
-        let x = &sim.state.x;
+        // the reduced load pattern f = r(λ + 1) - r(λ)
+        let lambda = sim.load_factor.unwrap_or(0.0);
+        let (mut r0, mut r1) = (vec![0.0; nd], vec![0.0; nd]);
+        sim.set_load_factor(Some(lambda + 1.0));
+        self.residual(sim, &mut r1);
+        sim.set_load_factor(Some(lambda));
+        self.residual(sim, &mut r0);
+        let load: Vec<f64> = r1.iter().zip(&r0).map(|(a, b)| a - b).collect();
+        let load_norm = load.iter().map(|v| v * v).sum::<f64>().sqrt();
+        let x = sim.state.x.clone();
+        let mut free_modes: Vec<Vec<f64>> = Vec::new();
         for piece in &pieces {
             let centre = piece.iter().map(|&i| x[i]).sum::<Vector3<f64>>() / piece.len() as f64;
             for (mode, axis) in (0..6).map(|k| (k, Vector3::ith(k % 3, 1.0))) {
@@ -277,6 +376,11 @@ impl Implicit {
                 let qn = q.iter().map(|v| v * v).sum::<f64>().sqrt();
                 let yn = y.iter().map(|v| v * v).sum::<f64>().sqrt();
                 if yn <= 1e-8 * diag_max * qn {
+                    let push: f64 = q.iter().zip(&load).map(|(a, b)| a * b).sum();
+                    if push.abs() <= 1e-9 * qn * load_norm {
+                        free_modes.push(q);
+                        continue;
+                    }
                     let name = if mode < 3 {
                         format!("translation along {}", ["x", "y", "z"][mode])
                     } else {
@@ -296,32 +400,36 @@ impl Implicit {
                 }
             }
         }
+        // pins: Gaussian elimination with pivoting over the free modes, so that no
+        // combination of them survives
+        for j in 0..free_modes.len() {
+            let (head, tail) = free_modes.split_at_mut(j + 1);
+            let v = &head[j];
+            let g = (0..nd)
+                .max_by(|&a, &b| v[a].abs().total_cmp(&v[b].abs()))
+                .unwrap_or(0);
+            if v[g].abs() <= 1e-9 {
+                continue;
+            }
+            self.pinned.push(g);
+            for w in tail.iter_mut() {
+                let f = w[g] / v[g];
+                w.iter_mut().zip(v).for_each(|(a, b)| *a -= f * b);
+            }
+        }
         Ok(())
     }
 
     /// Solve `K Δq = r` with a fresh tangent; errors if the solution is not finite.
-    pub fn newton_step(&mut self, sim: &Simulation, r: &[f64]) -> Result<(Vec<f64>, Factor)> {
-        let f = self.factor(sim)?;
+    pub fn newton_step(&mut self, sim: &mut Simulation, r: &[f64]) -> Result<(Vec<f64>, Tangent)> {
+        let t = self.factor(sim)?;
         let mut dq = r.to_vec();
-        f.solve(&mut dq);
-        if std::env::var("SHELLSPH_DEBUG_LU").is_ok() {
-            let values = self.assemble(sim)?;
-            let mut y = vec![0.0; dq.len()];
-            super::linear::matvec(&self.entries, &values, &dq, &mut y);
-            let e: f64 = y
-                .iter()
-                .zip(r)
-                .map(|(a, b)| (a - b).powi(2))
-                .sum::<f64>()
-                .sqrt();
-            let n: f64 = r.iter().map(|a| a * a).sum::<f64>().sqrt();
-            eprintln!("linear solve relative error {:e}", e / n);
-        }
+        self.solve_with(&t, &mut dq)?;
         self.cost.iterations += 1;
         if !dq.iter().all(|v| v.is_finite()) {
             return Err(self.zero_pivot(&dq));
         }
-        Ok((dq, f))
+        Ok((dq, t))
     }
 
     /// A non-finite solution: name the particles whose DOFs went non-finite.
@@ -494,6 +602,9 @@ pub fn iterate(
         history.push(rel);
     }
     let converged = rel.is_finite() && rel < params.tolerance;
+    if std::env::var("SHELLSPH_DEBUG_NEWTON").is_ok() {
+        eprintln!("level {:?} not converged: {history:?}", sim.load_factor);
+    }
     Ok(Iterations { history, converged })
 }
 
