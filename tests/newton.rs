@@ -4,6 +4,7 @@
 use proptest::prelude::*;
 use shellsph::newton::{Implicit, NewtonParams, solve_levels};
 use shellsph::prelude::*;
+use shellsph::quasistatic::{QuasiStaticParams, StaticSolver, solve};
 
 /// A small cantilever strip or curved panel with hourglass control, an end shear, an
 /// end moment and optionally a follower pressure.
@@ -119,4 +120,134 @@ proptest! {
     fn tangent_is_the_derivative_of_the_residual(seed in 0u64..1000, curved: bool, follower: bool) {
         tangent_matches_differences(seed, curved, follower);
     }
+}
+
+/// A cantilever strip under a large end shear: Newton converges quadratically in the
+/// last iterations (residual history) and lands on the relaxation's equilibrium.
+#[test]
+fn newton_converges_quadratically_to_the_relaxation_answer() {
+    let build = || {
+        let cloud = shellsph::geometry::rectangle(2.0, 0.4, 10, 2).unwrap();
+        let tip = cloud.set("edge_x1").unwrap().clone();
+        let probe = tip.indices[tip.len() / 2];
+        let sim = SimulationBuilder::new()
+            .particles(cloud.clone())
+            .thickness(0.05)
+            .material(SaintVenantKirchhoff::new(1e5, 0.0, 1.0).unwrap())
+            .constraint(Constraint::clamped(
+                cloud.indices("edge_x0").unwrap().to_vec(),
+            ))
+            .effect(HourglassControl::new(0.03).unwrap())
+            .load(Load::LineForce {
+                set: tip,
+                force_per_length: Vector3::new(0.0, 0.0, 0.05),
+                time_function: TimeFunction::Constant,
+            })
+            .build()
+            .unwrap();
+        (sim, probe)
+    };
+    let (mut a, probe) = build();
+    let pts = solve_levels(&mut a, &[1.0], &NewtonParams::new(), |_, _| {}).unwrap();
+    let h = &pts[0].history;
+    assert!(*h.last().unwrap() < 1e-8, "{h:?}");
+    // quadratic: once below 1e-2, each residual is below 100 × the square of the previous
+    let tail: Vec<f64> = h.iter().copied().skip_while(|&r| r > 1e-2).collect();
+    assert!(tail.len() >= 2, "{h:?}");
+    for w in tail.windows(2) {
+        assert!(w[1] < 100.0 * w[0] * w[0] + 1e-12, "not quadratic: {h:?}");
+    }
+    let wn = a.displacement(probe).unwrap();
+    assert!(wn.z > 0.1, "large deflection expected, got {}", wn.z);
+    let (mut b, _) = build();
+    let qs = QuasiStaticParams {
+        tolerance: 1e-7,
+        ..QuasiStaticParams::new()
+    };
+    solve(&mut b, &[1.0], &qs, |_, _| {}).unwrap();
+    let wr = b.displacement(probe).unwrap();
+    assert!((wn - wr).norm() <= 1e-3 * wr.norm(), "{wn:?} vs {wr:?}");
+    // and the same through QuasiStaticParams
+    let (mut c, _) = build();
+    let qn = QuasiStaticParams {
+        solver: StaticSolver::Newton,
+        ..QuasiStaticParams::new()
+    };
+    let p = solve(&mut c, &[1.0], &qn, |_, _| {}).unwrap();
+    assert!(p[0].iterations > 0);
+    assert!((c.displacement(probe).unwrap() - wn).norm() <= 1e-9 * wn.norm());
+}
+
+/// An effect without a tangent is refused by name; relaxation still runs it.
+#[test]
+fn effect_without_tangent_is_a_typed_error() {
+    #[derive(Debug)]
+    struct Push;
+    impl Effect for Push {
+        fn name(&self) -> &str {
+            "push"
+        }
+        fn accumulate(
+            &self,
+            _: &shellsph::effects::StepContext<'_>,
+            f: &mut [Vector3<f64>],
+            _: &mut [Vector3<f64>],
+        ) {
+            f[0].z += 1e-3;
+        }
+    }
+    let cloud = shellsph::geometry::rectangle(1.0, 0.4, 5, 2).unwrap();
+    let mut sim = SimulationBuilder::new()
+        .particles(cloud.clone())
+        .thickness(0.05)
+        .material(SaintVenantKirchhoff::new(1e5, 0.3, 1.0).unwrap())
+        .constraint(Constraint::clamped(
+            cloud.indices("edge_x0").unwrap().to_vec(),
+        ))
+        .effect(Push)
+        .build()
+        .unwrap();
+    let e = solve_levels(&mut sim, &[1.0], &NewtonParams::new(), |_, _| {}).unwrap_err();
+    assert!(
+        matches!(&e, ShellError::NoTangent { what } if what.contains("push")),
+        "{e}"
+    );
+}
+
+/// A plate pulled in its plane with no in-plane support: the unheld rigid translation
+/// is named; the same plate under a transverse load (the mode force-free) solves.
+#[test]
+fn unheld_rigid_mode_is_named() {
+    let build = |load: Vector3<f64>| {
+        let cloud = shellsph::geometry::rectangle(1.0, 1.0, 6, 6).unwrap();
+        let mut b = SimulationBuilder::new()
+            .particles(cloud.clone())
+            .thickness(0.05)
+            .material(SaintVenantKirchhoff::new(1e5, 0.3, 1.0).unwrap())
+            .load(Load::PointForce {
+                particle: cloud.indices("centre").unwrap()[0],
+                force: load,
+                time_function: TimeFunction::Constant,
+            });
+        for e in ["edge_x0", "edge_x1", "edge_y0", "edge_y1"] {
+            // transverse support only
+            b = b.constraint(Constraint::new(
+                cloud.indices(e).unwrap().to_vec(),
+                Dofs {
+                    translation: [false, false, true],
+                    rotation: [false; 3],
+                },
+            ));
+        }
+        b.build().unwrap()
+    };
+    let mut sim = build(Vector3::new(1e-3, 0.0, 0.0));
+    let e = solve_levels(&mut sim, &[1.0], &NewtonParams::new(), |_, _| {}).unwrap_err();
+    assert!(
+        matches!(&e, ShellError::SingularTangent { mode, .. } if mode.contains("translation along x")),
+        "{e}"
+    );
+    let mut sim = build(Vector3::new(0.0, 0.0, -1e-3));
+    let p = solve_levels(&mut sim, &[1.0], &NewtonParams::new(), |_, _| {}).unwrap();
+    assert!(p[0].history.last().unwrap() < &1e-5);
 }

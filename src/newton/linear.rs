@@ -39,7 +39,7 @@ enum Kind {
     /// Cholesky of the symmetric part.
     Cholesky(Llt<usize, f64>),
     /// LU of `K`.
-    Lu(Lu<usize, f64>),
+    Lu(Box<Lu<usize, f64>>),
 }
 
 /// A factorised tangent (possibly of an earlier iteration: it preconditions GMRES on the
@@ -144,7 +144,7 @@ impl SparseSolver {
         let lu = Lu::try_new_with_symbolic(sym, t.k.as_ref())
             .map_err(|e| faer_error("numeric LU", e))?;
         Ok(Factor {
-            kind: Kind::Lu(lu),
+            kind: Kind::Lu(Box::new(lu)),
             ndof: self.ndof,
         })
     }
