@@ -224,20 +224,20 @@ impl Effect for ArtificialViscosity {
 /// controlled too).
 ///
 /// For a pair with reference offset `ΔX_ij = X_j - X_i` and current `x_ij = x_j - x_i`,
-/// `δ_ij = ½ (F_i + F_j) ΔX_ij - x_ij`, with `F_i = [A_i | d_i] [a_i | n0_i]⁻¹` the
-/// mid-surface deformation gradient (global → global) built from the effect's own
-/// **second-order** corrected gradient `A_i = Σ_j (x_j - x_i) ⊗ q_ij`,
-/// `a_i = Σ_j ΔX_ij ⊗ q_ij` (the weights `q_ij` of
-/// [`crate::sph::GradientCorrection::Quadratic`], computed once in `init`
-/// whatever correction the stress pass uses). `F_i` is then exact for every quadratic
-/// field on every neighbourhood — at free, clamped and symmetry edges and on irregular
-/// sets too — so by the trapezoidal rule `δ_ij = O(|ΔX|³)` for every smooth deformation
-/// and the penalty energy of a smooth field is `O((h/L)²)` of its strain energy: the
-/// converged answer does not depend on `c_hg`. Zero-energy (odd–even) modes, to which the
-/// nodal gradient is blind, keep an `O(1)` penalty. (With the first-order CSPM `F` in
-/// `δ`, `δ = O(h²)` wherever a neighbourhood is one-sided, and the limit under refinement
-/// moved with `c_hg` — docs/theory.md §6.) Where the quadratic fit is ill-conditioned
-/// (fewer than five well-spread neighbours) the particle keeps its first-order weights.
+/// `δ_ij = ½ (F_i + F_j) ΔX_ij - x_ij`, with `F_i` the mid-surface deformation gradient
+/// (global → global) of the stress pass (first-order CSPM by default). By the trapezoidal
+/// rule `δ_ij` vanishes for every field `F` is exact for and for the quadratic part of a
+/// smooth field on point-symmetric neighbourhoods; zero-energy (odd–even) modes, to which
+/// the nodal gradient is blind, keep an `O(1)` penalty.
+///
+/// [`with_second_order_gradient`](Self::with_second_order_gradient) builds `F_i = [A_i | d_i] [a_i | n0_i]⁻¹`
+/// from the effect's own second-order weights instead (`A_i = Σ_j (x_j - x_i) ⊗ q_ij`,
+/// `a_i = Σ_j ΔX_ij ⊗ q_ij`, the weights of [`crate::sph::GradientCorrection::Quadratic`],
+/// computed once), so that `δ_ij = O(|ΔX|³)` at edges too. Measured, it moves plate and
+/// roof answers by less than 0.3 points but the Sze 3.2 roll-up by 4 points (−U at
+/// 0.25 Mmax: −1.42 % → +2.83 %) and costs one more neighbour loop per step, so it is not
+/// the default. With either `F` the converged answer still depends on `c_hg`
+/// (docs/theory.md §6: the force drops the `∂F/∂x` terms of `∂Π_hg/∂x`).
 ///
 /// The penalty is split along the pair's mean director `n̄ = (d_i + d_j)/|d_i + d_j|`:
 /// the tangential part is weighted by the membrane stiffness `E t`, the transverse part
@@ -284,7 +284,7 @@ impl HourglassControl {
         non_negative("hourglass coefficient", coefficient)?;
         Ok(Self {
             coefficient,
-            first_order: false,
+            first_order: true,
             coef: Vec::new(),
             weight: Vec::new(),
             metric: Vec::new(),
@@ -292,11 +292,10 @@ impl HourglassControl {
         })
     }
 
-    /// The former variant, kept for the measurement of docs/theory.md §6: `F` in `δ` from
-    /// the stress pass's own gradient (first-order CSPM by default) instead of the
-    /// second-order one. Its converged answer depends on `c_hg`.
-    pub fn with_first_order_gradient(mut self) -> Self {
-        self.first_order = true;
+    /// `F` in `δ` from the effect's own second-order weights instead of the stress pass's
+    /// gradient (measured in docs/theory.md §6; not the default).
+    pub fn with_second_order_gradient(mut self) -> Self {
+        self.first_order = false;
         self
     }
 
