@@ -170,9 +170,10 @@ fn report(rows: &[Row], failures: &[String], default: GradientCorrection) -> Str
         }
     }
     for (case, quantity) in &keys {
-        let row: Vec<&Row> = ROW
+        // a level that failed (listed under "Runs that failed") leaves a gap, not the case out
+        let level: Vec<Option<&Row>> = ROW
             .iter()
-            .filter_map(|&rf| {
+            .map(|&rf| {
                 rows.iter().find(|r| {
                     r.gradient == default
                         && r.refinement == rf
@@ -181,32 +182,47 @@ fn report(rows: &[Row], failures: &[String], default: GradientCorrection) -> Str
                 })
             })
             .collect();
-        if row.len() != ROW.len() {
+        let Some(finest) = level[ROW.len() - 1] else {
             continue;
-        }
-        let f = [row[0].m.measured, row[1].m.measured, row[2].m.measured];
-        let h = [1.0 / ROW[0], 1.0 / ROW[1], 1.0 / ROW[2]];
-        let reference = row[2].m.reference;
-        let errs: Vec<String> = row
-            .iter()
-            .map(|r| format!("{:+.2} %", 100.0 * r.m.rel_error()))
-            .collect();
-        let monotone = (f[0] - f[1]) * (f[1] - f[2]) > 0.0;
-        let (lim, lim_err) = match richardson(h, f) {
-            Some((l, p)) => (
-                format!("{l:.6} ({p:.2})"),
-                format!("{:+.2} %", 100.0 * (l - reference) / reference.abs()),
-            ),
-            None => ("–".into(), "–".into()),
         };
-        let fin = &row[2].m;
+        let reference = finest.m.reference;
+        let errs: Vec<String> = level
+            .iter()
+            .map(|r| {
+                r.map_or("–".into(), |r| {
+                    format!("{:+.2} %", 100.0 * r.m.rel_error())
+                })
+            })
+            .collect();
+        let all: Option<Vec<&Row>> = level.iter().copied().collect();
+        let (monotone, lim, lim_err) = match all {
+            Some(row) => {
+                let f = [row[0].m.measured, row[1].m.measured, row[2].m.measured];
+                let h = [1.0 / ROW[0], 1.0 / ROW[1], 1.0 / ROW[2]];
+                let monotone = if (f[0] - f[1]) * (f[1] - f[2]) > 0.0 {
+                    "yes"
+                } else {
+                    "no"
+                };
+                match richardson(h, f) {
+                    Some((l, p)) => (
+                        monotone,
+                        format!("{l:.6} ({p:.2})"),
+                        format!("{:+.2} %", 100.0 * (l - reference) / reference.abs()),
+                    ),
+                    None => (monotone, "–".into(), "–".into()),
+                }
+            }
+            None => ("–", "–".into(), "–".into()),
+        };
+        let fin = &finest.m;
         let _ = writeln!(
             s,
             "| {case} | {quantity} | {} | {:.6} | {} | {} | {lim} | {lim_err} | {} | {:.2} | {:.1e} |",
             fin.particles,
             reference,
             errs.join(" / "),
-            if monotone { "yes" } else { "no" },
+            monotone,
             fin.steps,
             fin.wall_s,
             fin.stabilisation
