@@ -48,7 +48,7 @@ use std::time::Instant;
 use plotters::prelude::*;
 use serde_json::{Value, json};
 use shellsph::prelude::*;
-use shellsph::solve::Relaxation;
+use shellsph::solve::{Relaxation, StaticSolver};
 use shellsph::sph::GradientCorrection;
 use shellsph_validation::{self as cases, CaseOptions};
 
@@ -160,14 +160,36 @@ const DIMENSIONS: &[Dimension] = &[
                 true
             },
             |o, _| {
-                o.params.hourglass = 0.01;
+                o.params.hourglass = 0.05;
                 true
             },
             |o, _| {
-                o.params.hourglass = 0.1;
+                o.params.hourglass = 0.5;
                 true
             },
         ],
+    },
+    Dimension {
+        name: "transverse-shear stabilisation α",
+        show: |o| format!("α {}", o.params.shear_stabilisation),
+        alternatives: &[
+            |o, _| {
+                o.params.shear_stabilisation = 0.0;
+                true
+            },
+            |o, _| {
+                o.params.shear_stabilisation = 0.1;
+                true
+            },
+        ],
+    },
+    Dimension {
+        name: "static solver",
+        show: |o| format!("{:?}", o.quasi_static.solver),
+        alternatives: &[|o, _| {
+            o.quasi_static.solver = StaticSolver::Newton;
+            true
+        }],
     },
     Dimension {
         name: "relaxation",
