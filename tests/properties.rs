@@ -17,7 +17,8 @@ fn kernel_strategy() -> impl Strategy<Value = KernelKind> {
 fn gradient_strategy() -> impl Strategy<Value = GradientCorrection> {
     prop_oneof![
         Just(GradientCorrection::Cspm),
-        Just(GradientCorrection::Quadratic)
+        Just(GradientCorrection::Quadratic),
+        Just(GradientCorrection::Adaptive)
     ]
 }
 
@@ -26,6 +27,16 @@ fn geometry(
     h_over_dp: f64,
     kernel: KernelKind,
     gradient: GradientCorrection,
+) -> ReferenceGeometry {
+    geometry_with(cloud, h_over_dp, kernel, gradient, &[])
+}
+
+fn geometry_with(
+    cloud: &ParticleCloud,
+    h_over_dp: f64,
+    kernel: KernelKind,
+    gradient: GradientCorrection,
+    constrained: &[bool],
 ) -> ReferenceGeometry {
     let t = vec![0.01; cloud.len()];
     ReferenceGeometry::new(
@@ -37,6 +48,7 @@ fn geometry(
             smoothing: &vec![h_over_dp * cloud.spacing_of(0); cloud.len()],
             max_condition: 1e4,
             gradient,
+            constrained,
         },
         &kernel,
         &AllPairs,
@@ -175,4 +187,47 @@ proptest! {
         prop_assert!(fmax < 1e-8 * 2e3, "force {}", fmax);
         prop_assert!(tmax < 1e-8 * 2e3 * 0.1, "torque {}", tmax);
     }
+}
+
+/// The adaptive correction keeps the CSPM weights of every particle that is constrained
+/// or has a constrained neighbour, and gives every other particle the second-order
+/// weights: on a plate clamped along `x = 0` the rows near the clamp match a CSPM build,
+/// the free edge `x = 1` matches a second-order build (and differs from CSPM there).
+#[test]
+fn adaptive_correction_is_cspm_next_to_constraints_and_second_order_elsewhere() {
+    let cloud = rectangle(1.0, 0.5, 20, 10).unwrap();
+    let n = cloud.len();
+    let mut constrained = vec![false; n];
+    for &k in cloud.indices("edge_x0").unwrap() {
+        constrained[k] = true;
+    }
+    let kind = KernelKind::WendlandC2;
+    let build = |g| geometry_with(&cloud, 1.3, kind, g, &constrained);
+    let (ad, cs, qu) = (
+        build(GradientCorrection::Adaptive),
+        build(GradientCorrection::Cspm),
+        build(GradientCorrection::Quadratic),
+    );
+    let nb = &ad.neighbours;
+    let (mut near, mut far) = (0, 0);
+    for i in 0..n {
+        let touches = constrained[i] || nb.of(i).iter().any(|&j| constrained[j as usize]);
+        let expect = if touches { &cs } else { &qu };
+        assert_eq!(
+            ad.neighbours.grad[nb.range(i)],
+            expect.neighbours.grad[nb.range(i)],
+            "particle {i}"
+        );
+        if touches {
+            near += 1;
+        } else if cs.neighbours.grad[nb.range(i)] != qu.neighbours.grad[nb.range(i)] {
+            far += 1;
+        }
+    }
+    // the clamped column and the two beside it; the free edges change
+    assert_eq!(near, 3 * 11);
+    assert!(far > 0);
+    // without constraints the adaptive correction is the second-order one
+    let free = geometry(&cloud, 1.3, kind, GradientCorrection::Adaptive);
+    assert_eq!(free.neighbours.grad, qu.neighbours.grad);
 }

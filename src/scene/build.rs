@@ -218,7 +218,8 @@ impl Scene {
             p.gradient = match g.as_str() {
                 "quadratic" => GradientCorrection::Quadratic,
                 "cspm" => GradientCorrection::Cspm,
-                _ => return Err(word("gradient (quadratic | cspm)")),
+                "adaptive" => GradientCorrection::Adaptive,
+                _ => return Err(word("gradient (adaptive | quadratic | cspm)")),
             };
         }
         if let Some(v) = s.h_over_dp {

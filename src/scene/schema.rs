@@ -206,7 +206,8 @@ pub struct SolverSpec {
     /// Strain measure: `"finite"` (default, Green–Lagrange) or `"linear"`
     /// (small-deformation strain, closed-form resultants; needs `gauss_points = 0`).
     pub kinematics: Option<String>,
-    /// Kernel-gradient correction: `"cspm"` (default) or `"quadratic"` (second order).
+    /// Kernel-gradient correction: `"adaptive"` (default: second order away from the
+    /// constraints, CSPM next to them), `"cspm"` or `"quadratic"` (second order everywhere).
     pub gradient: Option<String>,
     /// Rotary-inertia scale `α ≥ 1`, default 1.
     pub rotary_inertia_scaling: Option<f64>,

@@ -74,6 +74,9 @@ pub struct ReferenceInput<'a> {
     pub max_condition: f64,
     /// How the kernel gradient is corrected.
     pub gradient: crate::sph::GradientCorrection,
+    /// Per particle, whether a constraint fixes one of its DOFs (empty: none); read by
+    /// [`crate::sph::GradientCorrection::Adaptive`].
+    pub constrained: &'a [bool],
 }
 
 impl ReferenceGeometry {
@@ -150,6 +153,7 @@ impl ReferenceGeometry {
             smoothing: inp.smoothing,
             max_condition: inp.max_condition,
             gradient: inp.gradient,
+            constrained: inp.constrained,
             duplicate_tolerance: 1e-9 * h_min,
         };
         let neighbours = Neighbours::build(&search, kernel, filter)?;

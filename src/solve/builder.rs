@@ -185,6 +185,16 @@ impl SimulationBuilder {
             Some(f) => f.as_ref(),
             None => &AllPairs,
         };
+        // the particles a constraint holds, for the adaptive gradient correction
+        let mut constrained = vec![false; n];
+        for c in &self.constraints {
+            let d = &c.dofs;
+            if d.translation.iter().chain(&d.rotation).any(|&fixed| fixed) {
+                for &k in c.particles.iter().filter(|&&k| k < n) {
+                    constrained[k] = true;
+                }
+            }
+        }
         let geo = ReferenceGeometry::new(
             &ReferenceInput {
                 positions: &cloud.positions,
@@ -194,6 +204,7 @@ impl SimulationBuilder {
                 smoothing: &h,
                 max_condition: self.params.max_condition,
                 gradient: self.params.gradient,
+                constrained: &constrained,
             },
             &kernel,
             filter,

@@ -44,7 +44,8 @@ pub struct SolverParams {
     pub time_step_safety: f64,
     /// Largest accepted CSPM condition number. Default 1e3.
     pub max_condition: f64,
-    /// Kernel-gradient correction. Default [`GradientCorrection::Cspm`].
+    /// Kernel-gradient correction. Default [`GradientCorrection::Adaptive`] (second order
+    /// away from the constraints, CSPM next to them).
     pub gradient: GradientCorrection,
     /// Mass-proportional damping coefficient `c` \[1/s\] on translations and rotations.
     /// Default 0 (off).
@@ -85,7 +86,7 @@ impl SolverParams {
             rotary_inertia_scaling: 1.0,
             time_step_safety: 0.5,
             max_condition: crate::sph::DEFAULT_MAX_CONDITION,
-            gradient: GradientCorrection::Cspm,
+            gradient: GradientCorrection::Adaptive,
             damping: 0.0,
             hourglass: crate::model::DEFAULT_HOURGLASS,
             shear_stabilisation: DEFAULT_SHEAR_STABILISATION,

@@ -16,20 +16,21 @@ use crate::error::{Result, ShellError};
 
 /// How the kernel gradient is corrected on the reference configuration.
 ///
-/// Both choices fill the same per-pair weights `V0_j g_ij` and both reproduce every linear
-/// field exactly; they differ in what they do with curvature of the field.
+/// Every choice fills the same per-pair weights `V0_j g_ij` and every choice reproduces
+/// every linear field exactly; they differ in what they do with curvature of the field,
+/// and in where.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash)]
 #[non_exhaustive]
 pub enum GradientCorrection {
-    /// First-order CSPM (Chen & Beraun 1999), the default: `g_ij = A_i^{-T} ∇W_ij`. Exact for linear
-    /// fields; near a free edge the gradient of a *quadratic* field is off by `O(h)`
-    /// (the one-sided neighbourhood), which is what makes in-plane bending of a narrow
-    /// strip too flexible: the extreme fibres, which carry most of the bending energy,
-    /// see too little strain.
-    #[default]
+    /// First-order CSPM (Chen & Beraun 1999): `g_ij = A_i^{-T} ∇W_ij`. Exact for linear
+    /// fields; near an edge the gradient of a *quadratic* field is off by `O(h)` (the
+    /// one-sided neighbourhood), which is what makes in-plane bending of a narrow strip
+    /// too flexible: the extreme fibres, which carry most of the bending energy, see too
+    /// little strain (MacNeal–Harder in-plane shear +9.4 % at 8 intervals across,
+    /// docs/theory.md §5).
     Cspm,
-    /// Second-order CSPM: the CSPM weights plus the smallest correction that makes the
-    /// gradient exact for every *quadratic* field too. With the scaled basis
+    /// Second-order CSPM at every particle: the CSPM weights plus the smallest correction
+    /// that makes the gradient exact for every *quadratic* field too. With the scaled basis
     /// `p = (ξ1, ξ2, ξ1², ξ1ξ2, ξ2²)/h^{1,1,2,2,2}`, the weights `w_j = V0_j W_ij`, the
     /// moments `M_i = Σ_j w_j p_j p_jᵀ` (5 × 5) and the CSPM weights `γ_j = V0_j g⁰_ij`,
     /// `V0_j g_ij = γ_j + w_j R_i M_i⁻¹ p_j`, `R_i = [I/h | 0] − Σ_j γ_j p_jᵀ` (2 × 5),
@@ -38,12 +39,28 @@ pub enum GradientCorrection {
     /// grid) CSPM is already exact for quadratics, `R_i = 0` and nothing changes, so the
     /// interior keeps the kernel-gradient operator and its short-wave behaviour; at edges
     /// and on irregular sets the `O(h)` error is removed. Same run-time cost as
-    /// [`GradientCorrection::Cspm`] (only the set-up differs). Measured (docs/validation.md):
-    /// in-plane bending of a strip 4 intervals wide +35.6 % → −10.7 %, the SSSS plate
-    /// −2.2 % → +0.1 %; but on the point-loaded pinched cylinder it reads +8 % where CSPM
-    /// reads +0.8 %, and dynamic relaxation converges 3× slower there (not at all at 1.5×
-    /// the resolution within 370k steps), which is why it is not the default.
+    /// [`GradientCorrection::Cspm`] (only the set-up differs). A particle whose `M_i` is
+    /// ill-conditioned is an error ([`ShellError::IllConditioned`]). Measured
+    /// (docs/theory.md §5): right at free edges, but at *constrained* edges it converges
+    /// at first order and from the flexible side (clamped plate +11.4 / +6.1 / +4.1 /
+    /// +2.4 % at 20 / 30 / 40 / 60 intervals, CSPM +3.0 / +2.0 / +1.6 / +1.2 %; the
+    /// point-loaded pinched cylinder, whose symmetry edges are constrained, +7.5 % where
+    /// CSPM reads −0.4 %).
     Quadratic,
+    /// The default: [`GradientCorrection::Quadratic`] everywhere except next to the
+    /// constraints, where [`GradientCorrection::Cspm`] is kept. A particle keeps the CSPM
+    /// weights when it, or one of its neighbours, has a DOF fixed by a constraint
+    /// (clamped, simply supported, symmetry, diaphragm, prescribed motion); every other
+    /// particle gets the second-order weights, which change nothing where its
+    /// neighbourhood is point-symmetric and remove the `O(h)` edge error at free and cut
+    /// edges and on irregular layouts. So each boundary gets the gradient that measures
+    /// best on it: free edges the second-order one (MacNeal–Harder in-plane +9.4 % →
+    /// −2.4 %, twisted beam in-plane +2.5 % → −0.2 %), constrained edges CSPM (clamped and
+    /// simply supported plates and the pinched cylinder unchanged). A particle whose
+    /// second-order moment matrix is ill-conditioned keeps its CSPM weights (exact for
+    /// linear fields) instead of failing. Same run-time cost as the others.
+    #[default]
+    Adaptive,
 }
 
 /// The largest condition number of `A_i` accepted by default.

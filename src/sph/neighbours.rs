@@ -66,6 +66,10 @@ pub struct SearchInput<'a> {
     pub max_condition: f64,
     /// How the kernel gradient is corrected.
     pub gradient: GradientCorrection,
+    /// Per particle, whether a constraint fixes one of its DOFs (read by
+    /// [`GradientCorrection::Adaptive`], which keeps CSPM next to such particles); empty
+    /// when nothing is constrained.
+    pub constrained: &'a [bool],
     /// Distance \[m\] below which two particles count as duplicates.
     pub duplicate_tolerance: f64,
 }
@@ -182,6 +186,13 @@ impl Neighbours {
                 });
             }
         }
+        if !input.constrained.is_empty() && input.constrained.len() != n {
+            return Err(ShellError::LengthMismatch {
+                field: "constrained",
+                found: input.constrained.len(),
+                expected: n,
+            });
+        }
         let h = input.smoothing;
         if h.len() != n {
             return Err(ShellError::LengthMismatch {
@@ -268,20 +279,32 @@ impl Neighbours {
                 let gij = b * grad_w(i, j, distance[p]) * input.areas[j];
                 g[p] = [gij.x, gij.y];
             }
-            if input.gradient == GradientCorrection::Quadratic {
+            let second_order = match input.gradient {
+                GradientCorrection::Cspm => false,
+                GradientCorrection::Quadratic => true,
+                // CSPM next to a constraint, second order elsewhere
+                GradientCorrection::Adaptive => {
+                    let c = input.constrained;
+                    c.is_empty() || !(c[i] || index[rg.clone()].iter().any(|&j| c[j as usize]))
+                }
+            };
+            if second_order {
                 fit.clear();
                 fit.extend(rg.clone().map(|p| {
                     let j = index[p] as usize;
                     let w = input.areas[j] * kernel.w(distance[p], pair_h(i, j));
                     (tangential(i, j), w)
                 }));
-                quadratic_weights(
-                    i,
-                    &fit,
-                    h[i],
-                    quadratic_max_condition(input.max_condition),
-                    &mut g[rg],
-                )?;
+                let limit = quadratic_max_condition(input.max_condition);
+                match quadratic_weights(i, &fit, h[i], limit, &mut g[rg.clone()]) {
+                    Ok(()) => {}
+                    // the adaptive choice keeps the (exact for linear fields) CSPM weights
+                    // of a particle whose quadratic fit is ill-conditioned; on error
+                    // `quadratic_weights` has not touched them
+                    Err(ShellError::IllConditioned { .. })
+                        if input.gradient == GradientCorrection::Adaptive => {}
+                    Err(e) => return Err(e),
+                }
             }
             correction.push(b);
         }

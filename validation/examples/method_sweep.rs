@@ -6,7 +6,7 @@
 //! cargo run --release --example method_sweep -- CASE REFS CHG GRAD [SHEAR]
 //! cargo run --release --example method_sweep -- scordelis 0.25,0.5,1 0.01,0.03,0.1 cspm
 //! ```
-//! `GRAD` is `cspm`, `quadratic` or both separated by commas; `SHEAR` the shear
+//! `GRAD` is `adaptive`, `cspm`, `quadratic` or several separated by commas; `SHEAR` the shear
 //! stabilisation values `α` (`SolverParams::shear_stabilisation`, default: the default).
 
 use shellsph::sph::GradientCorrection;
@@ -26,6 +26,7 @@ fn main() {
         .split(',')
         .map(|g| match g {
             "quadratic" => GradientCorrection::Quadratic,
+            "adaptive" => GradientCorrection::Adaptive,
             _ => GradientCorrection::Cspm,
         })
         .collect();

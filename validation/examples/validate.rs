@@ -37,6 +37,7 @@ fn label(g: GradientCorrection) -> &'static str {
     match g {
         GradientCorrection::Cspm => "CSPM",
         GradientCorrection::Quadratic => "2nd order",
+        GradientCorrection::Adaptive => "adaptive",
         _ => "other",
     }
 }

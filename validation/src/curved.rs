@@ -260,19 +260,20 @@ pub fn twisted_beam(opts: &CaseOptions) -> Result<Vec<Measurement>> {
 /// shear (0.4321), at `λ = 0.1`.
 ///
 /// Refinement 1: 4 × 120 intervals (605 particles) for extension and out-of-plane shear,
-/// 8 × 240 (2,169 particles) for in-plane shear. In-plane shear bends the strip in its own
-/// plane, and the nodal quadrature of that bending energy across the width, `Σ V0 y²`
+/// 10 × 300 (3,311 particles) for in-plane shear. In-plane shear bends the strip in its
+/// own plane, and the nodal quadrature of that bending energy across the width, `Σ V0 y²`
 /// with trapezoidal edge areas, overstates `∫ y² dA` by `2/n²` for `n` intervals across
-/// (+12.5 % at n = 4, +3.1 % at n = 8): this quantity needs the width resolved, and it
-/// needs [`GradientCorrection::Quadratic`](shellsph::sph::GradientCorrection): with
-/// first-order CSPM the edge fibres' strain is under-read and in-plane bending is 35.6 %
-/// too flexible at n = 4. The case runs with `opts.params` as given (the validation test
-/// and the scene file select the second-order correction).
+/// (+12.5 % at n = 4, +3.1 % at n = 8, +2.0 % at n = 10; measured at the defaults −2.36 %
+/// at n = 8, −1.08 % at n = 12): this quantity needs the width resolved, and it
+/// needs second-order gradients at the free edges, which the default
+/// [`GradientCorrection::Adaptive`](shellsph::sph::GradientCorrection) gives: with
+/// first-order CSPM everywhere the edge fibres' strain is under-read and in-plane
+/// bending is 35.6 % too flexible at n = 4. The case runs with `opts.params` as given.
 pub fn macneal_harder_straight(opts: &CaseOptions) -> Result<Vec<Measurement>> {
     let mut out = Vec::new();
     for (dir, across, reference, q) in [
         (Vector3::x(), 4, 3.0e-5, "U_tip extension"),
-        (Vector3::y(), 8, 0.1081, "V_tip in-plane shear"),
+        (Vector3::y(), 10, 0.1081, "V_tip in-plane shear"),
         (Vector3::z(), 4, 0.4321, "W_tip out-of-plane shear"),
     ] {
         let nw = intervals(across, opts);

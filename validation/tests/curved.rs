@@ -8,7 +8,7 @@ use shellsph::model::annulus_uniform;
 use shellsph::model::cylindrical_panel;
 use shellsph::model::spherical_zone;
 use shellsph::prelude::*;
-use shellsph::solve::keep_going;
+use shellsph::solve::{StaticSolver, keep_going};
 use shellsph::sph::Cut;
 use shellsph::sph::GradientCorrection;
 use shellsph_validation::{CaseOptions, Measurement, curved};
@@ -48,21 +48,25 @@ fn twisted_beam_within_3_percent() {
     check(&curved::twisted_beam(&CaseOptions::new()).unwrap(), 0.03);
 }
 
-/// Extension, in-plane and out-of-plane shear with the second-order gradient correction
-/// (in-plane at 8 intervals across the width, the others at 4; see the case's
-/// documentation).
+/// Extension, in-plane and out-of-plane shear at the defaults (the adaptive gradient
+/// correction: second order at the free edges; in-plane at 10 intervals across the width,
+/// the others at 4; see the case's documentation), within the 2 % of the linear cases.
+/// Solved with Newton (the relaxation answer agrees within 0.1 %, docs/quasistatic.md;
+/// relaxation needs about 10⁵ steps for the in-plane load).
 #[test]
-fn macneal_harder_straight_within_3_percent() {
+fn macneal_harder_straight_within_2_percent() {
     let mut opts = CaseOptions::new();
-    opts.params.gradient = GradientCorrection::Quadratic;
-    check(&curved::macneal_harder_straight(&opts).unwrap(), 0.03);
+    opts.quasi_static.solver = StaticSolver::Newton;
+    check(&curved::macneal_harder_straight(&opts).unwrap(), 0.02);
 }
 
-/// With first-order CSPM the in-plane shear is far too flexible (the edge fibres' strain
-/// is under-read); the test pins that the default is what the documentation says.
+/// With first-order CSPM everywhere the in-plane shear is far too flexible (the edge
+/// fibres' strain is under-read): the reason the default is adaptive.
 #[test]
 fn macneal_harder_in_plane_shear_is_too_flexible_with_first_order_cspm() {
-    let ms = curved::macneal_harder_straight(&CaseOptions::new().refined(0.5)).unwrap();
+    let mut opts = CaseOptions::new().refined(0.5);
+    opts.params.gradient = GradientCorrection::Cspm;
+    let ms = curved::macneal_harder_straight(&opts).unwrap();
     let m = ms.iter().find(|m| m.quantity.contains("in-plane")).unwrap();
     println!("{} ({:+.2} %)", m.to_json(), 100.0 * m.rel_error());
     assert!(m.rel_error() > 0.2, "{:+.2} %", 100.0 * m.rel_error());

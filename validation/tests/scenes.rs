@@ -8,7 +8,6 @@ use std::path::PathBuf;
 use shellsph::ShellError;
 use shellsph::scene::Scene;
 use shellsph::solve::keep_going;
-use shellsph::sph::GradientCorrection;
 use shellsph_validation::{CaseOptions, strips};
 
 fn scenes_dir() -> PathBuf {
@@ -284,8 +283,6 @@ fn curved_scenes_match_case_functions() {
         &["twisted_beam_z", "twisted_beam_y"],
         &CaseOptions::new(),
     );
-    let mut second_order = CaseOptions::new();
-    second_order.params.gradient = GradientCorrection::Quadratic;
     scenes_match_case(
         "macneal_harder_straight",
         &[
@@ -293,7 +290,7 @@ fn curved_scenes_match_case_functions() {
             "macneal_harder_in_plane_shear",
             "macneal_harder_out_of_plane_shear",
         ],
-        &second_order,
+        &CaseOptions::new(),
     );
 }
 
