@@ -3,9 +3,11 @@
 //!
 //! One layer of particles on the mid-surface, five degrees of freedom per particle (three
 //! translations, two rotations of the director), Reissner–Mindlin kinematics with
-//! transverse shear, a Total Lagrangian formulation with CSPM-corrected kernel gradients
-//! computed once, explicit central-difference time integration ([`solve::Simulation`]),
-//! and dynamic relaxation for quasi-static answers ([`solve::solve`]).
+//! transverse shear, a Total Lagrangian formulation with corrected kernel gradients
+//! computed once ([`sph::GradientCorrection::Adaptive`]: CSPM next to constraints, second
+//! order elsewhere), explicit central-difference time integration ([`solve::Simulation`]),
+//! and dynamic relaxation or Newton / arc length for quasi-static answers
+//! ([`solve::solve`], [`solve::StaticSolver`]).
 //!
 //! # A first program
 //!
