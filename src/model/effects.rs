@@ -30,6 +30,11 @@ pub struct SetupContext<'a> {
 }
 
 /// Read-only view of the current state handed to [`Effect::accumulate`].
+///
+/// With symmetry planes ([`crate::solve::SimulationBuilder::symmetry_plane`]) `x`, `v`,
+/// `d` and `omega` hold the `n` real particles followed by their mirror images
+/// (`geometry.ghosts()`), so a neighbour index `j >= n` can be read like any other;
+/// `stress` and the force arrays hold the real particles only.
 #[derive(Debug, Clone, Copy)]
 pub struct StepContext<'a> {
     /// Reference geometry and neighbours.
@@ -395,16 +400,35 @@ impl HourglassControl {
         }
     }
 
-    /// The deformation gradients `F_i` (global → global) the penalty uses.
+    /// The deformation gradients `F_i` (global → global) the penalty uses, for the real
+    /// particles and then (`out` longer than `n`) their mirror images, `F_g = T F_s T`.
     fn gradients(&self, ctx: &StepContext<'_>, out: &mut [nalgebra::Matrix3<f64>]) {
         let g = ctx.geometry;
-        let nb = &g.neighbours;
-        let Some(own) = &self.own else {
-            for (f, s) in out.iter_mut().zip(ctx.stress) {
-                *f = s.fm;
+        let n = g.len();
+        let (real, ghost) = out.split_at_mut(n);
+        match &self.own {
+            None => {
+                for (f, s) in real.iter_mut().zip(ctx.stress) {
+                    *f = s.fm;
+                }
             }
-            return;
-        };
+            Some(own) => self.own_gradients(ctx, own, real),
+        }
+        let gh = g.ghosts();
+        for (k, f) in ghost.iter_mut().enumerate() {
+            let (s, im) = gh.of(n + k);
+            *f = im.matrix * real[s] * im.matrix;
+        }
+    }
+
+    /// `F_i` from the option's own second-order weights.
+    fn own_gradients(
+        &self,
+        ctx: &StepContext<'_>,
+        own: &OwnGradient,
+        out: &mut [nalgebra::Matrix3<f64>],
+    ) {
+        let nb = &ctx.geometry.neighbours;
         for_each(ctx.parallelism, out, |i, f| {
             let xi = ctx.x[i];
             let mut a = nalgebra::Matrix3::zeros();
@@ -427,7 +451,7 @@ impl HourglassControl {
     pub fn energy(&self, ctx: &StepContext<'_>) -> f64 {
         let g = ctx.geometry;
         let nb = &g.neighbours;
-        let mut f = vec![nalgebra::Matrix3::identity(); g.len()];
+        let mut f = vec![nalgebra::Matrix3::identity(); g.ghosts().total()];
         self.gradients(ctx, &mut f);
         let mut e = 0.0;
         for i in 0..g.len() {
@@ -495,11 +519,9 @@ impl HourglassControl {
         let mut weight_rev = vec![[0.0; 2]; weight.len()];
         for i in 0..g.len() {
             for p in nb.range(i) {
-                let j = nb.index[p] as usize;
-                let q = nb.range(j).start
-                    + nb.of(j).binary_search(&(i as u32)).map_err(|_| {
-                        ShellError::Geometry("hourglass control: pairs are not symmetric".into())
-                    })?;
+                let q = nb.reverse_pair(i, p).ok_or_else(|| {
+                    ShellError::Geometry("hourglass control: pairs are not symmetric".into())
+                })?;
                 weight_rev[p] = weight[q];
             }
         }
@@ -561,15 +583,19 @@ impl Effect for HourglassControl {
         let g = ctx.geometry;
         let nb = &g.neighbours;
         let n = g.len();
+        let total = g.ghosts().total();
         // a poisoned lock only means another step panicked; the scratch is rebuilt anyway
         let mut scratch = self.scratch.lock().unwrap_or_else(|e| e.into_inner());
         let HourglassScratch { f, conj } = &mut *scratch;
-        f.resize(n, nalgebra::Matrix3::identity());
-        conj.resize(n, HourglassConjugate::default());
+        f.resize(total, nalgebra::Matrix3::identity());
+        conj.resize(total, HourglassConjugate::default());
         self.gradients(ctx, f);
         let fs: &[nalgebra::Matrix3<f64>] = f;
-        // pass A: per particle, the direct force, Ψ_i (→ P_i) and the n̄ term
-        for_each(ctx.parallelism, conj, |i, c| {
+        // pass A: per particle, the direct force, Ψ_i (→ P_i) and the n̄ term; a mirror
+        // particle's P is the image of its source's, `P_g = T P_s` (as for the stresses,
+        // `shell::mirror_conjugates`)
+        let (real_conj, ghost_conj) = conj.split_at_mut(n);
+        for_each(ctx.parallelism, real_conj, |i, c| {
             let fi = fs[i];
             let mut psi = nalgebra::Matrix3::zeros();
             let mut direct = Vector3::zeros();
@@ -596,6 +622,11 @@ impl Effect for HourglassControl {
                 director,
             };
         });
+        let gh = g.ghosts();
+        for (k, c) in ghost_conj.iter_mut().enumerate() {
+            let (s, im) = gh.of(n + k);
+            c.p = im.matrix * real_conj[s].p;
+        }
         let conj: &[HourglassConjugate] = conj;
         let (rev, sum): (&[[f64; 2]], &[nalgebra::Vector2<f64>]) = match &self.own {
             Some(own) => (&own.weight_rev, &own.weight_sum),
@@ -883,8 +914,10 @@ impl Effect for KelvinVoigtDamping {
         let n = g.len();
         // a poisoned lock only means another step panicked; the scratch is rebuilt anyway
         let mut scratch = self.scratch.lock().unwrap_or_else(|e| e.into_inner());
-        scratch.resize(n, RateStress::default());
-        for_each(ctx.parallelism, &mut scratch, |i, o| {
+        let gh = g.ghosts();
+        scratch.resize(gh.total(), RateStress::default());
+        let (real, ghost) = scratch.split_at_mut(n);
+        for_each(ctx.parallelism, real, |i, o| {
             let (fm, fb) = g.deformation_gradient(i, ctx.x, ctx.d);
             let (rm, rb) = Self::rate_gradients(ctx, i);
             let sym = |m: nalgebra::Matrix3<f64>| (m + m.transpose()) * 0.5;
@@ -909,6 +942,12 @@ impl Effect for KelvinVoigtDamping {
                 s: s * v,
             };
         });
+        // mirror particles: the images of their sources' conjugates (`T P_s`)
+        for (k, o) in ghost.iter_mut().enumerate() {
+            let (s, im) = gh.of(n + k);
+            o.pa = im.matrix * real[s].pa;
+            o.pd = im.matrix * real[s].pd;
+        }
         let st: &[RateStress] = &scratch;
         let nb = &g.neighbours;
         crate::parallel::for_each2(ctx.parallelism, force, torque, |i, f, tq| {

@@ -128,7 +128,10 @@ fn reference_frame(geo: &ReferenceGeometry, i: usize) -> [[f64; 3]; 3] {
 }
 
 /// Pass 1: deformation gradient → resultants → generalised stresses, per particle, into
-/// `conj` (gathered by pass 2) and `out` (own-slot data), with the strain measure `kin`
+/// `conj` (gathered by pass 2) and `out` (own-slot data). With symmetry planes `x`, `d`
+/// and `conj` hold the mirror particles after the `n` real ones (`x`, `d` refreshed by
+/// the caller, [`crate::sph::Ghosts::extend_points`]); the ghosts' conjugates are the
+/// images of their sources' ([`mirror_conjugates`]). With the strain measure `kin`
 /// (for [`Kinematics::Linear`] `integ` is not used) and the transverse-shear factor
 /// `shear[i]` of every particle in place of `mat.shear_factor`. The choice is dispatched
 /// once per pass, not per particle.
@@ -145,14 +148,42 @@ pub fn stress_pass(
     out: &mut [GeneralisedStress],
     par: Parallelism,
 ) {
+    let (real, _) = conj.split_at_mut(out.len());
     match kin {
-        Kinematics::Finite => stress_pass_with(geo, x, d, conj, out, par, |i, fm, fb| {
+        Kinematics::Finite => stress_pass_with(geo, x, d, real, out, par, |i, fm, fb| {
             integ.resultants(&with_shear(mat, shear[i]), fm, fb, geo.thickness[i])
         }),
-        Kinematics::Linear => stress_pass_with(geo, x, d, conj, out, par, |i, fm, fb| {
+        Kinematics::Linear => stress_pass_with(geo, x, d, real, out, par, |i, fm, fb| {
             let mat = &with_shear(mat, shear[i]);
             resultants_linear(mat, &reference_frame(geo, i), fm, fb, geo.thickness[i])
         }),
+    }
+    if conj.len() > out.len() {
+        mirror_conjugates(geo, conj);
+    }
+}
+
+/// The conjugates of the mirror particles from their sources': for ghost `g = T(s)`,
+/// `(V0 Pa)_g = T (V0 Pa)_s` and `(V0 Pd)_g = T (V0 Pd)_s` (the global rows reflected;
+/// the local columns are the image of `s`'s frame). With these and the reverse weights of
+/// [`crate::sph::Neighbours::reverse_pair`], pass 2 is the exact variation of the energy
+/// of the real particles (module docs of [`crate::sph::Ghosts`]).
+pub fn mirror_conjugates(geo: &ReferenceGeometry, conj: &mut [Conjugates]) {
+    let gh = geo.ghosts();
+    let n = gh.real;
+    let (real, ghost) = conj.split_at_mut(n);
+    for (k, c) in ghost.iter_mut().enumerate() {
+        let (s, im) = gh.of(n + k);
+        let t = &im.matrix;
+        let src = &real[s].col;
+        for (col, sc) in c.col.iter_mut().zip(src) {
+            for part in 0..2 {
+                let v = t * Vector3::new(sc[3 * part], sc[3 * part + 1], sc[3 * part + 2]);
+                col[3 * part] = v.x;
+                col[3 * part + 1] = v.y;
+                col[3 * part + 2] = v.z;
+            }
+        }
     }
 }
 
@@ -248,6 +279,7 @@ pub fn force_pass(
     par: Parallelism,
 ) {
     let nb = &geo.neighbours;
+    // with symmetry planes `conj` also holds the ghosts' (pass 1), `force` only the real
     for_each2(par, force, torque, |i, f, t| {
         // [f; G] = (V0 [Pa; Pd])_i σ_i - Σ_j (V0 [Pa; Pd])_j (V0_i g_ji) - [0; V0 s]
         let ci = &conj[i].col;

@@ -22,9 +22,16 @@ use nalgebra::{Matrix3, Matrix3x2, Vector2, Vector3};
 use crate::error::{Result, ShellError};
 use crate::shell::tangent_basis;
 use crate::sph::Kernel;
+use crate::sph::{Ghosts, ON_PLANE_TOLERANCE, SymmetryPlane};
 use crate::sph::{Neighbours, PairFilter, SearchInput, gradient_sums};
 
 /// Everything about the reference configuration; never changes after set-up.
+///
+/// With symmetry planes ([`ReferenceInput::planes`]) the per-particle arrays `position`,
+/// `normal`, `e1`, `e2`, `area`, `thickness` and `smoothing` hold the `n` real particles
+/// followed by their mirror images (`neighbours.ghosts`, global indices `n..`), which
+/// neighbour lists may name; `metric`, `curvature`, `grad_sum` and the neighbour rows
+/// exist for the real particles only, and [`Self::len`] is `n`.
 #[derive(Debug, Clone)]
 pub struct ReferenceGeometry {
     /// Reference positions `X` \[m\].
@@ -74,6 +81,9 @@ pub struct ReferenceInput<'a> {
     pub max_condition: f64,
     /// How the kernel gradient is corrected.
     pub gradient: crate::sph::GradientCorrection,
+    /// Symmetry planes of the model, realised by mirror particles
+    /// ([`crate::sph::Ghosts`]); empty for none.
+    pub planes: &'a [SymmetryPlane],
 }
 
 impl ReferenceGeometry {
@@ -140,20 +150,38 @@ impl ReferenceGeometry {
             }
         }
         let h_min = inp.smoothing.iter().copied().fold(f64::INFINITY, f64::min);
+        let h_max = inp.smoothing.iter().copied().fold(0.0, f64::max);
+        let ghosts = Ghosts::new(
+            inp.planes,
+            inp.positions,
+            kernel.support_radius(h_max),
+            ON_PLANE_TOLERANCE * h_min,
+        )?;
         let normal: Vec<Vector3<f64>> = inp.normals.iter().map(|v| v.normalize()).collect();
         let (e1, e2): (Vec<_>, Vec<_>) = normal.iter().map(tangent_basis).unzip();
+        // real particles, then their images (frames reflected with them)
+        let (mut x, mut nrm, mut t1, mut t2) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        let (mut area, mut thick, mut smooth) = (Vec::new(), Vec::new(), Vec::new());
+        ghosts.extend_points(inp.positions, &mut x);
+        ghosts.extend_vectors(&normal, false, &mut nrm);
+        ghosts.extend_vectors(&e1, false, &mut t1);
+        ghosts.extend_vectors(&e2, false, &mut t2);
+        ghosts.extend_scalars(inp.areas, &mut area);
+        ghosts.extend_scalars(inp.thickness, &mut thick);
+        ghosts.extend_scalars(inp.smoothing, &mut smooth);
+        let (normal, e1, e2) = (nrm, t1, t2);
         let search = SearchInput {
-            positions: inp.positions,
+            positions: &x,
             e1: &e1,
             e2: &e2,
-            areas: inp.areas,
-            smoothing: inp.smoothing,
+            areas: &area,
+            smoothing: &smooth,
             max_condition: inp.max_condition,
             gradient: inp.gradient,
             duplicate_tolerance: 1e-9 * h_min,
+            ghosts: &ghosts,
         };
         let neighbours = Neighbours::build(&search, kernel, filter)?;
-        let x = inp.positions;
         let mut metric = Vec::with_capacity(n);
         let mut curvature = Vec::with_capacity(n);
         let mut flat = true;
@@ -182,29 +210,37 @@ impl ReferenceGeometry {
         }
         let grad_sum = gradient_sums(&neighbours);
         Ok(Self {
-            position: x.to_vec(),
+            position: x,
             normal,
             e1,
             e2,
-            area: inp.areas.to_vec(),
-            thickness: inp.thickness.to_vec(),
+            area,
+            thickness: thick,
             metric,
             curvature,
             grad_sum,
             neighbours,
             h: h_min,
-            smoothing: inp.smoothing.to_vec(),
+            smoothing: smooth,
             flat,
         })
     }
 
-    /// Number of particles.
+    /// Number of (real) particles `n`.
     pub fn len(&self) -> usize {
-        self.position.len()
+        self.neighbours.len()
     }
     /// Whether there are no particles.
     pub fn is_empty(&self) -> bool {
-        self.position.is_empty()
+        self.len() == 0
+    }
+    /// The mirror particles of the symmetry planes.
+    pub fn ghosts(&self) -> &Ghosts {
+        &self.neighbours.ghosts
+    }
+    /// Whether the model has symmetry planes with mirror particles.
+    pub fn has_ghosts(&self) -> bool {
+        !self.neighbours.ghosts.is_empty()
     }
 
     /// Pair smoothing length `h_ij = (h_i + h_j)/2` \[m\] of particles `i` and `j`: the

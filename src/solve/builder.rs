@@ -10,7 +10,7 @@ use crate::model::{ParticleCloud, ParticleSet, Spacing};
 use crate::shell::{Integration, SaintVenantKirchhoff};
 use crate::shell::{ReferenceGeometry, ReferenceInput};
 use crate::solve::{Simulation, SolverParams, State, Work};
-use crate::sph::{AllPairs, PairFilter, local_spacing};
+use crate::sph::{AllPairs, PairFilter, SymmetryPlane, local_spacing};
 
 /// Thickness of the shell: one value or one per particle.
 #[derive(Debug, Clone, PartialEq)]
@@ -51,6 +51,7 @@ pub struct SimulationBuilder {
     effects: Vec<Box<dyn Effect>>,
     filter: Option<Box<dyn PairFilter>>,
     time_step: Option<f64>,
+    planes: Vec<(Vector3<f64>, Vector3<f64>)>,
 }
 
 impl std::fmt::Debug for dyn PairFilter {
@@ -133,6 +134,37 @@ impl SimulationBuilder {
         self.effects.push(Box::new(e));
         self
     }
+    /// A plane of mirror symmetry through `point` \[m\] with normal `normal` (any
+    /// length, either orientation; the particles must lie on one side): give only the
+    /// part of the model on that side.
+    ///
+    /// One call does everything a symmetry plane needs:
+    ///
+    /// 1. *mirror particles*: every particle `s` within the kernel support of the plane
+    ///    gets an image `X_g = R X_s + c`, `R = I - 2 m mᵀ`, `c = 2 (p·m) m` (`m` the unit
+    ///    normal, `p` the point), with the source's area, thickness and smoothing length
+    ///    and the reflected normal and frame. The images are neighbours of the real
+    ///    particles (so the CSPM and second-order corrections, the metric and the
+    ///    curvature see full neighbourhoods at the plane), move as the images of their
+    ///    sources (`x_g = R x_s + c`, `d_g = R d_s`), and carry no energy, mass or force:
+    ///    the forces are the exact variation of the real particles' energy
+    ///    (docs/theory.md §9). With several pairwise perpendicular planes (a quarter
+    ///    plate, a one-eighth cylinder) the composed images fill the corners.
+    /// 2. the *symmetry condition* on the particles that lie on the plane (within
+    ///    [`crate::sph::ON_PLANE_TOLERANCE`] `× h_min`): the translation across it and the
+    ///    director tilt across it are fixed, as [`Constraint::symmetry_per_particle`].
+    ///
+    /// Generators put edge particles on the boundary with half the area; such a particle
+    /// and its coincident image together weigh as one interior particle.
+    /// [`crate::solve::Simulation::len`], the state and every output hold the real
+    /// particles only. Errors at [`Self::build`]: a zero or non-finite normal or point
+    /// ([`ShellError::InvalidParameter`]), particles on both sides of the plane, a plane
+    /// not within the kernel support of any particle ([`ShellError::Geometry`]). The
+    /// implicit solvers do not support symmetry planes yet ([`ShellError::NoTangent`]).
+    pub fn symmetry_plane(mut self, point: Vector3<f64>, normal: Vector3<f64>) -> Self {
+        self.planes.push((point, normal));
+        self
+    }
     /// Remove interactions across a cut (see [`PairFilter`]).
     pub fn pair_filter(mut self, f: impl PairFilter + 'static) -> Self {
         self.filter = Some(Box::new(f));
@@ -185,6 +217,11 @@ impl SimulationBuilder {
             Some(f) => f.as_ref(),
             None => &AllPairs,
         };
+        let planes = self
+            .planes
+            .iter()
+            .map(|(p, m)| SymmetryPlane::new(*p, *m))
+            .collect::<Result<Vec<_>>>()?;
         let geo = ReferenceGeometry::new(
             &ReferenceInput {
                 positions: &cloud.positions,
@@ -194,18 +231,30 @@ impl SimulationBuilder {
                 smoothing: &h,
                 max_condition: self.params.max_condition,
                 gradient: self.params.gradient,
+                planes: &planes,
             },
             &kernel,
             filter,
         )?;
+        // the symmetry condition on the particles on each plane
+        let mut constraints = self.constraints;
+        for (k, pl) in planes.iter().enumerate() {
+            let on: Vec<usize> = (0..n)
+                .filter(|&i| geo.ghosts().planes_of(i) & (1 << k) != 0)
+                .collect();
+            if !on.is_empty() {
+                let normals: Vec<Vector3<f64>> = on.iter().map(|&i| geo.normal[i]).collect();
+                constraints.push(Constraint::symmetry_per_particle(on, pl.normal, &normals));
+            }
+        }
         let rho = material.density;
         let mass: Vec<f64> = (0..n)
             .map(|i| rho * geo.thickness[i] * geo.area[i])
             .collect();
         let constraints = ResolvedConstraints::resolve_with_links(
-            &self.constraints,
+            &constraints,
             &self.links,
-            &geo.position,
+            &geo.position[..n],
             &mass,
         )?;
         let mut loads = Vec::with_capacity(self.loads.len());
@@ -235,13 +284,13 @@ impl SimulationBuilder {
         let state = State {
             time: 0.0,
             step: 0,
-            x: geo.position.clone(),
+            x: geo.position[..n].to_vec(),
             v: vec![Vector3::zeros(); n],
             rotation: vec![UnitQuaternion::identity(); n],
-            d: geo.normal.clone(),
+            d: geo.normal[..n].to_vec(),
             omega: vec![Vector3::zeros(); n],
         };
-        let work = Work::new(n);
+        let work = Work::new(n, geo.ghosts().len());
         let n_effects = effects.len();
         let noise = f64::EPSILON
             * material.youngs_modulus

@@ -6,7 +6,7 @@ use super::energy::{ENERGY_CHECK_INTERVAL, EnergyBalance, Ledger};
 use super::integrator::{self, critical_time_step};
 use super::observer::{Event, Flow};
 use super::params::SolverParams;
-use super::state::{State, Work};
+use super::state::{Mirrored, State, Work};
 use crate::error::{Result, ShellError};
 use crate::model::{Effect, EnergyKind, NodalLoad, ResolvedConstraints, StepContext};
 use crate::shell::{
@@ -219,7 +219,7 @@ impl Simulation {
     }
     /// Displacements `u = x - X` \[m\] of every particle, in particle order.
     pub fn displacements(&self) -> Vec<Vector3<f64>> {
-        let (x, x0) = (&self.state.x, &self.geo.position);
+        let (x, x0) = (&self.state.x, &self.geo.position[..self.len()]);
         x.iter().zip(x0).map(|(x, x0)| x - x0).collect()
     }
     /// Generalised stresses of the last force evaluation (`s`, energy, `F_m`).
@@ -231,6 +231,11 @@ impl Simulation {
     /// step does not store them).
     pub fn resultants(&self) -> Vec<Resultants> {
         let s = &self.state;
+        let m = self.mirrored(s);
+        let (x, d) = match &m {
+            Some(m) => (&m.x, &m.d),
+            None => (&s.x, &s.d),
+        };
         (0..self.len())
             .map(|i| {
                 particle_resultants(
@@ -239,8 +244,8 @@ impl Simulation {
                     &self.shear,
                     &self.integration,
                     self.params.kinematics,
-                    &s.x,
-                    &s.d,
+                    x,
+                    d,
                     i,
                 )
             })
@@ -311,19 +316,35 @@ impl Simulation {
         }
     }
     fn effect_energy_last(&self) -> f64 {
-        let ctx = self.context_for(&self.state);
+        let m = self.mirrored(&self.state);
+        let ctx = self.context_for(&self.state, m.as_ref());
         self.effects.iter().map(|e| e.stored_energy(&ctx)).sum()
     }
-    /// The view the effects get of state `s` with this simulation's set-up, the stresses
-    /// of the last evaluation and the current load factor.
-    pub(super) fn context_for<'a>(&'a self, s: &'a State) -> StepContext<'a> {
+    /// The state `s` extended by the mirror particles (`None` without symmetry planes).
+    pub(super) fn mirrored(&self, s: &State) -> Option<Mirrored> {
+        self.geo
+            .has_ghosts()
+            .then(|| Mirrored::of(self.geo.ghosts(), s))
+    }
+    /// The view the effects get of state `s` (extended by the mirror particles `m`, from
+    /// [`Self::mirrored`], when the model has symmetry planes) with this simulation's
+    /// set-up, the stresses of the last evaluation and the current load factor.
+    pub(super) fn context_for<'a>(
+        &'a self,
+        s: &'a State,
+        m: Option<&'a Mirrored>,
+    ) -> StepContext<'a> {
+        let (x, v, d, omega) = match m {
+            Some(m) => (&m.x, &m.v, &m.d, &m.omega),
+            None => (&s.x, &s.v, &s.d, &s.omega),
+        };
         StepContext {
             geometry: &self.geo,
             material: &self.material,
-            x: &s.x,
-            v: &s.v,
-            d: &s.d,
-            omega: &s.omega,
+            x,
+            v,
+            d,
+            omega,
             stress: &self.work.stress,
             time: s.time,
             load_factor: self.load_factor,
@@ -440,14 +461,20 @@ impl Simulation {
     /// Pass 1 of [`crate::shell`] at the current state, into the work arrays.
     pub(super) fn run_stress_pass(&mut self) {
         let s = &self.state;
+        let (x, d) = if self.geo.has_ghosts() {
+            self.work.mirrored.refresh(self.geo.ghosts(), s);
+            (&self.work.mirrored.x, &self.work.mirrored.d)
+        } else {
+            (&s.x, &s.d)
+        };
         stress_pass(
             &self.geo,
             &self.material,
             &self.shear,
             &self.integration,
             self.params.kinematics,
-            &s.x,
-            &s.d,
+            x,
+            d,
             &mut self.work.conj,
             &mut self.work.stress,
             self.params.parallelism,
@@ -480,13 +507,20 @@ impl Simulation {
             l.accumulate(f, &s.d, &mut self.work.force, &mut self.work.torque);
         }
         if !self.effects.is_empty() {
+            // the mirrored state was refreshed by the stress pass
+            let (x, v, d, omega) = if self.geo.has_ghosts() {
+                let m = &self.work.mirrored;
+                (&m.x, &m.v, &m.d, &m.omega)
+            } else {
+                (&s.x, &s.v, &s.d, &s.omega)
+            };
             let ctx = StepContext {
                 geometry: &self.geo,
                 material: &self.material,
-                x: &s.x,
-                v: &s.v,
-                d: &s.d,
-                omega: &s.omega,
+                x,
+                v,
+                d,
+                omega,
                 stress: &self.work.stress,
                 time: s.time,
                 load_factor: self.load_factor,
@@ -1077,7 +1111,8 @@ impl Simulation {
             l.accumulate(self.load_scale(l), &self.state.d, &mut fe, &mut te);
         }
         if !self.effects.is_empty() {
-            let ctx = self.context_for(&self.state);
+            let m = self.mirrored(&self.state);
+            let ctx = self.context_for(&self.state, m.as_ref());
             for e in &self.effects {
                 e.external_load(&ctx, &mut fe, &mut te);
             }

@@ -5,6 +5,7 @@
 mod correction;
 mod cut;
 mod kernel;
+mod mirror;
 mod neighbours;
 
 pub use correction::GradientCorrection;
@@ -13,5 +14,6 @@ pub(crate) use correction::{
 };
 pub use cut::{Cut, Cuts};
 pub use kernel::{CubicSpline, Kernel, KernelKind, WendlandC2};
+pub use mirror::{Ghosts, Image, ON_PLANE_TOLERANCE, SymmetryPlane};
 pub use neighbours::{AllPairs, LOCAL_SPACING_NEIGHBOURS, Neighbours, PairFilter, local_spacing};
 pub(crate) use neighbours::{SearchInput, gradient_sums};

@@ -16,6 +16,7 @@ use kiddo::{ImmutableKdTree, SquaredEuclidean};
 use nalgebra::{Matrix2, Vector2, Vector3};
 
 use crate::error::{Result, ShellError};
+use crate::sph::Ghosts;
 use crate::sph::Kernel;
 use crate::sph::{
     GradientCorrection, correction_matrix, quadratic_max_condition, quadratic_weights,
@@ -47,10 +48,11 @@ where
     }
 }
 
-/// Input of the neighbour set-up: reference geometry of every particle.
+/// Input of the neighbour set-up: reference geometry of every particle, the real ones
+/// first and then the ghosts of `ghosts` (which get no row of their own).
 #[derive(Debug, Clone, Copy)]
 pub struct SearchInput<'a> {
-    /// Reference positions `X` \[m\].
+    /// Reference positions `X` \[m\] (real particles, then ghosts).
     pub positions: &'a [Vector3<f64>],
     /// Reference tangents `e1` of each particle's frame.
     pub e1: &'a [Vector3<f64>],
@@ -68,6 +70,8 @@ pub struct SearchInput<'a> {
     pub gradient: GradientCorrection,
     /// Distance \[m\] below which two particles count as duplicates.
     pub duplicate_tolerance: f64,
+    /// The mirror particles of the symmetry planes (none: `Ghosts { real: n, .. }`).
+    pub ghosts: &'a Ghosts,
 }
 
 /// Largest accepted support radius over the median nearest-neighbour distance \[-\]: 12.
@@ -129,6 +133,9 @@ pub struct Neighbours {
     pub grad_rev: Vec<[f64; 2]>,
     /// Per particle, the CSPM correction `B_i` (2 × 2).
     pub correction: Vec<Matrix2<f64>>,
+    /// The mirror particles: an index `j >= len()` in [`Self::index`] is a ghost
+    /// ([`crate::sph::Ghosts::of`]).
+    pub ghosts: Ghosts,
 }
 
 impl Neighbours {
@@ -152,6 +159,25 @@ impl Neighbours {
     pub fn of(&self, i: usize) -> &[u32] {
         &self.index[self.range(i)]
     }
+    /// The position `q` of the reverse of pair `p = (i, j)`: `i` in `j`'s row for a real
+    /// `j`; for a ghost `j = T(s)` the ghost `T(i)` in the source `s`'s row (the pair
+    /// `(s, T(i))` is the mirror image of `(i, T(s))`). `None` if the pairs are not
+    /// symmetric (an asymmetric [`PairFilter`]).
+    pub fn reverse_pair(&self, i: usize, p: usize) -> Option<usize> {
+        let j = self.index[p] as usize;
+        let n = self.len();
+        let (row, target) = if j < n {
+            (j, i)
+        } else {
+            let (s, _) = self.ghosts.of(j);
+            (s, self.ghosts.image_of(i, j)?)
+        };
+        let r = self.range(row);
+        self.index[r.clone()]
+            .binary_search(&(target as u32))
+            .ok()
+            .map(|k| r.start + k)
+    }
     /// Bytes held by the list.
     pub fn memory_bytes(&self) -> usize {
         self.offsets.len() * 8
@@ -170,9 +196,18 @@ impl Neighbours {
         filter: &dyn PairFilter,
     ) -> Result<Self> {
         let x = input.positions;
-        let n = x.len();
+        let total = x.len();
+        let ghosts = input.ghosts;
+        let n = ghosts.real;
         if n == 0 {
             return Err(ShellError::NoParticles);
+        }
+        if total != ghosts.total() {
+            return Err(ShellError::LengthMismatch {
+                field: "positions",
+                found: total,
+                expected: ghosts.total(),
+            });
         }
         for (i, p) in x.iter().enumerate() {
             if !p.iter().all(|c| c.is_finite()) {
@@ -183,11 +218,11 @@ impl Neighbours {
             }
         }
         let h = input.smoothing;
-        if h.len() != n {
+        if h.len() != total {
             return Err(ShellError::LengthMismatch {
                 field: "smoothing",
                 found: h.len(),
-                expected: n,
+                expected: total,
             });
         }
         // symmetric pair smoothing length; (h + h)/2 == h exactly, so a uniform layout is
@@ -198,7 +233,7 @@ impl Neighbours {
         let tree: ImmutableKdTree<f64, 3> = ImmutableKdTree::new_from_slice(&pts)
             .map_err(|e| ShellError::Geometry(format!("k-d tree construction failed: {e:?}")))?;
         // the declared spacing against the real one: the median smoothing length's support
-        let mut hs = h.to_vec();
+        let mut hs = h[..n].to_vec();
         hs.sort_unstable_by(f64::total_cmp);
         check_support(&tree, &pts, kernel.support_radius(hs[n / 2]))?;
         let mut offsets = Vec::with_capacity(n + 1);
@@ -206,7 +241,7 @@ impl Neighbours {
         let mut index: Vec<u32> = Vec::new();
         let mut distance = Vec::new();
         let mut row: Vec<(u32, f64)> = Vec::new();
-        for (i, pi) in pts.iter().enumerate() {
+        for (i, pi) in pts[..n].iter().enumerate() {
             row.clear();
             // every j with |X_j - X_i| < support h_ij lies within support (h_i + h_max)/2
             let query = kernel.support_radius(0.5 * (h[i] + h_max));
@@ -218,19 +253,41 @@ impl Neighbours {
                 .execute();
             for item in found {
                 let j = item.item as usize;
-                if j == i {
+                // a particle's own coincident image has a zero gradient: skipped
+                if j == i || ghosts.is_own_image(i, j) {
                     continue;
                 }
                 let d = item.distance.sqrt();
                 if d <= input.duplicate_tolerance {
-                    let (a, b) = (i.min(j), i.max(j));
+                    let b = if j < n { j } else { ghosts.of(j).0 };
+                    let (a, b) = (i.min(b), i.max(b));
                     return Err(ShellError::DuplicateParticles { a, b, distance: d });
                 }
                 if d >= kernel.support_radius(pair_h(i, j)) {
                     continue;
                 }
-                let (a, b) = (i.min(j), i.max(j));
-                if filter.interacts(a, b, &x[a], &x[b]) {
+                let keep = if j < n {
+                    let (a, b) = (i.min(j), i.max(j));
+                    filter.interacts(a, b, &x[a], &x[b])
+                } else {
+                    // the pair (i, T(s)) and its mirror (T(i), s), both as seen from the
+                    // real side: symmetric in (i, s), so the rows stay symmetric
+                    let (s, im) = ghosts.of(j);
+                    if s == i {
+                        true
+                    } else {
+                        let (xi, xs) = (&x[i], &x[s]);
+                        let (ti, ts) = (im.matrix * xi + im.shift, im.matrix * xs + im.shift);
+                        let (a, b) = (i.min(s), i.max(s));
+                        let (pa, pb, qa, qb) = if i < s {
+                            (*xi, ts, ti, *xs)
+                        } else {
+                            (ts, *xi, *xs, ti)
+                        };
+                        filter.interacts(a, b, &pa, &pb) && filter.interacts(a, b, &qa, &qb)
+                    }
+                };
+                if keep {
                     row.push((j as u32, d));
                 }
             }
@@ -286,26 +343,26 @@ impl Neighbours {
             correction.push(b);
         }
         drop(distance);
-        // reverse pairs: look up j's row entry for i
-        let mut grad_rev = vec![[0.0; 2]; index.len()];
-        for i in 0..n {
-            for p in offsets[i]..offsets[i + 1] {
-                let j = index[p] as usize;
-                let row_j = &index[offsets[j]..offsets[j + 1]];
-                let q = offsets[j]
-                    + row_j
-                        .binary_search(&(i as u32))
-                        .map_err(|_| ShellError::Geometry("pair filter is not symmetric".into()))?;
-                grad_rev[p] = g[q];
-            }
-        }
-        Ok(Self {
+        let mut out = Self {
             offsets,
             index,
             grad: g,
-            grad_rev,
+            grad_rev: Vec::new(),
             correction,
-        })
+            ghosts: ghosts.clone(),
+        };
+        // reverse pairs: j's row entry for i (for a ghost j = T(s): s's entry for T(i))
+        let mut grad_rev = vec![[0.0; 2]; out.index.len()];
+        for i in 0..n {
+            for p in out.range(i) {
+                let q = out
+                    .reverse_pair(i, p)
+                    .ok_or_else(|| ShellError::Geometry("pair filter is not symmetric".into()))?;
+                grad_rev[p] = out.grad[q];
+            }
+        }
+        out.grad_rev = grad_rev;
+        Ok(out)
     }
 }
 

@@ -119,9 +119,17 @@ pub struct Implicit {
 impl Implicit {
     /// Check that the model has a tangent and analyse its pattern.
     ///
-    /// Errors: [`ShellError::NoTangent`] for prescribed motions or an effect without
-    /// [`crate::model::Effect::tangent`] (named).
+    /// Errors: [`ShellError::NoTangent`] for prescribed motions, an effect without
+    /// [`crate::model::Effect::tangent`] (named) and symmetry planes by mirror particles
+    /// ([`crate::solve::SimulationBuilder::symmetry_plane`]; not folded into the tangent
+    /// yet: use dynamic relaxation, or [`crate::model::Constraint::symmetry`]).
     pub fn new(sim: &mut Simulation) -> Result<Self> {
+        if sim.geo.has_ghosts() {
+            return Err(ShellError::NoTangent {
+                what: "symmetry planes by mirror particles (SimulationBuilder::symmetry_plane)"
+                    .into(),
+            });
+        }
         let start = Instant::now();
         sim.stop_motion();
         sim.evaluate_forces();
@@ -701,5 +709,6 @@ impl TangentSink for NullSink {
 }
 
 fn context<'a>(sim: &'a Simulation, s: &'a State) -> StepContext<'a> {
-    sim.context_for(s)
+    // the implicit solvers refuse models with symmetry planes, so no mirrored state
+    sim.context_for(s, None)
 }
