@@ -37,6 +37,7 @@ fn geometry(
             smoothing: &vec![h_over_dp * cloud.spacing_of(0); cloud.len()],
             max_condition: 1e4,
             gradient,
+            planes: &[],
         },
         &kernel,
         &AllPairs,

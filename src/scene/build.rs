@@ -526,7 +526,7 @@ impl Scene {
                     (None, None, Some(x)) => {
                         let x = v3(*x);
                         let r = &sim.reference().position;
-                        (0..r.len())
+                        (0..sim.len())
                             .min_by(|&a, &b| (r[a] - x).norm().total_cmp(&(r[b] - x).norm()))
                             .unwrap_or(0)
                     }

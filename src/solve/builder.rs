@@ -148,7 +148,7 @@ impl SimulationBuilder {
     ///    curvature see full neighbourhoods at the plane), move as the images of their
     ///    sources (`x_g = R x_s + c`, `d_g = R d_s`), and carry no energy, mass or force:
     ///    the forces are the exact variation of the real particles' energy
-    ///    (docs/theory.md §9). With several pairwise perpendicular planes (a quarter
+    ///    (docs/theory.md §10). With several pairwise perpendicular planes (a quarter
     ///    plate, a one-eighth cylinder) the composed images fill the corners.
     /// 2. the *symmetry condition* on the particles that lie on the plane (within
     ///    [`crate::sph::ON_PLANE_TOLERANCE`] `× h_min`): the translation across it and the

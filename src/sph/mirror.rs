@@ -11,7 +11,7 @@
 //! the real particles only: they have no neighbour row of their own and carry no energy,
 //! mass or force. Their state is the image of their source's.
 //!
-//! Why this is exact (docs/theory.md §9): with `U = Σ_{i real} V0_i Ψ(F_i)` and `F_i` built
+//! Why this is exact (docs/theory.md §10): with `U = Σ_{i real} V0_i Ψ(F_i)` and `F_i` built
 //! from all neighbours, ghosts included (`x_g = T x_s + c_T`, `d_g = T d_s`), the derivative
 //! `-∂U/∂x_k` has, besides the usual terms, `-Σ_{i: T(k) ∈ N(i)} T (V0 Pa)_i w_{i,T(k)}`.
 //! Because `|X_i - T X_k| = |T X_i - X_k|`, `T(k) ∈ N(i) ⟺ T(i) ∈ N(k)`, so the sum is a
@@ -344,12 +344,14 @@ mod tests {
         assert_eq!(g.images.len(), 3);
         let mut pts = Vec::new();
         g.extend_points(&x, &mut pts);
-        for j in g.real..g.total() {
+        for (j, p) in pts.iter().enumerate().skip(g.real) {
             let (s, im) = g.of(j);
             // T² = I and the image of the source is the ghost
             assert!((im.matrix * im.matrix - Matrix3::identity()).norm() < 1e-15);
-            assert!((im.matrix * x[s] + im.shift - pts[j]).norm() < 1e-15);
-            assert!(pts[j].x <= 0.0 && pts[j].y <= 0.0);
+            assert!((im.matrix * x[s] + im.shift - p).norm() < 1e-15);
+            // beyond every plane of its image (plane 0: x = 0, plane 1: y = 0)
+            assert!(im.planes & 1 == 0 || p.x <= 0.0);
+            assert!(im.planes & 2 == 0 || p.y <= 0.0);
         }
         // particle 0 sits on both planes: all its images coincide with it
         assert_eq!(g.planes_of(0), 3);

@@ -32,8 +32,30 @@ fn intervals(base: usize, opts: &CaseOptions) -> usize {
     ((base as f64 * opts.refinement).round() as usize).max(1)
 }
 
-/// Symmetry on the axial edge `x = const` of a cylindrical panel: the plane normal is `x`,
-/// the shell normals follow the arc.
+/// The symmetry planes of a cylindrical panel about the x axis, by mirror particles
+/// ([`SimulationBuilder::symmetry_plane`]): the section `x = x_mid` (`axial`), the
+/// crown line `θ = 0` in the plane `y = 0`, and the line `θ = 90°` in the plane `z = 0`.
+fn mirrored(
+    b: SimulationBuilder,
+    axial: Option<f64>,
+    crown: bool,
+    side: bool,
+) -> SimulationBuilder {
+    let mut b = b;
+    if let Some(x) = axial {
+        b = b.symmetry_plane(Vector3::new(x, 0.0, 0.0), Vector3::x());
+    }
+    if crown {
+        b = b.symmetry_plane(Vector3::zeros(), Vector3::y());
+    }
+    if side {
+        b = b.symmetry_plane(Vector3::zeros(), Vector3::z());
+    }
+    b
+}
+
+/// Symmetry on the axial edge `x = const` of a cylindrical panel as a boundary condition
+/// only (no mirror particles): the plane normal is `x`, the shell normals follow the arc.
 fn axial_symmetry(cloud: &ParticleCloud, set: &str) -> Result<Constraint> {
     let ids = cloud.indices(set)?.to_vec();
     let normals: Vec<_> = ids.iter().map(|&i| cloud.normals[i]).collect();
@@ -44,9 +66,9 @@ fn axial_symmetry(cloud: &ParticleCloud, set: &str) -> Result<Constraint> {
     ))
 }
 
-/// The symmetry planes of a quarter-circle panel `θ ∈ [0, 90°]` about the x axis: the
-/// crown line `θ = 0` lies in the plane `y = 0` (shell normal `z`), the edge `θ = 90°` in
-/// `z = 0` (shell normal `y`).
+/// The symmetry planes of a quarter-circle panel `θ ∈ [0, 90°]` about the x axis as
+/// boundary conditions only: the crown line `θ = 0` lies in the plane `y = 0` (shell
+/// normal `z`), the edge `θ = 90°` in `z = 0` (shell normal `y`).
 fn quarter_arc_symmetry(cloud: &ParticleCloud) -> Result<[Constraint; 2]> {
     Ok([
         Constraint::symmetry(
@@ -105,8 +127,8 @@ fn measurement(
 }
 
 /// 2.1 Scordelis–Lo roof, quarter model `x ∈ [0, L/2]`, `θ ∈ [0, 40°]` (R = 25, L = 50,
-/// t = 0.25, E = 4.32e8, ν = 0): rigid diaphragm at `x = 0` (`u_y = u_z = 0`), symmetry at
-/// `x = L/2` and on the crown line `θ = 0`, free edge `θ = 40°`; self-weight 90 per unit
+/// t = 0.25, E = 4.32e8, ν = 0): rigid diaphragm at `x = 0` (`u_y = u_z = 0`), symmetry
+/// planes (mirror particles) at `x = L/2` and on the crown line `θ = 0`, free edge `θ = 40°`; self-weight 90 per unit
 /// area along `−z`, solved at `λ = 0.1`. Vertical deflection at the mid-point of the free edge against 0.3024.
 /// Refinement 1: 32 arc × 46 axial intervals (1,551 particles).
 pub fn scordelis_lo(opts: &CaseOptions) -> Result<Vec<Measurement>> {
@@ -124,18 +146,13 @@ pub fn scordelis_lo(opts: &CaseOptions) -> Result<Vec<Measurement>> {
                 cloud.indices("edge_axial0")?.to_vec(),
                 Vector3::x(),
             ))
-            .constraint(axial_symmetry(&cloud, "edge_axial1")?)
-            .constraint(Constraint::symmetry(
-                cloud.indices("edge_theta0")?.to_vec(),
-                Vector3::y(),
-                Vector3::z(),
-            ))
             .load(Load::SurfaceTraction {
                 traction: Vector3::new(0.0, 0.0, -90.0),
                 particles: None,
                 time_function: TimeFunction::Constant,
             })
             .particles(cloud);
+        let b = mirrored(b, Some(25.0), true, false);
         let mut sim = b.build()?;
         let (w, p) = linear_solve(&mut sim, 0.1, opts, |s| {
             -s.displacement(probe).map(|u| u.z).unwrap_or(f64::NAN)
@@ -157,7 +174,12 @@ pub fn scordelis_lo(opts: &CaseOptions) -> Result<Vec<Measurement>> {
 
 /// 2.2 Pinched cylinder with rigid end diaphragms, octant `x ∈ [0, L/2]`, `θ ∈ [0, 90°]`
 /// (R = 300, L = 600, t = 3, E = 3e6, ν = 0.3): diaphragm at `x = 0`, symmetry at
-/// `x = L/2`, `θ = 0` (crown) and `θ = 90°`; radial load `P/4 = 0.25` inward at the crown
+/// `x = L/2`, `θ = 0` (crown) and `θ = 90°` as boundary conditions only (with mirror
+/// particles the load point gets a full neighbourhood, and a point force on a particle
+/// whose own displacement its gradient does not see (`σ_i = 0`) drives the odd–even mode
+/// that only the stabilisation resists: +268 / +148 / +88 % at refinement 0.5 / 0.75 / 1
+/// with `c_hg = 0.2`, +32 % at `c_hg = 1`, +6.8 % at 5 — the full model does the same;
+/// docs/theory.md §10); radial load `P/4 = 0.25` inward at the crown
 /// of the mid-length section (`λ = 1`, the response is linear at P = 1). Radial displacement under the load against 1.8248e-5.
 /// Refinement 1: 48 arc × 31 axial intervals (1,568 particles).
 pub fn pinched_cylinder(opts: &CaseOptions) -> Result<Vec<Measurement>> {
@@ -317,8 +339,8 @@ pub fn macneal_harder_straight(opts: &CaseOptions) -> Result<Vec<Measurement>> {
 
 /// 2.5 Sze 3.7 pinched semi-cylinder, isotropic, set ii (R = 1.016, L = 3.048, t = 0.03,
 /// E = 2.0685e7, ν = 0.3), half model `θ ∈ [0, 90°]`: end `x = 0` clamped, end `x = L`
-/// free, crown line `θ = 0` a symmetry plane, straight edge `θ = 90°` a symmetry plane
-/// (`u_z = 0`, rotation about `x` fixed); downward force `P/2` (Pmax = 2000) at the crown
+/// free, crown line `θ = 0` and straight edge `θ = 90°` symmetry planes (mirror
+/// particles; on the plane `u_z = 0`, rotation about `x` fixed); downward force `P/2` (Pmax = 2000) at the crown
 /// of the free end. `−W` at `P/Pmax = 0.25, 0.5, 1` against ABAQUS S4R (Sze et al. 2004).
 /// Refinement 1: 48 arc × 92 axial intervals (4,557 particles); load path of 5 levels
 /// (13 levels give the same answers to 4 digits at 32 arc intervals). The response at
@@ -334,20 +356,18 @@ pub fn sze_pinched_semicylinder(opts: &CaseOptions) -> Result<Vec<Measurement>> 
     let start = std::time::Instant::now();
     let cloud = cylindrical_panel(r, l, 0.0, FRAC_PI_2, n_ax, n_arc)?;
     let probe = cloud.indices("corner_x1_theta0")?[0];
-    let [crown, side] = quarter_arc_symmetry(&cloud)?;
     let b = SimulationBuilder::new()
         .params(opts.params.clone())
         .thickness(0.03)
         .material(SaintVenantKirchhoff::new(2.0685e7, 0.3, 1.0)?)
         .constraint(Constraint::clamped(cloud.indices("edge_axial0")?.to_vec()))
-        .constraint(crown)
-        .constraint(side)
         .load(Load::PointForce {
             particle: probe,
             force: Vector3::new(0.0, 0.0, -1000.0),
             time_function: TimeFunction::Constant,
         })
         .particles(cloud);
+    let b = mirrored(b, None, true, true);
     let mut sim = b.build()?;
     let mut out = Vec::new();
     let mut wall = start.elapsed().as_secs_f64();

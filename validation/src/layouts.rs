@@ -604,12 +604,8 @@ impl LayoutCase {
                         cloud.indices("u0")?.to_vec(),
                         Vector3::x(),
                     ))
-                    .constraint(sym(&cloud, "u1", Vector3::x())?)
-                    .constraint(Constraint::symmetry(
-                        cloud.indices("v0")?.to_vec(),
-                        Vector3::y(),
-                        Vector3::z(),
-                    ))
+                    .symmetry_plane(self.surface.point(1.0, 0.0), Vector3::x())
+                    .symmetry_plane(Vector3::zeros(), Vector3::y())
                     .load(Load::SurfaceTraction {
                         traction: Vector3::new(0.0, 0.0, -90.0),
                         particles: None,
@@ -626,6 +622,8 @@ impl LayoutCase {
                         cloud.indices("u0")?.to_vec(),
                         Vector3::x(),
                     ))
+                    // boundary conditions only: with mirror particles the point load
+                    // sits on a full neighbourhood (see `curved::pinched_cylinder`)
                     .constraint(sym(&cloud, "u1", Vector3::x())?)
                     .constraint(Constraint::symmetry(
                         cloud.indices("v0")?.to_vec(),
@@ -678,6 +676,8 @@ impl LayoutCase {
                 b = b
                     .thickness(0.04)
                     .material(SaintVenantKirchhoff::new(6.825e7, 0.3, 1.0)?)
+                    // point loads on the planes: boundary conditions only, as for
+                    // the pinched cylinder
                     .constraint(sym(&cloud, "u0", Vector3::y())?)
                     .constraint(sym(&cloud, "u1", Vector3::x())?)
                     .constraint(Constraint::new(
