@@ -42,7 +42,11 @@ pub enum GradientCorrection {
     /// in-plane bending of a strip 4 intervals wide +35.6 % → −10.7 %, the SSSS plate
     /// −2.2 % → +0.1 %; but on the point-loaded pinched cylinder it reads +8 % where CSPM
     /// reads +0.8 %, and dynamic relaxation converges 3× slower there (not at all at 1.5×
-    /// the resolution within 370k steps), which is why it is not the default.
+    /// the resolution within 370k steps), which is why it is not the default. That +8 %
+    /// comes from the one-sided neighbourhoods of the symmetry edges (boundary-condition
+    /// symmetry) at the load point: with mirror symmetry planes
+    /// ([`crate::solve::SimulationBuilder::symmetry_plane`]) the two corrections agree
+    /// on the pinched cylinder to 0.05 % (docs/theory.md §10).
     Quadratic,
 }
 
