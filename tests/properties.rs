@@ -49,6 +49,7 @@ fn geometry_with(
             max_condition: 1e4,
             gradient,
             constrained,
+            planes: &[],
         },
         &kernel,
         &AllPairs,

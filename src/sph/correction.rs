@@ -45,7 +45,9 @@ pub enum GradientCorrection {
     /// at first order and from the flexible side (clamped plate +11.4 / +6.1 / +4.1 /
     /// +2.4 % at 20 / 30 / 40 / 60 intervals, CSPM +3.0 / +2.0 / +1.6 / +1.2 %; the
     /// point-loaded pinched cylinder, whose symmetry edges are constrained, +7.5 % where
-    /// CSPM reads −0.4 %).
+    /// CSPM reads −0.4 %; with mirror symmetry planes,
+    /// [`crate::solve::SimulationBuilder::symmetry_plane`], the two corrections agree there
+    /// to 0.05 %, docs/theory.md §10).
     Quadratic,
     /// The default: [`GradientCorrection::Quadratic`] everywhere except next to the
     /// constraints, where [`GradientCorrection::Cspm`] is kept. A particle keeps the CSPM

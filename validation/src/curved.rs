@@ -157,7 +157,12 @@ pub fn scordelis_lo(opts: &CaseOptions) -> Result<Vec<Measurement>> {
 
 /// 2.2 Pinched cylinder with rigid end diaphragms, octant `x ∈ [0, L/2]`, `θ ∈ [0, 90°]`
 /// (R = 300, L = 600, t = 3, E = 3e6, ν = 0.3): diaphragm at `x = 0`, symmetry at
-/// `x = L/2`, `θ = 0` (crown) and `θ = 90°`; radial load `P/4 = 0.25` inward at the crown
+/// `x = L/2`, `θ = 0` (crown) and `θ = 90°` as boundary conditions (with mirror symmetry
+/// planes, [`SimulationBuilder::symmetry_plane`], the load point gets a full
+/// neighbourhood, and a point force on a particle whose own displacement its gradient does
+/// not see (`σ_i = 0`) drives the odd–even mode that only the stabilisation resists:
+/// +268 / +148 / +88 % at refinement 0.5 / 0.75 / 1 with `c_hg = 0.2`, like the full
+/// model; docs/theory.md §10); radial load `P/4 = 0.25` inward at the crown
 /// of the mid-length section (`λ = 1`, the response is linear at P = 1). Radial displacement under the load against 1.8248e-5.
 /// Refinement 1: 48 arc × 31 axial intervals (1,568 particles).
 pub fn pinched_cylinder(opts: &CaseOptions) -> Result<Vec<Measurement>> {
