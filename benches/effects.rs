@@ -25,7 +25,14 @@ fn plate(extra: impl FnOnce(SimulationBuilder) -> SimulationBuilder, damping: f6
         })
         .particles(cloud)
         .thickness(0.01)
-        .material(SaintVenantKirchhoff::new(2.0e11, 0.3, 7800.0).unwrap())
+        .material(
+            SaintVenantKirchhoff::builder()
+                .youngs_modulus(2.0e11)
+                .poisson_ratio(0.3)
+                .density(7800.0)
+                .build()
+                .unwrap(),
+        )
         .constraint(Constraint::clamped(edge));
     let mut sim = extra(b).build().unwrap();
     // some motion so that velocity-dependent effects do their full work
@@ -82,7 +89,7 @@ fn bench(c: &mut Criterion) {
                     |b| {
                         b.load(Load::DeadPressure {
                             pressure: 1e3,
-                            particles: None,
+                            particles: shellsph::model::Particles::All,
                             time_function: TimeFunction::Constant,
                         })
                     },

@@ -13,7 +13,14 @@ fn build(side: usize) -> Simulation {
     SimulationBuilder::new()
         .particles(cloud)
         .thickness(0.01)
-        .material(SaintVenantKirchhoff::new(1.0e6, 0.3, 1.0).expect("material"))
+        .material(
+            SaintVenantKirchhoff::builder()
+                .youngs_modulus(1.0e6)
+                .poisson_ratio(0.3)
+                .density(1.0)
+                .build()
+                .expect("material"),
+        )
         .constraint(Constraint::clamped(clamped))
         .build()
         .expect("plate simulation")

@@ -28,11 +28,18 @@ fn plate_with(side: usize, params: SolverParams) -> Simulation {
         .params(params)
         .particles(cloud)
         .thickness(0.01)
-        .material(SaintVenantKirchhoff::new(1.0e6, 0.3, 1.0).expect("material"))
+        .material(
+            SaintVenantKirchhoff::builder()
+                .youngs_modulus(1.0e6)
+                .poisson_ratio(0.3)
+                .density(1.0)
+                .build()
+                .expect("material"),
+        )
         .constraint(Constraint::clamped(clamped))
         .load(Load::DeadPressure {
             pressure: -1.0,
-            particles: None,
+            particles: Particles::All,
             time_function: TimeFunction::Constant,
         })
         .build()

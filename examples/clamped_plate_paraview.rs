@@ -13,18 +13,20 @@ fn main() -> shellsph::Result<()> {
         .and_then(|a| a.parse().ok())
         .unwrap_or(20);
     let plate = shellsph::model::rectangle(1.0, 1.0, n, n)?; // 1 m × 1 m, n × n intervals
-    let (edges, centre) = (
-        plate.indices("boundary")?.to_vec(),
-        plate.indices("centre")?[0],
-    );
+    let centre = plate.indices("centre")?[0];
+    let steel = SaintVenantKirchhoff::builder()
+        .youngs_modulus(2.1e11) // Pa
+        .poisson_ratio(0.3)
+        .density(7850.0) // kg/m³
+        .build()?;
     let mut sim = SimulationBuilder::new()
         .particles(plate)
         .thickness(0.01) // 10 mm
-        .material(SaintVenantKirchhoff::new(2.1e11, 0.3, 7850.0)?) // E [Pa], ν, ρ [kg/m³]
-        .constraint(Constraint::clamped(edges))
+        .material(steel)
+        .constraint(Constraint::clamped("boundary")) // a set of the plate, by name
         .load(Load::DeadPressure {
-            pressure: -2.0e4,
-            particles: None,
+            pressure: -2.0e4, // Pa
+            particles: Particles::All,
             time_function: TimeFunction::Constant,
         })
         .build()?;

@@ -47,7 +47,13 @@ fn main() -> Result<()> {
     let fix_z = top[top.len() / 2];
     let builder = SimulationBuilder::new()
         .thickness(t)
-        .material(SaintVenantKirchhoff::new(6.825e7, 0.3, 1.0)?)
+        .material(
+            SaintVenantKirchhoff::builder()
+                .youngs_modulus(6.825e7)
+                .poisson_ratio(0.3)
+                .density(1.0)
+                .build()?,
+        )
         .constraint(sym("edge_lon0", Vector3::y())?)
         .constraint(sym("edge_lon1", Vector3::x())?)
         .constraint(Constraint::new(

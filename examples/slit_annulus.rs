@@ -57,7 +57,13 @@ fn main() -> Result<()> {
     )?;
     let mut sim = SimulationBuilder::new()
         .thickness(0.03)
-        .material(SaintVenantKirchhoff::new(21e6, 0.0, 1.0)?)
+        .material(
+            SaintVenantKirchhoff::builder()
+                .youngs_modulus(21e6)
+                .poisson_ratio(0.0)
+                .density(1.0)
+                .build()?,
+        )
         .constraint(Constraint::clamped(clamped))
         .pair_filter(slit)
         .load(Load::LineForce {

@@ -16,15 +16,20 @@
 //! use shellsph::prelude::*;
 //!
 //! let plate = shellsph::model::rectangle(1.0, 1.0, 20, 20)?;
-//! let edges = plate.indices("boundary")?.to_vec();
 //! let mut sim = SimulationBuilder::new()
 //!     .particles(plate)
 //!     .thickness(0.01)
-//!     .material(SaintVenantKirchhoff::new(2.1e11, 0.3, 7850.0)?)
-//!     .constraint(Constraint::clamped(edges))
+//!     .material(
+//!         SaintVenantKirchhoff::builder()
+//!             .youngs_modulus(2.1e11)
+//!             .poisson_ratio(0.3)
+//!             .density(7850.0)
+//!             .build()?,
+//!     )
+//!     .constraint(Constraint::clamped("boundary")) // a set of the plate, by name
 //!     .load(Load::DeadPressure {
 //!         pressure: -2.0e4,
-//!         particles: None,
+//!         particles: Particles::All,
 //!         time_function: TimeFunction::Constant,
 //!     })
 //!     .build()?;
@@ -112,11 +117,11 @@ pub mod prelude {
     pub use crate::model::{
         ArtificialViscosity, Constraint, ConstraintFrame, Dofs, Effect, FollowerPressure,
         HourglassControl, KelvinVoigtDamping, LinkedTranslation, Load, ParticleCloud, ParticleSet,
-        PrescribedMotion, TimeFunction,
+        Particles, PrescribedMotion, TimeFunction,
     };
     pub use crate::output::{SeriesWriter, ShellFields};
     pub use crate::parallel::Parallelism;
-    pub use crate::shell::{Kinematics, SaintVenantKirchhoff};
+    pub use crate::shell::{Kinematics, MaterialBuilder, SaintVenantKirchhoff};
     pub use crate::solve::{
         Event, Flow, LoadPathPoint, QuasiStaticParams, Simulation, SimulationBuilder, SolverParams,
         keep_going, solve,

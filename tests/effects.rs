@@ -149,6 +149,7 @@ fn kelvin_voigt_is_exactly_dissipative_and_objective() {
         geometry: sim.reference(),
         material: sim.material(),
         kernel: &kernel,
+        sets: &Default::default(),
     })
     .unwrap();
     let n = sim.len();

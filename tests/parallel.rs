@@ -25,7 +25,7 @@ fn loaded_plate(par: Parallelism, kinematics: Kinematics) -> Simulation {
         .constraint(Constraint::clamped(clamped))
         .load(Load::DeadPressure {
             pressure: -50.0,
-            particles: None,
+            particles: Particles::All,
             time_function: TimeFunction::Constant,
         })
         .load(Load::PointForce {

@@ -19,10 +19,17 @@
 use nalgebra::{Matrix3, Vector3};
 
 use crate::error::{Result, ShellError};
-use crate::model::TimeFunction;
+use std::collections::BTreeMap;
+
+use crate::model::{ParticleSet, Particles, TimeFunction};
 
 /// Which DOFs a constraint fixes, along the axes of its frame.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(deny_unknown_fields)
+)]
 pub struct Dofs {
     /// Fix the translation along frame axes 1, 2, 3.
     pub translation: [bool; 3],
@@ -50,6 +57,11 @@ impl Dofs {
 
 /// The axes in which a constraint's DOFs are counted.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "snake_case")
+)]
 #[non_exhaustive]
 pub enum ConstraintFrame {
     /// Global x, y, z.
@@ -71,6 +83,11 @@ pub enum ConstraintFrame {
 /// Prescribed motion of the constrained DOFs: velocity along / angular velocity about a
 /// fixed global direction, times a time function.
 #[derive(Debug, Clone)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(deny_unknown_fields)
+)]
 pub struct PrescribedMotion {
     /// Global direction (normalised internally); must be one of the fixed directions.
     pub direction: Vector3<f64>,
@@ -84,9 +101,14 @@ pub struct PrescribedMotion {
 
 /// A constraint on a set of particles.
 #[derive(Debug, Clone)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(deny_unknown_fields)
+)]
 pub struct Constraint {
-    /// Constrained particles.
-    pub particles: Vec<usize>,
+    /// Constrained particles: indices or a set name, resolved by the builder.
+    pub particles: Particles,
     /// Frame in which `dofs` are counted.
     pub frame: ConstraintFrame,
     /// Fixed DOFs.
@@ -97,7 +119,7 @@ pub struct Constraint {
 
 impl Constraint {
     /// A constraint in the global frame.
-    pub fn new(particles: impl Into<Vec<usize>>, dofs: Dofs) -> Self {
+    pub fn new(particles: impl Into<Particles>, dofs: Dofs) -> Self {
         Self {
             particles: particles.into(),
             frame: ConstraintFrame::Global,
@@ -106,11 +128,11 @@ impl Constraint {
         }
     }
     /// All five DOFs fixed.
-    pub fn clamped(particles: impl Into<Vec<usize>>) -> Self {
+    pub fn clamped(particles: impl Into<Particles>) -> Self {
         Self::new(particles, Dofs::CLAMPED)
     }
     /// The three translations fixed.
-    pub fn pinned(particles: impl Into<Vec<usize>>) -> Self {
+    pub fn pinned(particles: impl Into<Particles>) -> Self {
         Self::new(particles, Dofs::PINNED)
     }
     /// Simply supported edge running along `edge` on a surface with normal `normal`:
@@ -119,7 +141,7 @@ impl Constraint {
     /// Reissner–Mindlin theory; the rotation about the edge is free. Tangential
     /// translations are free unless `fix_tangential` lists them as `[along edge, across]`.
     pub fn simply_supported(
-        particles: impl Into<Vec<usize>>,
+        particles: impl Into<Particles>,
         edge: Vector3<f64>,
         normal: Vector3<f64>,
         fix_tangential: [bool; 2],
@@ -142,7 +164,7 @@ impl Constraint {
     /// at the plane is `shell_normal`: the translation across the plane and the rotation
     /// that tilts the director across it (about `shell_normal × plane_normal`) are fixed.
     pub fn symmetry(
-        particles: impl Into<Vec<usize>>,
+        particles: impl Into<Particles>,
         plane_normal: Vector3<f64>,
         shell_normal: Vector3<f64>,
     ) -> Self {
@@ -168,7 +190,7 @@ impl Constraint {
     /// the plane with unit normal `plane_normal`: both translations in the plane are fixed,
     /// the translation along `plane_normal` and both director rotations are free. Frame
     /// columns `(a, m × a, m)` with `a` any unit vector in the plane.
-    pub fn rigid_diaphragm(particles: impl Into<Vec<usize>>, plane_normal: Vector3<f64>) -> Self {
+    pub fn rigid_diaphragm(particles: impl Into<Particles>, plane_normal: Vector3<f64>) -> Self {
         let m = plane_normal.normalize();
         let (a, b) = crate::shell::tangent_basis(&m);
         Self {
@@ -186,7 +208,7 @@ impl Constraint {
     /// `particles`), so the fixed rotation `shell_normal_k × plane_normal` follows the
     /// curvature of the edge. Uses [`ConstraintFrame::PerParticle`].
     pub fn symmetry_per_particle(
-        particles: impl Into<Vec<usize>>,
+        particles: impl Into<Particles>,
         plane_normal: Vector3<f64>,
         shell_normals: &[Vector3<f64>],
     ) -> Self {
@@ -231,9 +253,14 @@ impl Constraint {
 /// in-plane but must stay straight). The common velocity is the mass-weighted mean; the
 /// residual of the group is the sum of its forces along `direction`.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(deny_unknown_fields)
+)]
 pub struct LinkedTranslation {
-    /// Particles moving together.
-    pub particles: Vec<usize>,
+    /// Particles moving together: indices or a set name, resolved by the builder.
+    pub particles: Particles,
     /// Global direction (normalised internally).
     pub direction: Vector3<f64>,
 }
@@ -266,11 +293,12 @@ fn merge(dirs: &mut Vec<Vector3<f64>>, c: Vector3<f64>) {
 }
 
 impl ResolvedConstraints {
-    /// Resolve constraints and linked translations; `mass` \[kg\] weights the common
-    /// velocity of a linked set (momentum is kept).
+    /// Resolve constraints and linked translations (set names among `sets`); `mass`
+    /// \[kg\] weights the common velocity of a linked set (momentum is kept).
     pub fn resolve_with_links(
         constraints: &[Constraint],
         links: &[LinkedTranslation],
+        sets: &BTreeMap<String, ParticleSet>,
         x0: &[Vector3<f64>],
         mass: &[f64],
     ) -> Result<Self> {
@@ -280,16 +308,17 @@ impl ResolvedConstraints {
         let mut touched = vec![false; n];
         let mut out = Self::default();
         for c in constraints {
+            let particles = c.particles.resolve(n, sets)?;
             if let ConstraintFrame::PerParticle(f) = &c.frame
-                && f.len() != c.particles.len()
+                && f.len() != particles.len()
             {
                 return Err(ShellError::LengthMismatch {
                     field: "constraint frames",
                     found: f.len(),
-                    expected: c.particles.len(),
+                    expected: particles.len(),
                 });
             }
-            for (k, &i) in c.particles.iter().enumerate() {
+            for (k, &i) in particles.iter().enumerate() {
                 if i >= n {
                     return Err(ShellError::NoSuchParticle {
                         what: "constraint",
@@ -368,8 +397,9 @@ impl ResolvedConstraints {
                     reason: "must be finite and non-zero",
                 });
             }
-            let mut ids = Vec::with_capacity(l.particles.len());
-            for &i in &l.particles {
+            let particles = l.particles.resolve(n, sets)?;
+            let mut ids = Vec::with_capacity(particles.len());
+            for &i in &particles {
                 if i >= n {
                     return Err(ShellError::NoSuchParticle {
                         what: "linked translation",

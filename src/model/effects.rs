@@ -27,6 +27,8 @@ pub struct SetupContext<'a> {
     pub material: &'a SaintVenantKirchhoff,
     /// The kernel used for the neighbour list.
     pub kernel: &'a dyn Kernel,
+    /// The named particle sets of the cloud (to resolve a [`crate::model::Particles`]).
+    pub sets: &'a std::collections::BTreeMap<String, crate::model::ParticleSet>,
 }
 
 /// Read-only view of the current state handed to [`Effect::accumulate`].

@@ -23,6 +23,11 @@ pub const MAX_DRILLING_FRACTION: f64 = 0.05;
 
 /// Scalar factor applied to a load as a function of time `t` \[s\].
 #[derive(Clone, Default)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "snake_case")
+)]
 #[non_exhaustive]
 pub enum TimeFunction {
     /// `1` for all `t`.
@@ -39,7 +44,8 @@ pub enum TimeFunction {
         /// Ramp duration \[s\] (> 0).
         duration: f64,
     },
-    /// Any user function of time.
+    /// Any user function of time (not serialisable: serialising it is an error).
+    #[cfg_attr(feature = "serde", serde(skip))]
     Custom(Arc<dyn Fn(f64) -> f64 + Send + Sync>),
 }
 
@@ -140,6 +146,11 @@ impl NodalLoad {
 
 /// A load as the user states it; reduced to a [`NodalLoad`] by the builder.
 #[derive(Debug, Clone)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "snake_case")
+)]
 #[non_exhaustive]
 pub enum Load {
     /// Force \[N\] on one particle.
@@ -178,13 +189,14 @@ pub enum Load {
         /// Time dependence.
         time_function: TimeFunction,
     },
-    /// Dead pressure \[Pa\] along the reference normal `n0` on the listed particles (all if
-    /// `None`): `f = p V0 n0`.
+    /// Dead pressure \[Pa\] along the reference normal `n0` on the selected particles:
+    /// `f = p V0 n0`.
     DeadPressure {
         /// Pressure \[Pa\] (positive along `+n0`).
         pressure: f64,
-        /// Particles (all if `None`).
-        particles: Option<Vec<usize>>,
+        /// Loaded particles ([`Particles::All`](crate::model::Particles::All), indices or
+        /// a set name).
+        particles: crate::model::Particles,
         /// Time dependence.
         time_function: TimeFunction,
     },
@@ -196,12 +208,13 @@ pub enum Load {
         time_function: TimeFunction,
     },
     /// Dead traction per unit reference area \[N/m²\] in a fixed global direction (e.g. a
-    /// self-weight given per area) on the listed particles (all if `None`).
+    /// self-weight given per area) on the selected particles.
     SurfaceTraction {
         /// Traction \[N/m²\].
         traction: Vector3<f64>,
-        /// Particles (all if `None`).
-        particles: Option<Vec<usize>>,
+        /// Loaded particles ([`Particles::All`](crate::model::Particles::All), indices or
+        /// a set name).
+        particles: crate::model::Particles,
         /// Time dependence.
         time_function: TimeFunction,
     },

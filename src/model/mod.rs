@@ -6,6 +6,7 @@ mod effects;
 mod geometry;
 mod loads;
 mod pressure;
+mod selection;
 mod tangent;
 
 pub(crate) use constraints::ResolvedConstraints;
@@ -32,4 +33,5 @@ pub use geometry::{
 pub(crate) use loads::NodalLoad;
 pub use loads::{Load, MAX_DRILLING_FRACTION, TimeFunction};
 pub use pressure::{FollowerPressure, PressureScale};
+pub use selection::Particles;
 pub use tangent::{TangentSink, skew};

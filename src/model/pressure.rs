@@ -38,8 +38,8 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use nalgebra::Vector3;
 
 use crate::error::{Result, ShellError};
-use crate::model::TimeFunction;
 use crate::model::{Effect, SetupContext, StepContext};
+use crate::model::{Particles, TimeFunction};
 use crate::model::{TangentSink, skew};
 use crate::parallel::for_each;
 use crate::shell::GeneralisedStress;
@@ -77,8 +77,8 @@ impl PressureScale {
 pub struct FollowerPressure {
     /// Pressure `p` \[Pa\] at load scale 1 and extra scale 1 (positive along `+n`).
     pub pressure: f64,
-    /// Loaded particles (all if `None`).
-    pub particles: Option<Vec<usize>>,
+    /// Loaded particles ([`Particles::All`], indices or a set name of the cloud).
+    pub particles: Particles,
     /// Time dependence `p(t)/p` in dynamic runs (replaced by the load factor in
     /// quasi-static solves).
     pub time_function: TimeFunction,
@@ -90,12 +90,17 @@ pub struct FollowerPressure {
 }
 
 impl FollowerPressure {
-    /// A follower pressure `p` \[Pa\] (finite) on `particles` (all if `None`).
+    /// A follower pressure `p` \[Pa\] (finite) on `particles`: [`Particles::All`], indices
+    /// or a set name (`None`/`Some(ids)` as in earlier releases also convert).
+    ///
+    /// # Errors
+    /// [`ShellError::InvalidParameter`] for a non-finite pressure.
     pub fn new(
         pressure: f64,
-        particles: Option<Vec<usize>>,
+        particles: impl Into<Particles>,
         time_function: TimeFunction,
     ) -> Result<Self> {
+        let particles = particles.into();
         if !pressure.is_finite() {
             return Err(ShellError::InvalidParameter {
                 name: "pressure",
@@ -143,10 +148,7 @@ impl Effect for FollowerPressure {
     fn init(&mut self, ctx: &SetupContext<'_>) -> Result<()> {
         let g = ctx.geometry;
         let n = g.len();
-        let ids: Vec<usize> = match &self.particles {
-            Some(p) => p.clone(),
-            None => (0..n).collect(),
-        };
+        let ids = self.particles.resolve(n, ctx.sets)?;
         self.slot = vec![usize::MAX; n];
         self.loaded.clear();
         for i in ids {
@@ -248,7 +250,14 @@ mod tests {
         let mut sim = SimulationBuilder::new()
             .particles(c)
             .thickness(0.02)
-            .material(SaintVenantKirchhoff::new(1e7, 0.3, 1.0).unwrap())
+            .material(
+                SaintVenantKirchhoff::builder()
+                    .youngs_modulus(1e7)
+                    .poisson_ratio(0.3)
+                    .density(1.0)
+                    .build()
+                    .unwrap(),
+            )
             .effect(fp)
             .build()
             .unwrap();

@@ -26,7 +26,13 @@ use super::vtu::PointField;
 /// let mut sim = SimulationBuilder::new()
 ///     .particles(plate)
 ///     .thickness(0.01)
-///     .material(SaintVenantKirchhoff::new(2.1e11, 0.3, 7800.0)?)
+///     .material(
+///         SaintVenantKirchhoff::builder()
+///             .youngs_modulus(2.1e11)
+///             .poisson_ratio(0.3)
+///             .density(7800.0)
+///             .build()?,
+///     )
 ///     .build()?;
 /// sim.set_velocity(20, Vector3::new(0.0, 0.0, 1.0))?;
 /// sim.run_steps(5)?;
@@ -145,7 +151,14 @@ mod tests {
         SimulationBuilder::new()
             .particles(cloud)
             .thickness(0.02)
-            .material(SaintVenantKirchhoff::new(1.0e7, 0.3, 1000.0).unwrap())
+            .material(
+                SaintVenantKirchhoff::builder()
+                    .youngs_modulus(1.0e7)
+                    .poisson_ratio(0.3)
+                    .density(1000.0)
+                    .build()
+                    .unwrap(),
+            )
             .build()
             .unwrap()
     }

@@ -12,7 +12,13 @@
 //! let mut sim = SimulationBuilder::new()
 //!     .particles(plate)
 //!     .thickness(0.02)
-//!     .material(SaintVenantKirchhoff::new(1e6, 0.3, 1.0)?)
+//!     .material(
+//!         SaintVenantKirchhoff::builder()
+//!             .youngs_modulus(1e6)
+//!             .poisson_ratio(0.3)
+//!             .density(1.0)
+//!             .build()?,
+//!     )
 //!     .load(Load::Gravity { acceleration: Vector3::new(0.0, 0.0, -9.81), time_function: TimeFunction::Constant })
 //!     .build()?;
 //! let mut rec = ProbeRecorder::new(10);

@@ -21,7 +21,13 @@ use crate::solve::Simulation;
 /// let mut sim = SimulationBuilder::new()
 ///     .particles(plate)
 ///     .thickness(0.01)
-///     .material(SaintVenantKirchhoff::new(2.0e11, 0.3, 7800.0)?)
+///     .material(
+///         SaintVenantKirchhoff::builder()
+///             .youngs_modulus(2.0e11)
+///             .poisson_ratio(0.3)
+///             .density(7800.0)
+///             .build()?,
+///     )
 ///     .build()?;
 /// let mut out = SeriesWriter::new("out", "plate")?;
 /// for _ in 0..10 {

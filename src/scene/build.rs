@@ -14,7 +14,7 @@ use crate::model::{
     PrescribedMotion,
 };
 use crate::parallel::Parallelism;
-use crate::shell::{Kinematics, SaintVenantKirchhoff};
+use crate::shell::Kinematics;
 use crate::solve::{
     QuasiStaticParams, Relaxation, Simulation, SimulationBuilder, SolverParams, StaticSolver,
 };
@@ -342,16 +342,13 @@ impl Scene {
             }
             Ok(ids)
         };
-        let m = &self.material;
+        let params = self.solver_params()?;
+        self.material.validate()?;
         let mut b = SimulationBuilder::new()
-            .params(self.solver_params()?)
+            .params(params)
             .particles(cloud.clone())
             .thickness(self.thickness)
-            .material(SaintVenantKirchhoff::new(
-                m.youngs_modulus,
-                m.poisson_ratio,
-                m.density,
-            )?);
+            .material(self.material);
         if let Some(dt) = self.solver.time_step {
             b = b.time_step(dt);
         }
@@ -364,7 +361,7 @@ impl Scene {
         }
         for l in &self.linked_translation {
             b = b.linked_translation(LinkedTranslation {
-                particles: sel(&l.set, &l.particles, "linked_translation")?,
+                particles: sel(&l.set, &l.particles, "linked_translation")?.into(),
                 direction: v3(l.direction),
             });
         }
@@ -464,7 +461,7 @@ impl Scene {
                     time_function,
                 } => Load::DeadPressure {
                     pressure: *pressure,
-                    particles: opt_sel(set, particles)?,
+                    particles: opt_sel(set, particles)?.into(),
                     time_function: time_function.to_time_function()?,
                 },
                 LoadSpec::Gravity {
@@ -481,7 +478,7 @@ impl Scene {
                     time_function,
                 } => Load::SurfaceTraction {
                     traction: v3(*traction),
-                    particles: opt_sel(set, particles)?,
+                    particles: opt_sel(set, particles)?.into(),
                     time_function: time_function.to_time_function()?,
                 },
             };

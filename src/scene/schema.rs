@@ -7,6 +7,7 @@ use serde::Deserialize;
 
 use crate::error::{Result, ShellError};
 use crate::model::TimeFunction;
+use crate::shell::SaintVenantKirchhoff;
 
 /// A whole scene: model, run control, outputs and expectations.
 #[derive(Debug, Clone, Deserialize)]
@@ -181,17 +182,9 @@ fn tau() -> f64 {
     std::f64::consts::TAU
 }
 
-/// Material constants.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct MaterialSpec {
-    /// Young's modulus `E` \[Pa\].
-    pub youngs_modulus: f64,
-    /// Poisson's ratio `ν` \[-\].
-    pub poisson_ratio: f64,
-    /// Density `ρ` \[kg/m³\].
-    pub density: f64,
-}
+/// The `[material]` table: the material type itself, by field name (`youngs_modulus`,
+/// `poisson_ratio`, `density`, optional `shear_factor`), checked when the scene is built.
+pub type MaterialSpec = SaintVenantKirchhoff;
 
 /// Solver parameters; every absent field keeps the [`SolverParams`] default.
 #[derive(Debug, Clone, Default, Deserialize)]

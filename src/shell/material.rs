@@ -15,7 +15,31 @@ use nalgebra::Matrix3;
 use crate::error::{Result, ShellError};
 
 /// Plane-stress Saint Venant–Kirchhoff material with transverse shear.
+///
+/// Made with named constants, so that `E` and `ν` cannot swap silently:
+///
+/// ```
+/// use shellsph::shell::SaintVenantKirchhoff;
+/// let steel = SaintVenantKirchhoff::builder()
+///     .youngs_modulus(2.1e11) // Pa
+///     .poisson_ratio(0.3)
+///     .density(7850.0) // kg/m³
+///     .build()?;
+/// assert_eq!(steel.shear_factor, 5.0 / 6.0);
+/// // a forgotten constant is an error, not a default
+/// assert!(SaintVenantKirchhoff::builder().youngs_modulus(2.1e11).density(7850.0).build().is_err());
+/// # Ok::<(), shellsph::ShellError>(())
+/// ```
+///
+/// With the `serde` feature it (de)serialises by field name (`shear_factor` may be left
+/// out: 5/6); a deserialised material is checked by [`Self::validate`] when the simulation
+/// is built.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(deny_unknown_fields)
+)]
 pub struct SaintVenantKirchhoff {
     /// Young's modulus `E` \[Pa\].
     pub youngs_modulus: f64,
@@ -24,11 +48,83 @@ pub struct SaintVenantKirchhoff {
     /// Mass density `ρ` \[kg/m³\].
     pub density: f64,
     /// Transverse shear correction factor `k` \[-\] (5/6 for a homogeneous section).
+    #[cfg_attr(feature = "serde", serde(default = "default_shear_factor"))]
     pub shear_factor: f64,
 }
 
+/// The shear correction factor of a homogeneous section, `k = 5/6`.
+fn default_shear_factor() -> f64 {
+    5.0 / 6.0
+}
+
+/// Named constants of a [`SaintVenantKirchhoff`] material, from
+/// [`SaintVenantKirchhoff::builder`]; [`Self::build`] checks them.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[must_use = "a material builder does nothing until `build()` is called"]
+pub struct MaterialBuilder {
+    youngs_modulus: Option<f64>,
+    poisson_ratio: Option<f64>,
+    density: Option<f64>,
+    shear_factor: Option<f64>,
+}
+
+impl MaterialBuilder {
+    /// Young's modulus `E` \[Pa\] (required).
+    pub fn youngs_modulus(mut self, e: f64) -> Self {
+        self.youngs_modulus = Some(e);
+        self
+    }
+    /// Poisson's ratio `ν` \[-\] in (-1, 0.5) (required).
+    pub fn poisson_ratio(mut self, nu: f64) -> Self {
+        self.poisson_ratio = Some(nu);
+        self
+    }
+    /// Mass density `ρ` \[kg/m³\] (required).
+    pub fn density(mut self, rho: f64) -> Self {
+        self.density = Some(rho);
+        self
+    }
+    /// Transverse shear correction factor `k` \[-\] (optional, 5/6).
+    pub fn shear_factor(mut self, k: f64) -> Self {
+        self.shear_factor = Some(k);
+        self
+    }
+    /// The material.
+    ///
+    /// # Errors
+    /// [`ShellError::InvalidParameter`] naming a constant that was not given, or one that
+    /// [`SaintVenantKirchhoff::validate`] rejects.
+    pub fn build(self) -> Result<SaintVenantKirchhoff> {
+        let need = |v: Option<f64>, name: &'static str| {
+            v.ok_or(ShellError::InvalidParameter {
+                name,
+                value: f64::NAN,
+                reason: "must be given",
+            })
+        };
+        let m = SaintVenantKirchhoff {
+            youngs_modulus: need(self.youngs_modulus, "youngs_modulus")?,
+            poisson_ratio: need(self.poisson_ratio, "poisson_ratio")?,
+            density: need(self.density, "density")?,
+            shear_factor: self.shear_factor.unwrap_or_else(default_shear_factor),
+        };
+        m.validate()?;
+        Ok(m)
+    }
+}
+
 impl SaintVenantKirchhoff {
-    /// A material with `k = 5/6`; checks every parameter.
+    /// A material from named constants: `SaintVenantKirchhoff::builder()
+    /// .youngs_modulus(E).poisson_ratio(ν).density(ρ).build()?`.
+    pub fn builder() -> MaterialBuilder {
+        MaterialBuilder::default()
+    }
+
+    /// A material with `k = 5/6` from `(E [Pa], ν [-], ρ [kg/m³])` in this order; checks
+    /// every parameter. [`Self::builder`] names them.
+    ///
+    /// # Errors
+    /// [`ShellError::InvalidParameter`] for a constant [`Self::validate`] rejects.
     pub fn new(youngs_modulus: f64, poisson_ratio: f64, density: f64) -> Result<Self> {
         let m = Self {
             youngs_modulus,
@@ -228,6 +324,11 @@ impl Integration {
 /// Selected by [`crate::solve::SolverParams::kinematics`]; default
 /// [`Kinematics::Finite`].
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "snake_case")
+)]
 #[non_exhaustive]
 pub enum Kinematics {
     /// Green–Lagrange strain `E = (F̂ᵀF̂ - I)/2`, `P = F̂ S` (Saint Venant–Kirchhoff:

@@ -14,4 +14,4 @@ pub(crate) use forces::{
 pub use frame::{frame_matrix, rotate, tangent_basis};
 pub use kinematics::{ReferenceGeometry, ReferenceInput};
 pub(crate) use material::resultants_linear;
-pub use material::{Integration, Kinematics, Resultants, SaintVenantKirchhoff};
+pub use material::{Integration, Kinematics, MaterialBuilder, Resultants, SaintVenantKirchhoff};

@@ -1,12 +1,14 @@
 //! The builder: particles → material → constraints → loads → effects → [`Simulation`].
 
+use std::collections::BTreeMap;
+
 use nalgebra::{UnitQuaternion, Vector3};
 
 use crate::error::{Result, ShellError};
 use crate::model::{Constraint, LinkedTranslation, ResolvedConstraints};
 use crate::model::{Effect, HourglassControl, SetupContext};
 use crate::model::{Load, NodalLoad, TimeFunction};
-use crate::model::{ParticleCloud, ParticleSet, Spacing};
+use crate::model::{ParticleCloud, ParticleSet, Particles, Spacing};
 use crate::shell::{Integration, SaintVenantKirchhoff};
 use crate::shell::{ReferenceGeometry, ReferenceInput};
 use crate::solve::{Simulation, SolverParams, State, Work};
@@ -27,12 +29,17 @@ pub enum Thickness {
 /// ```
 /// use shellsph::prelude::*;
 /// let plate = shellsph::model::rectangle(1.0, 1.0, 10, 10)?;
-/// let edge = plate.indices("edge_x0")?.to_vec();
 /// let mut sim = SimulationBuilder::new()
 ///     .particles(plate)
 ///     .thickness(0.01)
-///     .material(SaintVenantKirchhoff::new(2.0e11, 0.3, 7800.0)?)
-///     .constraint(Constraint::clamped(edge))
+///     .material(
+///         SaintVenantKirchhoff::builder()
+///             .youngs_modulus(2.0e11)
+///             .poisson_ratio(0.3)
+///             .density(7800.0)
+///             .build()?,
+///     )
+///     .constraint(Constraint::clamped("edge_x0")) // by set name, or by index
 ///     .load(Load::Gravity { acceleration: Vector3::new(0.0, 0.0, -9.81), time_function: TimeFunction::Constant })
 ///     .build()?;
 /// sim.run_steps(10)?;
@@ -205,12 +212,13 @@ impl SimulationBuilder {
         let constraints = ResolvedConstraints::resolve_with_links(
             &self.constraints,
             &self.links,
+            &cloud.sets,
             &geo.position,
             &mass,
         )?;
         let mut loads = Vec::with_capacity(self.loads.len());
         for (name, l) in self.loads {
-            loads.push(resolve_load(name, l, &geo, &material)?);
+            loads.push(resolve_load(name, l, &geo, &cloud.sets, &material)?);
         }
         // the default stabilisation, unless switched off or given by the user
         let mut effects: Vec<Box<dyn Effect>> = Vec::with_capacity(self.effects.len() + 1);
@@ -223,6 +231,7 @@ impl SimulationBuilder {
             geometry: &geo,
             material: &material,
             kernel: &kernel,
+            sets: &cloud.sets,
         };
         for e in effects.iter_mut() {
             e.init(&ctx)?;
@@ -408,10 +417,11 @@ fn resolve_load(
     name: String,
     load: Load,
     geo: &ReferenceGeometry,
+    sets: &BTreeMap<String, ParticleSet>,
     mat: &SaintVenantKirchhoff,
 ) -> Result<NodalLoad> {
     let n = geo.len();
-    let all = |p: Option<Vec<usize>>| p.unwrap_or_else(|| (0..n).collect());
+    let all = |p: Particles| p.resolve(n, sets);
     let mk = |particles: Vec<u32>,
               force: Vec<Vector3<f64>>,
               torque: Vec<Vector3<f64>>,
@@ -490,7 +500,7 @@ fn resolve_load(
                     reason: "must be finite",
                 });
             }
-            let p = check_particles(&all(particles), n)?;
+            let p = check_particles(&all(particles)?, n)?;
             let f = p
                 .iter()
                 .map(|&i| geo.normal[i as usize] * (pressure * geo.area[i as usize]))
@@ -514,7 +524,7 @@ fn resolve_load(
             time_function,
         } => {
             check_vec(&traction, "traction")?;
-            let p = check_particles(&all(particles), n)?;
+            let p = check_particles(&all(particles)?, n)?;
             let f = p.iter().map(|&i| traction * geo.area[i as usize]).collect();
             mk(p, f, vec![], time_function)
         }

@@ -19,6 +19,11 @@ pub const DEFAULT_SHEAR_STABILISATION: f64 = 0.03;
 /// Numerical parameters of the solver, each with a documented, measured default
 /// (see docs/theory.md and docs/accuracy.md).
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(default, deny_unknown_fields)
+)]
 pub struct SolverParams {
     /// Smoothing kernel. Default: Wendland C2.
     pub kernel: KernelKind,

@@ -389,7 +389,13 @@ pub struct LoadPathPoint {
 /// let mut sim = SimulationBuilder::new()
 ///     .particles(strip)
 ///     .thickness(0.01)
-///     .material(SaintVenantKirchhoff::new(2.0e11, 0.3, 7800.0)?)
+///     .material(
+///         SaintVenantKirchhoff::builder()
+///             .youngs_modulus(2.0e11)
+///             .poisson_ratio(0.3)
+///             .density(7800.0)
+///             .build()?,
+///     )
 ///     .constraint(Constraint::clamped(root))
 ///     .load(Load::Gravity { acceleration: -9.81 * Vector3::z(), time_function: TimeFunction::Constant })
 ///     .build()?;

@@ -928,7 +928,13 @@ impl Simulation {
     /// let mut sim = SimulationBuilder::new()
     ///     .particles(strip)
     ///     .thickness(0.01)
-    ///     .material(SaintVenantKirchhoff::new(2.0e11, 0.3, 7800.0)?)
+    ///     .material(
+    ///         SaintVenantKirchhoff::builder()
+    ///             .youngs_modulus(2.0e11)
+    ///             .poisson_ratio(0.3)
+    ///             .density(7800.0)
+    ///             .build()?,
+    ///     )
     ///     .constraint(Constraint::clamped(root))
     ///     .load(Load::Gravity { acceleration: -9.81 * Vector3::z(), time_function: TimeFunction::Constant })
     ///     .build()?;
@@ -1157,11 +1163,18 @@ mod tests {
                 .params(params)
                 .particles(cloud)
                 .thickness(0.02)
-                .material(SaintVenantKirchhoff::new(1e6, 0.3, 1.0).unwrap())
+                .material(
+                    SaintVenantKirchhoff::builder()
+                        .youngs_modulus(1e6)
+                        .poisson_ratio(0.3)
+                        .density(1.0)
+                        .build()
+                        .unwrap(),
+                )
                 .constraint(Constraint::clamped(root))
                 .load(Load::DeadPressure {
                     pressure: -5.0,
-                    particles: None,
+                    particles: Particles::All,
                     time_function: TimeFunction::Constant,
                 })
                 .build()

@@ -19,6 +19,11 @@ use crate::error::{Result, ShellError};
 /// Both choices fill the same per-pair weights `V0_j g_ij` and both reproduce every linear
 /// field exactly; they differ in what they do with curvature of the field.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "snake_case")
+)]
 #[non_exhaustive]
 pub enum GradientCorrection {
     /// First-order CSPM (Chen & Beraun 1999), the default: `g_ij = A_i^{-T} ∇W_ij`. Exact for linear

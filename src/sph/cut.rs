@@ -257,7 +257,14 @@ mod tests {
         let sim = SimulationBuilder::new()
             .particles(c.clone())
             .thickness(0.05)
-            .material(SaintVenantKirchhoff::new(1e6, 0.3, 1.0).unwrap())
+            .material(
+                SaintVenantKirchhoff::builder()
+                    .youngs_modulus(1e6)
+                    .poisson_ratio(0.3)
+                    .density(1.0)
+                    .build()
+                    .unwrap(),
+            )
             .pair_filter(cut.clone())
             .build()
             .unwrap();
@@ -365,7 +372,14 @@ mod tests {
         let err = SimulationBuilder::new()
             .particles(c)
             .thickness(0.01)
-            .material(SaintVenantKirchhoff::new(1e6, 0.3, 1.0).unwrap())
+            .material(
+                SaintVenantKirchhoff::builder()
+                    .youngs_modulus(1e6)
+                    .poisson_ratio(0.3)
+                    .density(1.0)
+                    .build()
+                    .unwrap(),
+            )
             .pair_filter(cuts)
             .build()
             .unwrap_err();

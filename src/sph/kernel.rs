@@ -90,6 +90,11 @@ impl Kernel for WendlandC2 {
 
 /// Choice of kernel, as stored in parameter structs and scene files.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "snake_case")
+)]
 #[non_exhaustive]
 pub enum KernelKind {
     /// [`WendlandC2`] (the default: positive Fourier transform, no pairing instability).

@@ -28,11 +28,17 @@ fn main() -> Result<()> {
             SimulationBuilder::new()
                 .particles(cloud.clone())
                 .thickness(0.01)
-                .material(SaintVenantKirchhoff::new(1e6, 0.3, 1.0)?)
+                .material(
+                    SaintVenantKirchhoff::builder()
+                        .youngs_modulus(1e6)
+                        .poisson_ratio(0.3)
+                        .density(1.0)
+                        .build()?,
+                )
                 .constraint(Constraint::clamped(edges.clone()))
                 .load(Load::DeadPressure {
                     pressure: -1e-4,
-                    particles: None,
+                    particles: Particles::All,
                     time_function: TimeFunction::Constant,
                 })
                 .build()

@@ -35,7 +35,13 @@ fn strip(len: f64, load: Load) -> Result<(Simulation, usize)> {
     let sim = SimulationBuilder::new()
         .particles(cloud)
         .thickness(T)
-        .material(SaintVenantKirchhoff::new(E, 0.0, 1.0)?)
+        .material(
+            SaintVenantKirchhoff::builder()
+                .youngs_modulus(E)
+                .poisson_ratio(0.0)
+                .density(1.0)
+                .build()?,
+        )
         .constraint(Constraint::clamped(root))
         .load(load)
         .build()?;

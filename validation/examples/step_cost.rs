@@ -102,11 +102,17 @@ fn main() -> Result<()> {
         .params(params)
         .particles(cloud)
         .thickness(0.01)
-        .material(SaintVenantKirchhoff::new(1.0e6, 0.3, 1.0)?)
+        .material(
+            SaintVenantKirchhoff::builder()
+                .youngs_modulus(1.0e6)
+                .poisson_ratio(0.3)
+                .density(1.0)
+                .build()?,
+        )
         .constraint(Constraint::clamped(clamped))
         .load(Load::DeadPressure {
             pressure: -1.0,
-            particles: None,
+            particles: Particles::All,
             time_function: TimeFunction::Constant,
         })
         .build()?;

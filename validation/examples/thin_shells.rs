@@ -30,7 +30,13 @@ fn cantilever(tl: f64) -> Result<(f64, f64, usize, u64)> {
         .params(solver_params())
         .particles(cloud)
         .thickness(t)
-        .material(SaintVenantKirchhoff::new(e, 0.0, 1.0)?)
+        .material(
+            SaintVenantKirchhoff::builder()
+                .youngs_modulus(e)
+                .poisson_ratio(0.0)
+                .density(1.0)
+                .build()?,
+        )
         .constraint(Constraint::clamped(root))
         .load(Load::LineForce {
             set: tip,
@@ -57,14 +63,20 @@ fn plate(tl: f64) -> Result<(f64, f64, usize, u64)> {
         .params(solver_params())
         .particles(cloud.clone())
         .thickness(t)
-        .material(SaintVenantKirchhoff::new(e, nu, 1.0)?);
+        .material(
+            SaintVenantKirchhoff::builder()
+                .youngs_modulus(e)
+                .poisson_ratio(nu)
+                .density(1.0)
+                .build()?,
+        );
     for edge in ["edge_x0", "edge_x1", "edge_y0", "edge_y1"] {
         b = b.constraint(Constraint::clamped(cloud.indices(edge)?.to_vec()));
     }
     let mut sim = b
         .load(Load::DeadPressure {
             pressure: -q,
-            particles: None,
+            particles: Particles::All,
             time_function: TimeFunction::Constant,
         })
         .build()?;

@@ -119,7 +119,13 @@ pub fn scordelis_lo(opts: &CaseOptions) -> Result<Vec<Measurement>> {
         let b = SimulationBuilder::new()
             .params(opts.params.clone())
             .thickness(0.25)
-            .material(SaintVenantKirchhoff::new(4.32e8, 0.0, 1.0)?)
+            .material(
+                SaintVenantKirchhoff::builder()
+                    .youngs_modulus(4.32e8)
+                    .poisson_ratio(0.0)
+                    .density(1.0)
+                    .build()?,
+            )
             .constraint(Constraint::rigid_diaphragm(
                 cloud.indices("edge_axial0")?.to_vec(),
                 Vector3::x(),
@@ -132,7 +138,7 @@ pub fn scordelis_lo(opts: &CaseOptions) -> Result<Vec<Measurement>> {
             ))
             .load(Load::SurfaceTraction {
                 traction: Vector3::new(0.0, 0.0, -90.0),
-                particles: None,
+                particles: shellsph::model::Particles::All,
                 time_function: TimeFunction::Constant,
             })
             .particles(cloud);
@@ -170,7 +176,13 @@ pub fn pinched_cylinder(opts: &CaseOptions) -> Result<Vec<Measurement>> {
         let b = SimulationBuilder::new()
             .params(opts.params.clone())
             .thickness(3.0)
-            .material(SaintVenantKirchhoff::new(3.0e6, 0.3, 1.0)?)
+            .material(
+                SaintVenantKirchhoff::builder()
+                    .youngs_modulus(3.0e6)
+                    .poisson_ratio(0.3)
+                    .density(1.0)
+                    .build()?,
+            )
             .constraint(Constraint::rigid_diaphragm(
                 cloud.indices("edge_axial0")?.to_vec(),
                 Vector3::x(),
@@ -223,7 +235,13 @@ pub fn twisted_beam(opts: &CaseOptions) -> Result<Vec<Measurement>> {
             let b = SimulationBuilder::new()
                 .params(opts.params.clone())
                 .thickness(0.32)
-                .material(SaintVenantKirchhoff::new(29.0e6, 0.22, 1.0)?)
+                .material(
+                    SaintVenantKirchhoff::builder()
+                        .youngs_modulus(29.0e6)
+                        .poisson_ratio(0.22)
+                        .density(1.0)
+                        .build()?,
+                )
                 .constraint(Constraint::clamped(cloud.indices("root")?.to_vec()))
                 .load(Load::LineForce {
                     set: tip,
@@ -283,7 +301,13 @@ pub fn macneal_harder_straight(opts: &CaseOptions) -> Result<Vec<Measurement>> {
             let b = SimulationBuilder::new()
                 .params(opts.params.clone())
                 .thickness(0.1)
-                .material(SaintVenantKirchhoff::new(1.0e7, 0.3, 1.0)?)
+                .material(
+                    SaintVenantKirchhoff::builder()
+                        .youngs_modulus(1.0e7)
+                        .poisson_ratio(0.3)
+                        .density(1.0)
+                        .build()?,
+                )
                 .constraint(Constraint::clamped(cloud.indices("edge_x0")?.to_vec()))
                 .load(Load::LineForce {
                     set: tip.clone(),
@@ -338,7 +362,13 @@ pub fn sze_pinched_semicylinder(opts: &CaseOptions) -> Result<Vec<Measurement>> 
     let b = SimulationBuilder::new()
         .params(opts.params.clone())
         .thickness(0.03)
-        .material(SaintVenantKirchhoff::new(2.0685e7, 0.3, 1.0)?)
+        .material(
+            SaintVenantKirchhoff::builder()
+                .youngs_modulus(2.0685e7)
+                .poisson_ratio(0.3)
+                .density(1.0)
+                .build()?,
+        )
         .constraint(Constraint::clamped(cloud.indices("edge_axial0")?.to_vec()))
         .constraint(crown)
         .constraint(side)
@@ -402,7 +432,13 @@ pub fn hinged_roof_snap_through(opts: &CaseOptions) -> Result<Vec<Measurement>> 
     let mut sim = SimulationBuilder::new()
         .params(opts.params.clone())
         .thickness(t)
-        .material(SaintVenantKirchhoff::new(3102.75, 0.3, 1.0)?)
+        .material(
+            SaintVenantKirchhoff::builder()
+                .youngs_modulus(3102.75)
+                .poisson_ratio(0.3)
+                .density(1.0)
+                .build()?,
+        )
         .constraint(Constraint::pinned(cloud.indices("edge_theta0")?.to_vec()))
         .constraint(Constraint::pinned(cloud.indices("edge_theta1")?.to_vec()))
         .load(Load::PointForce {

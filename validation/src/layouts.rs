@@ -599,7 +599,13 @@ impl LayoutCase {
                 (dir, lambda) = (-Vector3::z(), 0.1);
                 b = b
                     .thickness(0.25)
-                    .material(SaintVenantKirchhoff::new(4.32e8, 0.0, 1.0)?)
+                    .material(
+                        SaintVenantKirchhoff::builder()
+                            .youngs_modulus(4.32e8)
+                            .poisson_ratio(0.0)
+                            .density(1.0)
+                            .build()?,
+                    )
                     .constraint(Constraint::rigid_diaphragm(
                         cloud.indices("u0")?.to_vec(),
                         Vector3::x(),
@@ -612,7 +618,7 @@ impl LayoutCase {
                     ))
                     .load(Load::SurfaceTraction {
                         traction: Vector3::new(0.0, 0.0, -90.0),
-                        particles: None,
+                        particles: shellsph::model::Particles::All,
                         time_function: TimeFunction::Constant,
                     });
             }
@@ -621,7 +627,13 @@ impl LayoutCase {
                 (dir, lambda) = (-Vector3::z(), 1.0);
                 b = b
                     .thickness(3.0)
-                    .material(SaintVenantKirchhoff::new(3.0e6, 0.3, 1.0)?)
+                    .material(
+                        SaintVenantKirchhoff::builder()
+                            .youngs_modulus(3.0e6)
+                            .poisson_ratio(0.3)
+                            .density(1.0)
+                            .build()?,
+                    )
                     .constraint(Constraint::rigid_diaphragm(
                         cloud.indices("u0")?.to_vec(),
                         Vector3::x(),
@@ -657,11 +669,17 @@ impl LayoutCase {
                 edge.dedup();
                 b = b
                     .thickness(0.01)
-                    .material(SaintVenantKirchhoff::new(1.0e6, 0.3, 1.0)?)
+                    .material(
+                        SaintVenantKirchhoff::builder()
+                            .youngs_modulus(1.0e6)
+                            .poisson_ratio(0.3)
+                            .density(1.0)
+                            .build()?,
+                    )
                     .constraint(Constraint::clamped(edge))
                     .load(Load::DeadPressure {
                         pressure: -1.0e-4,
-                        particles: None,
+                        particles: shellsph::model::Particles::All,
                         time_function: TimeFunction::Constant,
                     });
             }
@@ -677,7 +695,13 @@ impl LayoutCase {
                 let fix_z = top[top.len() / 2];
                 b = b
                     .thickness(0.04)
-                    .material(SaintVenantKirchhoff::new(6.825e7, 0.3, 1.0)?)
+                    .material(
+                        SaintVenantKirchhoff::builder()
+                            .youngs_modulus(6.825e7)
+                            .poisson_ratio(0.3)
+                            .density(1.0)
+                            .build()?,
+                    )
                     .constraint(sym(&cloud, "u0", Vector3::y())?)
                     .constraint(sym(&cloud, "u1", Vector3::x())?)
                     .constraint(Constraint::new(
@@ -722,7 +746,13 @@ pub fn divergence_residual(cloud: &ParticleCloud) -> Result<(f64, f64)> {
     let sim = SimulationBuilder::new()
         .particles(cloud.clone())
         .thickness(0.01)
-        .material(SaintVenantKirchhoff::new(1.0e6, 0.3, 1.0)?)
+        .material(
+            SaintVenantKirchhoff::builder()
+                .youngs_modulus(1.0e6)
+                .poisson_ratio(0.3)
+                .density(1.0)
+                .build()?,
+        )
         .build()?;
     let g = sim.reference();
     let nb = &g.neighbours;

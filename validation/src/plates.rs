@@ -51,7 +51,13 @@ fn run_plate(p: &Plate, opts: &CaseOptions, levels: &[f64]) -> Result<(PlatePath
         .params(opts.params.clone())
         .particles(cloud.clone())
         .thickness(p.t)
-        .material(SaintVenantKirchhoff::new(p.e, p.nu, 1.0)?);
+        .material(
+            SaintVenantKirchhoff::builder()
+                .youngs_modulus(p.e)
+                .poisson_ratio(p.nu)
+                .density(1.0)
+                .build()?,
+        );
     for (name, dir) in EDGES {
         let ids = cloud.indices(name)?.to_vec();
         b = match p.support {
@@ -70,7 +76,7 @@ fn run_plate(p: &Plate, opts: &CaseOptions, levels: &[f64]) -> Result<(PlatePath
                     [false, false],
                 ))
                 .linked_translation(LinkedTranslation {
-                    particles: ids,
+                    particles: ids.into(),
                     direction: Vector3::z().cross(&dir),
                 }),
         };
@@ -79,7 +85,7 @@ fn run_plate(p: &Plate, opts: &CaseOptions, levels: &[f64]) -> Result<(PlatePath
     let mut sim = b
         .load(Load::DeadPressure {
             pressure: -p.pressure,
-            particles: None,
+            particles: shellsph::model::Particles::All,
             time_function: TimeFunction::Constant,
         })
         .build()?;

@@ -35,7 +35,13 @@ fn builder(cloud: ParticleCloud, opts: &CaseOptions, density: f64) -> Result<Sim
         .params(opts.params.clone())
         .particles(cloud)
         .thickness(T)
-        .material(SaintVenantKirchhoff::new(E, 0.0, density)?)
+        .material(
+            SaintVenantKirchhoff::builder()
+                .youngs_modulus(E)
+                .poisson_ratio(0.0)
+                .density(density)
+                .build()?,
+        )
         .constraint(Constraint::clamped(root));
     Ok(b)
 }

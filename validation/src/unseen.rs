@@ -39,7 +39,13 @@ pub fn curved_beam(opts: &CaseOptions, across: usize) -> Result<Vec<Measurement>
             let b = SimulationBuilder::new()
                 .params(opts.params.clone())
                 .thickness(t)
-                .material(SaintVenantKirchhoff::new(1.0e7, 0.25, 1.0)?)
+                .material(
+                    SaintVenantKirchhoff::builder()
+                        .youngs_modulus(1.0e7)
+                        .poisson_ratio(0.25)
+                        .density(1.0)
+                        .build()?,
+                )
                 .constraint(Constraint::clamped(cloud.indices("edge_angle0")?.to_vec()))
                 .load(Load::LineForce {
                     set: tip,

@@ -202,7 +202,7 @@ fn follower_and_dead_pressure_agree_at_small_load() {
         } else {
             b.load(Load::DeadPressure {
                 pressure: p,
-                particles: None,
+                particles: Particles::All,
                 time_function: TimeFunction::Constant,
             })
         };

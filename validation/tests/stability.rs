@@ -115,7 +115,7 @@ fn thin_clamped_plates_match_plate_theory() {
         let mut sim = b
             .load(Load::DeadPressure {
                 pressure: -q,
-                particles: None,
+                particles: Particles::All,
                 time_function: TimeFunction::Constant,
             })
             .build()
@@ -444,7 +444,7 @@ fn sudden_pressure_on_a_simply_supported_plate_matches_the_modal_solution() {
     let mut sim = b
         .load(Load::DeadPressure {
             pressure: -q,
-            particles: None,
+            particles: Particles::All,
             time_function: TimeFunction::Constant,
         })
         .build()

@@ -41,6 +41,11 @@ pub use twisted::{twisted_strip, twisted_strip_with_spacing};
 
 /// A named set of particles, e.g. an edge, with optional tributary lengths.
 #[derive(Debug, Clone, PartialEq, Default)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(deny_unknown_fields)
+)]
 pub struct ParticleSet {
     /// Particle indices into the cloud.
     pub indices: Vec<usize>,
