@@ -237,11 +237,13 @@ impl Constraint {
         }
     }
     /// Use another frame.
+    #[must_use]
     pub fn in_frame(mut self, frame: ConstraintFrame) -> Self {
         self.frame = frame;
         self
     }
     /// Prescribe a motion of the fixed DOFs.
+    #[must_use]
     pub fn with_motion(mut self, motion: PrescribedMotion) -> Self {
         self.prescribed = Some(motion);
         self

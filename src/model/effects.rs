@@ -75,6 +75,7 @@ impl StepContext<'_> {
 /// What the work of an effect's forces counts as in the energy balance
 /// ([`crate::solve::EnergyBalance`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum EnergyKind {
     /// An external load carried by the effect (e.g. a follower pressure): its work is
     /// external work.
@@ -379,6 +380,7 @@ impl HourglassControl {
 
     /// `F` in `δ` from the effect's own second-order weights instead of the stress pass's
     /// gradient (measured in docs/theory.md §6; not the default).
+    #[must_use]
     pub fn with_second_order_gradient(mut self) -> Self {
         self.first_order = false;
         self

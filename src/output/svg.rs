@@ -75,36 +75,42 @@ impl ShapeView {
     }
 
     /// Sets [`ShapeView::magnification`].
+    #[must_use]
     pub fn magnification(mut self, m: f64) -> Self {
         self.magnification = m;
         self
     }
 
     /// Sets [`ShapeView::title`].
+    #[must_use]
     pub fn title(mut self, title: impl Into<String>) -> Self {
         self.title = title.into();
         self
     }
 
     /// Sets [`ShapeView::up`].
+    #[must_use]
     pub fn up(mut self, up: [f64; 3]) -> Self {
         self.up = up;
         self
     }
 
     /// Sets [`ShapeView::length_unit`].
+    #[must_use]
     pub fn length_unit(mut self, unit: impl Into<String>) -> Self {
         self.length_unit = unit.into();
         self
     }
 
     /// Sets [`ShapeView::size`] (pixels).
+    #[must_use]
     pub fn size(mut self, width: u32, height: u32) -> Self {
         self.size = (width, height);
         self
     }
 
     /// Sets [`ShapeView::point_radius`] (pixels).
+    #[must_use]
     pub fn point_radius(mut self, radius: u32) -> Self {
         self.point_radius = radius;
         self

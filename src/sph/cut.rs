@@ -215,6 +215,7 @@ impl Cuts {
         Self(Vec::new())
     }
     /// Add a cut.
+    #[must_use]
     pub fn with(mut self, c: Cut) -> Self {
         self.0.push(c);
         self

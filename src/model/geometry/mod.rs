@@ -87,6 +87,12 @@ impl ParticleSet {
 /// and gradient of the pair is evaluated with `h_ij`. With one spacing for all particles
 /// `h_ij = h` and nothing differs from a single smoothing length.
 #[derive(Debug, Clone, PartialEq, Default)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "snake_case")
+)]
+#[non_exhaustive]
 pub enum Spacing {
     /// One spacing \[m\] for every particle (what the regular generators give).
     Uniform(f64),
