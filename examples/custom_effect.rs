@@ -1,10 +1,10 @@
 //! A user-defined effect from outside the crate: an elastic (Winkler) foundation,
 //! `f_i = -k V0_i (x_i - X_i)·n0_i n0_i` with foundation modulus `k` [N/m³], implemented
-//! through the public [`Effect`] trait and run on a simply supported plate under uniform
-//! pressure. For a Winkler-supported plate the centre deflection is smaller than without
-//! foundation; the example prints both and the rigid-foundation limit `q/k`.
+//! through the public [`Effect`] trait and run on a clamped plate under uniform pressure.
+//! On the foundation the centre deflection is smaller than without it; the example prints
+//! both and the rigid-foundation limit `q/k`.
 //!
-//! `cargo run --release --example custom_effect`
+//! `cargo run --release --example custom_effect [-- INTERVALS]` (default 20 × 20 intervals)
 
 use nalgebra::Vector3;
 use shellsph::model::{SetupContext, StepContext};
@@ -65,31 +65,28 @@ impl Effect for WinklerFoundation {
     }
 }
 
-fn centre_deflection(foundation: Option<f64>) -> Result<f64> {
-    let plate = shellsph::model::rectangle(1.0, 1.0, 20, 20)?;
+fn centre_deflection(n: usize, foundation: Option<f64>) -> Result<f64> {
+    let plate = shellsph::model::rectangle(1.0, 1.0, n, n)?;
     let centre = plate.indices("centre")?[0];
     let mut b = SimulationBuilder::new()
         .particles(plate.clone())
         .thickness(0.02)
-        .material(SaintVenantKirchhoff::new(1.0e6, 0.3, 1.0)?)
+        .material(
+            SaintVenantKirchhoff::builder()
+                .youngs_modulus(1.0e6)
+                .poisson_ratio(0.3)
+                .density(1.0)
+                .build()?,
+        )
         .load(Load::DeadPressure {
             pressure: -1.0e-2,
-            particles: None,
+            particles: Particles::All,
             time_function: TimeFunction::Constant,
         });
-    for (name, dir) in [
-        ("edge_x0", Vector3::y()),
-        ("edge_x1", Vector3::y()),
-        ("edge_y0", Vector3::x()),
-        ("edge_y1", Vector3::x()),
-    ] {
-        b = b.constraint(Constraint::simply_supported(
-            plate.indices(name)?.to_vec(),
-            dir,
-            Vector3::z(),
-            [false, false],
-        ));
-    }
+    // clamped edges: the simply supported plate of earlier releases stalls in dynamic
+    // relaxation at a relative residual of about 1e-3 (at 8, 10 and 20 intervals; not
+    // converged after 2e6 steps), with or without the foundation
+    b = b.constraint(Constraint::clamped("boundary"));
     if let Some(k) = foundation {
         b = b.effect(WinklerFoundation::new(k)?);
     }
@@ -99,10 +96,14 @@ fn centre_deflection(foundation: Option<f64>) -> Result<f64> {
 }
 
 fn main() -> Result<()> {
+    let n = std::env::args()
+        .nth(1)
+        .and_then(|a| a.parse().ok())
+        .unwrap_or(20);
     let k = 50.0;
-    let free = centre_deflection(None)?;
-    let founded = centre_deflection(Some(k))?;
+    let free = centre_deflection(n, None)?;
     println!("centre deflection without foundation: {free:.6e} m");
+    let founded = centre_deflection(n, Some(k))?;
     println!(
         "centre deflection on a Winkler foundation k = {k} N/m^3: {founded:.6e} m (the foundation alone would settle by q/k = {:.6e} m)",
         1.0e-2 / k

@@ -3,7 +3,8 @@
 //! at every integer `M/Mmax`) and its out-of-plane displacement; a run that would drop more
 //! than 5 % of the end moment (drilling) stops with `DrillingMoment`.
 //!
-//! `cargo run --release --example rollup_two_turns [-- STEP]` (default level step 0.125)
+//! `cargo run --release --example rollup_two_turns [-- STEP [DP]]` (default level step
+//! 0.125, particle spacing 0.2)
 
 use std::f64::consts::PI;
 
@@ -19,17 +20,28 @@ fn main() {
         .nth(1)
         .and_then(|s| s.parse().ok())
         .unwrap_or(0.125);
+    let dp: f64 = std::env::args()
+        .nth(2)
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(0.2);
     let (l, b, t, e) = (12.0, 1.0, 0.1, 1.2e6);
     let ei = e * b * t * t * t / 12.0;
     let m_max = 2.0 * PI * ei / l;
-    let cloud = rectangle_with_spacing(l, b, 0.2).expect("geometry");
+    let cloud = rectangle_with_spacing(l, b, dp).expect("geometry");
     let root = cloud.indices("edge_x0").expect("set").to_vec();
     let tip = cloud.set("edge_x1").expect("set").clone();
     let mid = tip.indices[tip.len() / 2];
     let mut sim = SimulationBuilder::new()
         .particles(cloud)
         .thickness(t)
-        .material(SaintVenantKirchhoff::new(e, 0.0, 1.0).expect("material"))
+        .material(
+            SaintVenantKirchhoff::builder()
+                .youngs_modulus(e)
+                .poisson_ratio(0.0)
+                .density(1.0)
+                .build()
+                .expect("material"),
+        )
         .constraint(Constraint::clamped(root))
         .effect(HourglassControl::new(0.03).expect("hourglass"))
         .load(Load::LineMoment {

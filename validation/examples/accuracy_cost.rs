@@ -15,6 +15,10 @@
 //! ```text
 //! cargo run --release --features plot --example accuracy_cost              # full sweep
 //! cargo run --release --features plot --example accuracy_cost -- --quick   # a few minutes
+//! cargo run --release --features plot --example accuracy_cost -- --check   # CI: Sze 3.1 at
+//!     its coarsest level, the defaults and three alternatives, every code path (child
+//!     processes, report, plots) into target/accuracy_cost/check/; exits 1 unless every
+//!     run is ok
 //! options: --jobs N (parallel child processes, default 2), --time wall (compare wall
 //! times instead of CPU times), --plan (list the runs and exit), --from FILE (rewrite the
 //! report from saved results without running), --resume (keep the finished runs of the
@@ -42,7 +46,7 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::io::Write as _;
 use std::process::Command;
-use std::sync::{Arc, Mutex};
+use std::sync::{Arc, Mutex, OnceLock};
 use std::time::Instant;
 
 use plotters::prelude::*;
@@ -352,6 +356,41 @@ impl Run {
 
 /// The runs of a sweep, coarsest level first (so that a budget failure is known before
 /// the finer levels of its series start).
+/// Where the report and its pictures go: `docs` (or, with `--check`, a folder under
+/// `target/`).
+static OUT_DIR: OnceLock<&'static str> = OnceLock::new();
+
+fn out_dir() -> &'static str {
+    OUT_DIR.get().copied().unwrap_or("docs")
+}
+
+/// The `--check` runs: the first case at its coarsest level of the sweep (refinement 0.4
+/// for Sze 3.1; at 0.25 the strip is two particles across and the CSPM matrix singular)
+/// with the defaults and the first alternative of the first three dimensions that apply.
+fn check_plan() -> Vec<Run> {
+    let refinement = CASES[0].levels[0];
+    let mut runs = vec![Run {
+        case: 0,
+        series: None,
+        level: 0,
+        refinement,
+    }];
+    for (d, _) in DIMENSIONS.iter().enumerate() {
+        if runs.len() == 4 {
+            break;
+        }
+        if options(&CASES[0], Some((d, 0)), refinement).is_some() {
+            runs.push(Run {
+                case: 0,
+                series: Some((d, 0)),
+                level: 0,
+                refinement,
+            });
+        }
+    }
+    runs
+}
+
 fn plan(quick: bool) -> Vec<Run> {
     let mut runs = Vec::new();
     for (ci, case) in CASES.iter().enumerate() {
@@ -553,8 +592,12 @@ fn main() {
         return;
     }
     let quick = args.iter().any(|a| a == "--quick");
+    let check = args.iter().any(|a| a == "--check");
     let wall_clock = arg("--time").is_some_and(|t| t == "wall");
-    let runs = plan(quick);
+    let runs = if check { check_plan() } else { plan(quick) };
+    if check {
+        let _ = OUT_DIR.set("target/accuracy_cost/check");
+    }
     if args.iter().any(|a| a == "--plan") {
         for r in &runs {
             println!(
@@ -600,7 +643,13 @@ fn main() {
     std::fs::create_dir_all("target/accuracy_cost").expect("target/accuracy_cost");
     let log_path = format!(
         "target/accuracy_cost/runs-{}.jsonl",
-        if quick { "quick" } else { "full" }
+        if check {
+            "check"
+        } else if quick {
+            "quick"
+        } else {
+            "full"
+        }
     );
     // --resume: keep the finished runs of the results file, run only the missing ones
     let (previous, previous_elapsed) = if args.iter().any(|a| a == "--resume") {
@@ -684,7 +733,20 @@ fn main() {
         "{}",
         json!({"meta": {"jobs": jobs, "elapsed_s": session}})
     );
-    eprintln!("wrote docs/accuracy.md and {log_path} in {elapsed:.0} s");
+    eprintln!(
+        "wrote {}/accuracy.md and {log_path} in {elapsed:.0} s",
+        out_dir()
+    );
+    if check {
+        let res = results.lock().expect("results");
+        let bad: Vec<&Value> = res.iter().filter(|v| v["status"] != "ok").collect();
+        if !bad.is_empty() || res.len() != planned {
+            for v in bad {
+                eprintln!("not ok: {v}");
+            }
+            std::process::exit(1);
+        }
+    }
 }
 
 /// The results of a results file and the sum of its sessions' wall times \[s\].
@@ -906,7 +968,7 @@ fn fmt_levels(levels: &[f64]) -> String {
 
 /// Write docs/accuracy.md and the SVGs from the results so far.
 fn report(results: &[Value], meta: &Meta) {
-    std::fs::create_dir_all("docs/img").expect("docs/img");
+    std::fs::create_dir_all(format!("{}/img", out_dir())).expect("the report's img folder");
     let rows: Vec<Row> = results
         .iter()
         .filter_map(|v| Row::from(v, meta.wall_clock))
@@ -1150,7 +1212,7 @@ fn report(results: &[Value], meta: &Meta) {
         let file = format!("img/accuracy_{}.svg", case.name);
         if !ok.is_empty() {
             match plot(
-                &format!("docs/{file}"),
+                &format!("{}/{file}", out_dir()),
                 &format!("{}: error against {}", case.name, meta.time_name()),
                 &format!("{} [s]", meta.time_name()),
                 &ok,
@@ -1324,5 +1386,5 @@ fn report(results: &[Value], meta: &Meta) {
     for (s, cs) in &never_pays {
         let _ = writeln!(md, "* {s}: {}", cs.join(", "));
     }
-    std::fs::write("docs/accuracy.md", md).expect("write docs/accuracy.md");
+    std::fs::write(format!("{}/accuracy.md", out_dir()), md).expect("write accuracy.md");
 }

@@ -16,6 +16,11 @@
 //! cargo run --release --example validate -- sze            # only cases whose name contains "sze"
 //! cargo run --release --example validate -- --solver=newton  # only the implicit runs
 //!                                       # (--solver=relaxation | newton | arc_length | both)
+//! cargo run --release --example validate -- --refinement=0.25 # another refinement row
+//!                                       # (comma-separated; prints only, writes no docs)
+//! cargo run --release --example validate -- --check  # CI: every case once at refinement
+//!                                       # 0.25 and its implicit solve there, prints only,
+//!                                       # exits 1 if a case fails to run
 //! cargo run --release --features serde --example validate -- --scenes
 //!     # every scene file of scenes/ (the files the tests read): writes docs/validation_scenes.md
 //! ```
@@ -48,15 +53,32 @@ fn main() {
         return;
     }
     let other_gradient = args.iter().any(|a| a == "--other-gradient");
+    let check = args.iter().any(|a| a == "--check");
     let filters: Vec<&String> = args.iter().filter(|a| !a.starts_with("--")).collect();
+    let row: Vec<f64> = match args.iter().find_map(|a| a.strip_prefix("--refinement=")) {
+        Some(list) => list
+            .split(',')
+            .map(|r| {
+                r.parse().unwrap_or_else(|_| {
+                    eprintln!("--refinement: not a number: {r}");
+                    std::process::exit(2)
+                })
+            })
+            .collect(),
+        None if check => vec![0.25],
+        None => ROW.to_vec(),
+    };
+    // the documents are written only by the full run
+    let write_docs = filters.is_empty() && !check && row == ROW;
+    let top = row.last().copied().unwrap_or(1.0);
     let default = CaseOptions::new().params.gradient;
     let other = match default {
         GradientCorrection::Cspm => GradientCorrection::Quadratic,
         _ => GradientCorrection::Cspm,
     };
-    let mut runs: Vec<(f64, GradientCorrection)> = ROW.iter().map(|&r| (r, default)).collect();
+    let mut runs: Vec<(f64, GradientCorrection)> = row.iter().map(|&r| (r, default)).collect();
     if other_gradient {
-        runs.push((1.0, other));
+        runs.push((top, other));
     }
     // the implicit solver: every quasi-static case once more at refinement 1
     let solver_arg = args
@@ -83,7 +105,7 @@ fn main() {
         if let Some(s) = implicit
             && case.kind == CaseKind::Static
         {
-            jobs.push((1.0, default, s));
+            jobs.push((top, default, s));
         }
         for (r, g, solver) in jobs {
             let mut opts = CaseOptions::new().refined(r);
@@ -114,7 +136,11 @@ fn main() {
             }
         }
     }
-    if filters.is_empty() && relax && implicit.is_some() {
+    if check && !failures.is_empty() {
+        eprintln!("{} run(s) failed", failures.len());
+        std::process::exit(1);
+    }
+    if write_docs && relax && implicit.is_some() {
         let table = solver_table(&rows, &implicit_rows, &failures);
         let path = "docs/quasistatic.md";
         let (begin, end) = ("<!-- solvers:begin -->", "<!-- solvers:end -->");
@@ -131,7 +157,7 @@ fn main() {
         }
         eprintln!("wrote the solver table of {path}");
     }
-    if filters.is_empty() {
+    if write_docs {
         let mut md = report(&rows, &failures, default);
         // keep the section that examples/layouts.rs writes between its markers
         if let Ok(old) = std::fs::read_to_string("docs/validation.md") {
