@@ -62,8 +62,10 @@
 //! All off by default and additive: `rayon` (parallel gather loops, bit-identical to
 //! serial; without it [`Parallelism::Rayon`] is rejected by
 //! [`SolverParams::validate`](solve::SolverParams::validate)), `obj` (Wavefront OBJ
-//! meshes), `serde` (scene files), `plot` (SVG pictures), `bench-internals` (the solver's
-//! passes as methods, for benchmarks only).
+//! meshes), `stl` and `gmsh` (mesh input), `tracing` (debug events), `serde` (scene
+//! files; serde on [`SolverParams`](solve::SolverParams), the material, [`model::Particles`],
+//! loads, constraints and checkpoints), `plot` (SVG pictures), `bench-internals` (the
+//! solver's passes as methods, for benchmarks only).
 //!
 //! # Documents
 //!

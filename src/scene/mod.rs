@@ -1,5 +1,5 @@
 //! Layer 6, scene files (feature `serde`): a TOML description of everything the
-//! [`SimulationBuilder`] can do, plus output requests, run control and optional expected
+//! [`SimulationBuilder`](crate::solve::SimulationBuilder) can do, plus output requests, run control and optional expected
 //! values for comparison. The format is documented field by field in `docs/scenes.md`.
 //!
 //! ```

@@ -24,7 +24,7 @@ pub struct Scene {
     pub thickness: f64,
     /// Saint Venant–Kirchhoff material.
     pub material: MaterialSpec,
-    /// Numerical parameters (every field optional, defaults of [`SolverParams`]).
+    /// Numerical parameters (every field optional, defaults of [`SolverParams`](crate::solve::SolverParams)).
     #[serde(default)]
     pub solver: SolverSpec,
     /// Constraints, applied in order.
@@ -67,7 +67,7 @@ pub struct Scene {
 #[non_exhaustive]
 pub enum GeometrySpec {
     /// Flat `lx × ly` rectangle in the xy plane, corner at the origin
-    /// ([`geometry::rectangle`]); either `nx`, `ny` intervals or a `spacing` \[m\].
+    /// ([`geometry::rectangle`](crate::model::rectangle)); either `nx`, `ny` intervals or a `spacing` \[m\].
     Rectangle {
         /// Side along x \[m\].
         lx: f64,
@@ -80,7 +80,7 @@ pub enum GeometrySpec {
         /// Target spacing \[m\] (intervals = round(side/spacing)).
         spacing: Option<f64>,
     },
-    /// Cylindrical panel ([`geometry::cylindrical_panel`]), angles in radians.
+    /// Cylindrical panel ([`geometry::cylindrical_panel`](crate::model::cylindrical_panel)), angles in radians.
     CylindricalPanel {
         /// Radius \[m\].
         radius: f64,
@@ -97,7 +97,7 @@ pub enum GeometrySpec {
         /// Target spacing \[m\] instead of intervals.
         spacing: Option<f64>,
     },
-    /// Closed cylinder ([`geometry::cylinder()`]).
+    /// Closed cylinder ([`geometry::cylinder()`](crate::model::cylinder)).
     Cylinder {
         /// Radius \[m\].
         radius: f64,
@@ -109,7 +109,7 @@ pub enum GeometrySpec {
         n_circ: usize,
     },
     /// Spherical zone between colatitudes `phi0`, `phi1` \[rad\]
-    /// ([`geometry::spherical_zone`] / [`geometry::spherical_sector_uniform`]).
+    /// ([`geometry::spherical_zone`](crate::model::spherical_zone) / [`geometry::spherical_sector_uniform`](crate::model::spherical_sector_uniform)).
     SphericalZone {
         /// Radius \[m\].
         radius: f64,
@@ -130,7 +130,7 @@ pub enum GeometrySpec {
         /// Target spacing \[m\] instead of intervals.
         spacing: Option<f64>,
     },
-    /// Flat annulus or sector ([`geometry::annulus()`] / [`geometry::annulus_uniform`]).
+    /// Flat annulus or sector ([`geometry::annulus()`](crate::model::annulus) / [`geometry::annulus_uniform`](crate::model::annulus_uniform)).
     Annulus {
         /// Inner radius \[m\] (0: disk).
         r0: f64,
@@ -149,7 +149,7 @@ pub enum GeometrySpec {
         /// Target spacing \[m\] instead of intervals.
         spacing: Option<f64>,
     },
-    /// Pre-twisted strip ([`geometry::twisted_strip`]).
+    /// Pre-twisted strip ([`geometry::twisted_strip`](crate::model::twisted_strip)).
     TwistedStrip {
         /// Length \[m\].
         length: f64,
@@ -164,7 +164,7 @@ pub enum GeometrySpec {
         /// Target spacing \[m\] instead of intervals.
         spacing: Option<f64>,
     },
-    /// Triangle mesh given inline ([`geometry::from_triangles`]).
+    /// Triangle mesh given inline ([`geometry::from_triangles`](crate::model::from_triangles)).
     Mesh {
         /// Vertices \[m\].
         vertices: Vec<[f64; 3]>,
@@ -186,7 +186,7 @@ fn tau() -> f64 {
 /// `poisson_ratio`, `density`, optional `shear_factor`), checked when the scene is built.
 pub type MaterialSpec = SaintVenantKirchhoff;
 
-/// Solver parameters; every absent field keeps the [`SolverParams`] default.
+/// Solver parameters; every absent field keeps the [`SolverParams`](crate::solve::SolverParams) default.
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SolverSpec {
@@ -402,7 +402,7 @@ impl TimeFunctionSpec {
     }
 }
 
-/// A load: every [`Load`] variant.
+/// A load: every [`Load`](crate::model::Load) variant.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 #[non_exhaustive]
@@ -490,7 +490,7 @@ pub enum LoadSpec {
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 #[non_exhaustive]
 pub enum EffectSpec {
-    /// [`ArtificialViscosity`].
+    /// [`ArtificialViscosity`](crate::model::ArtificialViscosity).
     ArtificialViscosity {
         /// `α` \[-\], default 1.
         #[serde(default = "one")]
@@ -499,18 +499,18 @@ pub enum EffectSpec {
         #[serde(default)]
         beta: f64,
     },
-    /// [`HourglassControl`].
+    /// [`HourglassControl`](crate::model::HourglassControl).
     Hourglass {
         /// `c_hg` \[-\], default [`crate::model::DEFAULT_HOURGLASS`].
         #[serde(default = "c_hg")]
         coefficient: f64,
     },
-    /// [`KelvinVoigtDamping`].
+    /// [`KelvinVoigtDamping`](crate::model::KelvinVoigtDamping).
     KelvinVoigt {
         /// Retardation time `η` \[s\].
         retardation_time: f64,
     },
-    /// [`FollowerPressure`]: `p` \[Pa\] along the current normal on the current area. In a
+    /// [`FollowerPressure`](crate::model::FollowerPressure): `p` \[Pa\] along the current normal on the current area. In a
     /// quasi-static run it is scaled by the load factor like the loads.
     FollowerPressure {
         /// \[Pa\], positive along `+n`.
@@ -643,7 +643,7 @@ pub enum RunSpec {
         end_time: f64,
     },
     /// FIRE / dynamic relaxation through the load factors `levels`; the other fields
-    /// override [`QuasiStaticParams`] defaults.
+    /// override [`QuasiStaticParams`](crate::solve::QuasiStaticParams) defaults.
     QuasiStatic {
         /// Load factors, in order.
         levels: Vec<f64>,

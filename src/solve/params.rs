@@ -30,7 +30,7 @@ pub struct SolverParams {
     /// Smoothing length over particle spacing, `h / dp` \[-\]. Default 1.3 (support 2.6 dp).
     pub h_over_dp: f64,
     /// Through-thickness integration of the resultants: `0` = the exact closed form of
-    /// [`crate::shell::resultants_exact`] (the result of 3 Gauss points, to round-off),
+    /// `shell::resultants_exact` (the result of 3 Gauss points, to round-off),
     /// `1..=5` = that many Gauss–Legendre points. Default 0 (exact: as accurate as 3 points
     /// and measured as cheap as 2, docs/performance.md).
     pub gauss_points: usize,

@@ -293,7 +293,7 @@ impl Simulation {
         self.work.stress.iter().map(|s| s.energy).sum()
     }
     /// Energy \[J\] stored by the effects (e.g. the hourglass penalty,
-    /// [`crate::effects::Effect::stored_energy`]) at the last force evaluation: compare it
+    /// [`crate::model::Effect::stored_energy`]) at the last force evaluation: compare it
     /// with [`Self::strain_energy`] to see how much of the answer the stabilisation carries.
     pub fn effect_energy(&mut self) -> f64 {
         self.ensure_forces();
