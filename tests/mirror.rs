@@ -141,7 +141,7 @@ fn quarter_clamped_plate_deflects_like_the_full_plate() {
     for gradient in [GradientCorrection::Cspm, GradientCorrection::Quadratic] {
         let load = || Load::SurfaceTraction {
             traction: Vector3::new(0.0, 0.0, -1.0),
-            particles: None,
+            particles: shellsph::model::Particles::All,
             time_function: TimeFunction::Constant,
         };
         let cf = rectangle(1.0, 1.0, 12, 12).unwrap();
@@ -362,7 +362,7 @@ fn mirror_particles_appear_in_no_count_or_output() {
         .symmetry_plane(Vector3::new(0.0, 0.5, 0.0), Vector3::y())
         .load(Load::SurfaceTraction {
             traction: Vector3::new(0.0, 0.0, -1.0),
-            particles: None,
+            particles: shellsph::model::Particles::All,
             time_function: TimeFunction::Constant,
         })
         .build()

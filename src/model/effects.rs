@@ -27,6 +27,8 @@ pub struct SetupContext<'a> {
     pub material: &'a SaintVenantKirchhoff,
     /// The kernel used for the neighbour list.
     pub kernel: &'a dyn Kernel,
+    /// The named particle sets of the cloud (to resolve a [`crate::model::Particles`]).
+    pub sets: &'a std::collections::BTreeMap<String, crate::model::ParticleSet>,
 }
 
 /// Read-only view of the current state handed to [`Effect::accumulate`].
@@ -78,6 +80,7 @@ impl StepContext<'_> {
 /// What the work of an effect's forces counts as in the energy balance
 /// ([`crate::solve::EnergyBalance`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum EnergyKind {
     /// An external load carried by the effect (e.g. a follower pressure): its work is
     /// external work.
@@ -382,6 +385,7 @@ impl HourglassControl {
 
     /// `F` in `δ` from the effect's own second-order weights instead of the stress pass's
     /// gradient (measured in docs/theory.md §6; not the default).
+    #[must_use]
     pub fn with_second_order_gradient(mut self) -> Self {
         self.first_order = false;
         self

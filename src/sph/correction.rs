@@ -20,6 +20,11 @@ use crate::error::{Result, ShellError};
 /// every linear field exactly; they differ in what they do with curvature of the field,
 /// and in where.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "snake_case")
+)]
 #[non_exhaustive]
 pub enum GradientCorrection {
     /// First-order CSPM (Chen & Beraun 1999): `g_ij = A_i^{-T} ∇W_ij`. Exact for linear

@@ -215,6 +215,7 @@ impl Cuts {
         Self(Vec::new())
     }
     /// Add a cut.
+    #[must_use]
     pub fn with(mut self, c: Cut) -> Self {
         self.0.push(c);
         self
@@ -257,7 +258,14 @@ mod tests {
         let sim = SimulationBuilder::new()
             .particles(c.clone())
             .thickness(0.05)
-            .material(SaintVenantKirchhoff::new(1e6, 0.3, 1.0).unwrap())
+            .material(
+                SaintVenantKirchhoff::builder()
+                    .youngs_modulus(1e6)
+                    .poisson_ratio(0.3)
+                    .density(1.0)
+                    .build()
+                    .unwrap(),
+            )
             .pair_filter(cut.clone())
             .build()
             .unwrap();
@@ -365,7 +373,14 @@ mod tests {
         let err = SimulationBuilder::new()
             .particles(c)
             .thickness(0.01)
-            .material(SaintVenantKirchhoff::new(1e6, 0.3, 1.0).unwrap())
+            .material(
+                SaintVenantKirchhoff::builder()
+                    .youngs_modulus(1e6)
+                    .poisson_ratio(0.3)
+                    .density(1.0)
+                    .build()
+                    .unwrap(),
+            )
             .pair_filter(cuts)
             .build()
             .unwrap_err();
