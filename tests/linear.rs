@@ -12,10 +12,15 @@ const SZE: &str = include_str!("../scenes/sze_3_1_end_shear.toml");
 /// Sze 3.1 (cantilever strip, end shear) at the load factors `levels` of `Pmax = 4`,
 /// converged to the relative residual `tol`; returns `(-U, W)` of the tip at the last.
 fn sze(kinematics: &str, levels: &str, tol: f64) -> (f64, f64) {
+    sze_with(kinematics, "", levels, tol)
+}
+
+/// [`sze`] with further `[solver]` lines.
+fn sze_with(kinematics: &str, solver: &str, levels: &str, tol: f64) -> (f64, f64) {
     let src = SZE
         .replace(
             "[geometry]",
-            &format!("[solver]\nkinematics = \"{kinematics}\"\n\n[geometry]"),
+            &format!("[solver]\nkinematics = \"{kinematics}\"\n{solver}\n[geometry]"),
         )
         .replace(
             "levels = [0.25, 0.5, 1.0]",
@@ -59,10 +64,15 @@ fn linear_matches_finite_at_a_tiny_load() {
 /// 1000 × the tiny-load deflection either: the strains are linear in `x` and `d`, but the
 /// director `d = R n0` still follows the finite rotation `R` (docs/theory.md §4), so the
 /// tip rotation of ≈ 1.3 rad stiffens the response (`W` ≈ 0.54 × the beam-linear value).
+/// Measured with first-order CSPM: with the default adaptive correction (second order at
+/// the free edges) the linear law at this rotation has no equilibrium that relaxation
+/// finds — it diverges (relative residual 1e10 after 4e5 steps at half the time step,
+/// reported as `NotConverged`), one more sign that linear strains do not belong at
+/// large rotations.
 #[test]
 fn linear_is_far_off_at_the_sze_3_1_maximum_load() {
     let small = sze("linear", "[1e-3]", 1e-6).1;
-    let (u, w) = sze("linear", "[1.0]", 1e-6);
+    let (u, w) = sze_with("linear", "gradient = \"cspm\"\n", "[1.0]", 1e-6);
     println!(
         "linear at Pmax: W_tip {w}, -U_tip {u} (S4R 6.698, 3.286), 1000 x tiny-load W {}",
         1e3 * small
