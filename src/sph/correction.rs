@@ -32,7 +32,7 @@ pub enum GradientCorrection {
     /// one-sided neighbourhood), which is what makes in-plane bending of a narrow strip
     /// too flexible: the extreme fibres, which carry most of the bending energy, see too
     /// little strain (MacNeal–Harder in-plane shear +9.4 % at 8 intervals across,
-    /// docs/theory.md §5).
+    /// docs/theory.md §2).
     Cspm,
     /// Second-order CSPM at every particle: the CSPM weights plus the smallest correction
     /// that makes the gradient exact for every *quadratic* field too. With the scaled basis
@@ -46,7 +46,7 @@ pub enum GradientCorrection {
     /// and on irregular sets the `O(h)` error is removed. Same run-time cost as
     /// [`GradientCorrection::Cspm`] (only the set-up differs). A particle whose `M_i` is
     /// ill-conditioned is an error ([`ShellError::IllConditioned`]). Measured
-    /// (docs/theory.md §5): right at free edges, but at *constrained* edges it converges
+    /// (docs/theory.md §2): right at free edges, but at *constrained* edges it converges
     /// at first order and from the flexible side (clamped plate +11.4 / +6.1 / +4.1 /
     /// +2.4 % at 20 / 30 / 40 / 60 intervals, CSPM +3.0 / +2.0 / +1.6 / +1.2 %; the
     /// point-loaded pinched cylinder, whose symmetry edges are constrained, +7.5 % where
