@@ -130,14 +130,15 @@ pub enum ShellError {
         /// their centroid.
         particle: usize,
     },
-    /// More than [`crate::model::MAX_DRILLING_FRACTION`] of a load's moment lies along the
-    /// current directors: the shell has no drilling stiffness, so that part would be
-    /// silently lost (e.g. an end moment once the tip director has turned toward the
-    /// moment axis).
+    /// A loaded particle's director has turned to within `acos(limit)` of its moment's axis
+    /// (`|d·ê|` above [`crate::model::MAX_DRILLING_FRACTION`]): the moment is becoming a
+    /// drilling moment, which the 5-DOF shell cannot carry (its conservative torque
+    /// `M/√(1 − c²)`, [`crate::model::moment`], grows without bound). Also at build, for a
+    /// moment given (nearly) along the reference normal.
     #[error(
-        "load `{load}`: {:.1} % of its moment lies along the directors at step {step} \
-         (t = {time:e}) and cannot be carried (no drilling stiffness; limit {:.0} %); \
-         apply the moment about an in-plane axis of the current configuration",
+        "load `{load}`: a loaded director lies {:.1} % along its moment's axis at step {step} \
+         (t = {time:e}), above the limit {:.0} %: a moment about the director is a drilling \
+         moment the shell cannot carry; apply it about an in-surface axis",
         100.0 * fraction,
         100.0 * limit
     )]
@@ -148,7 +149,7 @@ pub enum ShellError {
         step: u64,
         /// Simulated time \[s\].
         time: f64,
-        /// Fraction of the moment along the directors \[-\].
+        /// The largest `|d·ê|` of the load's directors and moment axes \[-\].
         fraction: f64,
         /// The limit, [`crate::model::MAX_DRILLING_FRACTION`] \[-\].
         limit: f64,

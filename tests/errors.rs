@@ -489,35 +489,50 @@ fn wrong_effect_input_is_rejected_at_build() {
     assert!(e.to_string().contains("99.5 %"), "{e}");
 }
 
-/// A run stops with `DrillingMoment` once the directors of the loaded particles turn
-/// toward the moment axis (issue 10, item 2: at 1.25 × Mmax of the Sze 3.2 roll-up about
-/// 63 % of the end moment used to be dropped silently).
+/// A moment is carried whole while the directors turn toward its axis (the conservative
+/// torque of `model::moment`, no drilling part), and the run stops with `DrillingMoment`
+/// once a loaded director comes within 25.8° of the axis (issue 10, item 2: at 1.25 × Mmax
+/// of the Sze 3.2 roll-up about 63 % of the end moment used to be dropped silently).
 #[test]
 fn a_moment_turning_into_drilling_stops_the_run() {
-    let c = plate();
-    let edge = c.indices("edge_x0").unwrap().to_vec();
-    let tip = c.set("edge_x1").unwrap().clone();
-    let ids = tip.indices.clone();
-    let mut sim = builder(c)
-        .constraint(Constraint::clamped(edge))
-        .load(Load::LineMoment {
-            set: tip,
-            moment_per_length: Vector3::new(0.0, 1e-3, 0.0),
-            time_function: TimeFunction::Constant,
-        })
-        .build()
-        .unwrap();
-    sim.run_steps(5).unwrap();
-    // turn the tip directors 30° about x: half the moment now lies along them
-    for &i in &ids {
-        sim.rotate_particle(i, Vector3::new(std::f64::consts::FRAC_PI_6, 0.0, 0.0))
+    let run = |angle: f64| {
+        let c = plate();
+        let edge = c.indices("edge_x0").unwrap().to_vec();
+        let tip = c.set("edge_x1").unwrap().clone();
+        let ids = tip.indices.clone();
+        let mut sim = builder(c)
+            .constraint(Constraint::clamped(edge))
+            .load(Load::LineMoment {
+                set: tip,
+                moment_per_length: Vector3::new(0.0, 1e-3, 0.0),
+                time_function: TimeFunction::Constant,
+            })
+            .build()
             .unwrap();
-    }
-    let e = sim.step().expect_err("drilling");
-    match e {
+        sim.run_steps(5).unwrap();
+        // turn the tip directors about x, toward the moment axis y
+        for &i in &ids {
+            sim.rotate_particle(i, Vector3::new(angle, 0.0, 0.0))
+                .unwrap();
+        }
+        let r = sim.step();
+        (r, ids, sim)
+    };
+    // 30°: |d·ŷ| = 0.5, the moment is carried: torque perpendicular to the director, of
+    // magnitude M/cos 30°
+    let (r, ids, sim) = run(std::f64::consts::FRAC_PI_6);
+    r.expect("a moment 30° off the surface is carried");
+    let d = sim.directors()[ids[0]];
+    let m = Vector3::new(0.0, 1e-3, 0.0);
+    let t = shellsph::model::moment::axial_torque(&d, &m);
+    assert!(t.dot(&d).abs() < 1e-15 * t.norm().max(1e-300) + 1e-18);
+    let c = d.y.abs();
+    assert!((t.norm() - 1e-3 / (1.0 - c * c).sqrt()).abs() < 1e-12);
+    // 70°: |d·ŷ| ≈ 0.94 > 0.9
+    let (r, _, _) = run(70f64.to_radians());
+    match r.expect_err("drilling") {
         ShellError::DrillingMoment { fraction, step, .. } => {
-            // 0.5 at the turned state; the step itself turns them partly back
-            assert!(fraction > 0.05 && fraction <= 0.5, "{fraction}");
+            assert!(fraction > 0.9 && fraction <= 0.95, "{fraction}");
             assert_eq!(step, 6);
         }
         e => panic!("{e}"),

@@ -1,25 +1,30 @@
 //! External loads and their time functions.
 //!
-//! Every load is reduced at build time to a sparse list of nodal forces \[N\] and torques
+//! Every load is reduced at build time to a sparse list of nodal forces \[N\] and moments
 //! \[N·m\] (a line load in N/m becomes forces weighted by the tributary lengths of the
 //! edge particles, a pressure in Pa becomes `p V0 n0`, gravity `ρ t V0 g`), scaled at run
 //! time by its [`TimeFunction`] — or, in a quasi-static solve, by the load factor. A scene
-//! without a load therefore spends nothing on loads. Torques act on the rotational DOFs:
-//! their component along the current director (drilling) is dropped — the shell has no
-//! drilling stiffness — and a run stops with [`crate::ShellError::DrillingMoment`] when
-//! more than [`MAX_DRILLING_FRACTION`] of a load's moment would be lost that way (a moment
-//! is never dropped silently).
+//! without a load therefore spends nothing on loads. A moment `m` acts on the rotational
+//! DOFs as the conservative torque about its fixed axis ([`crate::model::moment`]:
+//! `τ = |m| (ê − c p/|p|²)`, `c = d·ê`, `p = d − c ê`, the dead moment while `d ⟂ m`),
+//! which has no drilling part; a run stops with [`crate::ShellError::DrillingMoment`]
+//! when a director turns to within `acos(`[`MAX_DRILLING_FRACTION`]`)` of a moment's axis,
+//! where the moment becomes a drilling moment the 5-DOF shell cannot carry (a moment is
+//! never dropped silently).
 
 use std::fmt;
 use std::sync::Arc;
 
 use nalgebra::Vector3;
 
-/// Largest fraction `sqrt(Σ (d·m)²) / sqrt(Σ |m|²)` of a load's nodal moments `m` that may
-/// lie along the current directors `d` (and be dropped) before the run stops with
-/// [`crate::ShellError::DrillingMoment`] \[-\]: 5 %, i.e. a director tilted by about 2.9°
-/// toward the moment axis.
-pub const MAX_DRILLING_FRACTION: f64 = 0.05;
+use super::moment::{axial_torque, axis_alignment};
+
+/// Largest `|d·ê|` between a loaded particle's director `d` and the axis `ê` of its moment
+/// before the run stops with [`crate::ShellError::DrillingMoment`] \[-\]: 0.9, i.e. the
+/// director kept at least 25.8° away from the axis, where the conservative torque
+/// `M/√(1 − c²)` ([`crate::model::moment`]) has grown to 2.3 × the moment. The name is
+/// kept from releases that dropped the drilling part of a moment instead.
+pub const MAX_DRILLING_FRACTION: f64 = 0.9;
 
 /// Scalar factor applied to a load as a function of time `t` \[s\].
 #[derive(Clone, Default)]
@@ -95,8 +100,9 @@ pub struct NodalLoad {
 }
 
 impl NodalLoad {
-    /// Add `factor ×` this load into the force and torque accumulators. The torque's
-    /// component along the current director `d` is dropped (no drilling DOF).
+    /// Add `factor ×` this load into the force and torque accumulators; each moment acts
+    /// as its conservative torque at the current director `d`
+    /// ([`crate::model::moment::axial_torque`], no drilling part).
     pub fn accumulate(
         &self,
         factor: f64,
@@ -108,36 +114,31 @@ impl NodalLoad {
             let i = p as usize;
             force[i] += self.force[k] * factor;
             if let Some(m) = self.torque.get(k) {
-                let m = m * factor;
-                torque[i] += m - d[i] * d[i].dot(&m);
+                torque[i] += axial_torque(&d[i], &(m * factor));
             }
         }
     }
 
-    /// The fraction `sqrt(Σ (d·m)²) / sqrt(Σ |m|²)` of this load's moments that lies along
-    /// the current directors `d` (the drilling part [`Self::accumulate`] drops) \[-\]; 0
-    /// for a load without moments.
+    /// The largest [`axis_alignment`] `|d·ê|` of this load's moments with the current
+    /// directors `d` \[-\] (0 for a load without moments): how close a loaded director
+    /// has come to its moment's axis, checked against [`MAX_DRILLING_FRACTION`].
     pub fn drilling_fraction(&self, d: &[Vector3<f64>]) -> f64 {
-        let (mut along, mut total) = (0.0, 0.0);
-        for (k, m) in self.torque.iter().enumerate() {
-            let i = self.particles[k] as usize;
-            along += d[i].dot(m).powi(2);
-            total += m.norm_squared();
-        }
-        if total > 0.0 {
-            (along / total).sqrt()
-        } else {
-            0.0
-        }
+        self.torque
+            .iter()
+            .zip(&self.particles)
+            .map(|(m, &i)| axis_alignment(&d[i as usize], m))
+            .fold(0.0, f64::max)
     }
 
-    /// Power of the load `Σ f·v + τ·ω` \[W\] at factor 1.
-    pub fn power(&self, v: &[Vector3<f64>], omega: &[Vector3<f64>]) -> f64 {
+    /// Power of the load `Σ f·v + τ·ω` \[W\] at factor 1, with the torques `τ` of the
+    /// moments at the directors `d`.
+    pub fn power(&self, v: &[Vector3<f64>], omega: &[Vector3<f64>], d: &[Vector3<f64>]) -> f64 {
         let mut p = 0.0;
         for (k, &i) in self.particles.iter().enumerate() {
-            p += self.force[k].dot(&v[i as usize]);
+            let i = i as usize;
+            p += self.force[k].dot(&v[i]);
             if let Some(m) = self.torque.get(k) {
-                p += m.dot(&omega[i as usize]);
+                p += axial_torque(&d[i], m).dot(&omega[i]);
             }
         }
         p

@@ -5,6 +5,7 @@ mod constraints;
 mod effects;
 mod geometry;
 mod loads;
+pub mod moment;
 mod pressure;
 mod selection;
 mod tangent;

@@ -453,7 +453,7 @@ impl Simulation {
     fn load_power(&self) -> f64 {
         self.loads
             .iter()
-            .map(|l| self.load_scale(l) * l.power(&self.state.v, &self.state.omega))
+            .map(|l| self.load_scale(l) * l.power(&self.state.v, &self.state.omega, &self.state.d))
             .sum()
     }
 
@@ -893,8 +893,8 @@ impl Simulation {
         })
     }
 
-    /// [`ShellError::DrillingMoment`] if a load's moment lies along the directors by more
-    /// than [`crate::model::MAX_DRILLING_FRACTION`].
+    /// [`ShellError::DrillingMoment`] if a loaded director has come closer to its moment's
+    /// axis than [`crate::model::MAX_DRILLING_FRACTION`] allows (`|d·ê|` above it).
     pub(crate) fn check_moments(&self) -> Result<()> {
         for l in self.loads.iter().filter(|l| !l.torque.is_empty()) {
             let fraction = l.drilling_fraction(&self.state.d);

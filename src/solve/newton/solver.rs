@@ -7,8 +7,9 @@ use nalgebra::{UnitQuaternion, Vector3};
 
 use super::dofs::DofMap;
 use super::linear::{Factor, SparseSolver, Tangent, gmres};
-use super::tangent::{Assembly, BlockPattern, Model, assemble_internal, moment_jacobian};
+use super::tangent::{Assembly, BlockPattern, Model, assemble_internal};
 use crate::error::{Result, ShellError};
+use crate::model::moment::axial_torque_jacobian;
 use crate::model::{StepContext, TangentSink};
 use crate::solve::{Simulation, State};
 
@@ -225,7 +226,7 @@ impl Implicit {
                 };
                 for (k, &p) in l.particles.iter().enumerate() {
                     let i = p as usize;
-                    let j = moment_jacobian(&s.d[i], &(l.torque[k] * f));
+                    let j = axial_torque_jacobian(&s.d[i], &(l.torque[k] * f));
                     asm.add(i, true, i, true, &j);
                 }
             }

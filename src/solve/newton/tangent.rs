@@ -29,7 +29,7 @@
 use nalgebra::{Matrix3, SMatrix, Vector3};
 
 use super::dofs::{DofMap, MAX_LOCAL};
-use crate::model::{TangentSink, skew};
+use crate::model::TangentSink;
 use crate::shell::ReferenceGeometry;
 use crate::shell::{Integration, Kinematics, SaintVenantKirchhoff};
 use crate::shell::{law_resultants, particle_conjugates};
@@ -403,10 +403,4 @@ pub fn assemble_internal(
     for m in 0..n {
         asm.add_rotation_diagonal(m, g_dir[m].dot(&d[m]));
     }
-}
-
-/// Jacobian of a nodal moment `τ = μ - d (d·μ)` (its part perpendicular to `d`) with
-/// respect to the rotation of its particle: `∂τ/∂θ = (d·μ)[d]× - d (d × μ)ᵀ`.
-pub fn moment_jacobian(d: &Vector3<f64>, mu: &Vector3<f64>) -> Matrix3<f64> {
-    skew(d) * d.dot(mu) - d * d.cross(mu).transpose()
 }
