@@ -1,29 +1,34 @@
 //! Sze 3.2 taken past one turn: the end moment up to `2 Mmax` (two full coils) and back to
-//! zero. Prints per level the steps, the tip's distance from the root over `L` (exact: 0
-//! at every integer `M/Mmax`) and its out-of-plane displacement; a run that would drop more
-//! than 5 % of the end moment (drilling) stops with `DrillingMoment`.
+//! zero. The moment is the conservative torque about its fixed axis
+//! (`shellsph::model::moment`), so the strip has an equilibrium path to follow at every
+//! level. Prints per level the iterations (Newton) or steps (relaxation), the tip's error
+//! against the exact coil (`R = EI/M`, tip angle `2π M/Mmax`) over `L`, how far any particle
+//! has left the strip's plane, and the residual.
 //!
-//! `cargo run --release --example rollup_two_turns [-- STEP [DP]]` (default level step
-//! 0.125, particle spacing 0.2)
+//! `cargo run --release --example rollup_two_turns [-- STEP [DP [SOLVER]]]` (level step in
+//! units of Mmax, default 0.25; particle spacing, default 0.2; `newton` (default) or
+//! `relaxation`)
 
 use std::f64::consts::PI;
+use std::ops::ControlFlow;
 
 use nalgebra::Vector3;
 use shellsph::model::rectangle_with_spacing;
 use shellsph::prelude::*;
-use shellsph::solve::{Event, keep_going};
-use shellsph::solve::{QuasiStaticParams, solve};
-use std::ops::ControlFlow;
+use shellsph::solve::{Event, QuasiStaticParams, StaticSolver, keep_going, solve};
 
 fn main() {
-    let step: f64 = std::env::args()
-        .nth(1)
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(0.125);
-    let dp: f64 = std::env::args()
-        .nth(2)
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(0.2);
+    let arg = |k: usize| std::env::args().nth(k);
+    let step: f64 = arg(1).and_then(|s| s.parse().ok()).unwrap_or(0.25);
+    let dp: f64 = arg(2).and_then(|s| s.parse().ok()).unwrap_or(0.2);
+    let solver = match arg(3).as_deref() {
+        None | Some("newton") => StaticSolver::Newton,
+        Some("relaxation") => StaticSolver::Relaxation,
+        Some(s) => {
+            eprintln!("unknown solver `{s}` (newton | relaxation)");
+            std::process::exit(2);
+        }
+    };
     let (l, b, t, e) = (12.0, 1.0, 0.1, 1.2e6);
     let ei = e * b * t * t * t / 12.0;
     let m_max = 2.0 * PI * ei / l;
@@ -31,6 +36,7 @@ fn main() {
     let root = cloud.indices("edge_x0").expect("set").to_vec();
     let tip = cloud.set("edge_x1").expect("set").clone();
     let mid = tip.indices[tip.len() / 2];
+    let y_ref: Vec<f64> = cloud.positions.iter().map(|p| p.y).collect();
     let mut sim = SimulationBuilder::new()
         .particles(cloud)
         .thickness(t)
@@ -43,7 +49,6 @@ fn main() {
                 .expect("material"),
         )
         .constraint(Constraint::clamped(root))
-        .effect(HourglassControl::new(0.03).expect("hourglass"))
         .load(Load::LineMoment {
             set: tip,
             moment_per_length: Vector3::new(0.0, -m_max / b, 0.0),
@@ -54,33 +59,46 @@ fn main() {
     let n = (2.0 / step).round() as usize;
     let mut levels: Vec<f64> = (1..=n).map(|k| k as f64 * step).collect();
     levels.extend((0..n).rev().map(|k| k as f64 * step));
-    let x_root = |y: f64| Vector3::new(0.0, y, 0.0);
-    let r = solve(&mut sim, &levels, &QuasiStaticParams::new(), |s, e| {
+    let mut params = QuasiStaticParams::new();
+    params.solver = solver;
+    let start = std::time::Instant::now();
+    let mut worst: f64 = 0.0;
+    let r = solve(&mut sim, &levels, &params, |s, e| {
         let Event::Level(p) = e else {
             return keep_going(s, e);
         };
-        let x = s.positions()[mid];
-        let u = s.displacement(mid).unwrap_or_default();
-        let exact_gap = if (p.load_factor - p.load_factor.round()).abs() < 1e-9 {
-            0.0
+        // the exact coil: radius R = EI/M = L/(2π λ), tip angle 2π λ
+        let lambda = p.load_factor;
+        let exact = if lambda == 0.0 {
+            Vector3::new(l, 0.0, 0.0)
         } else {
-            f64::NAN
+            let (r, th) = (l / (2.0 * PI * lambda), 2.0 * PI * lambda);
+            Vector3::new(r * th.sin(), 0.0, r * (1.0 - th.cos()))
         };
+        let x = s.positions()[mid];
+        let err = ((x.x - exact.x).powi(2) + (x.z - exact.z).powi(2)).sqrt() / l;
+        worst = worst.max(err);
+        let off_plane = s
+            .positions()
+            .iter()
+            .zip(&y_ref)
+            .map(|(p, y)| (p.y - y).abs())
+            .fold(0.0, f64::max);
         println!(
-            "M/Mmax {:6.3}: steps {:7}, |tip-root|/L {:.4e} (exact at integers: {exact_gap}), \
-             v_tip/L {:+.3e}, W/L {:+.4}, residual {:.1e}",
-            p.load_factor,
+            "M/Mmax {:6.3}: {:7} iterations/steps, tip error {:.3e} L, out of plane {:.1e} L, \
+             residual {:.1e}, {:.0} s",
+            lambda,
             p.steps,
-            (x - x_root(x.y)).norm() / l,
-            u.y / l,
-            u.z / l,
-            p.residual
+            err,
+            off_plane / l,
+            p.residual,
+            start.elapsed().as_secs_f64()
         );
         Ok(ControlFlow::Continue(()))
     });
     match r {
         Ok(path) => println!(
-            "done: {} levels, {} steps",
+            "done: {} levels, {} iterations/steps, largest tip error {worst:.3e} L",
             path.len(),
             path.iter().map(|p| p.steps).sum::<u64>()
         ),

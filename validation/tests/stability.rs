@@ -687,3 +687,84 @@ fn sudden_point_load(force: f64, tol: Option<f64>) -> (f64, shellsph::solve::Ene
     }
     (umax, sim.energy_balance())
 }
+
+/// The Sze 3.2 strip rolled up by its end moment to two full coils and back to zero
+/// (issue 10, item 2). The moment is the conservative torque about its fixed axis, so the
+/// strip stays in its plane and Newton follows the path; each integer level closes the
+/// coil (the tip back at the root) and the unloaded strip is flat again. Coarse here
+/// (dp = 0.25, 245 particles: the tip error at two coils is the coarse strip's curvature
+/// error, 3.7 % of L); `examples/rollup_two_turns.rs` at finer spacing in docs/stability.md.
+#[test]
+fn roll_up_to_two_coils_and_back_flat() {
+    use shellsph::solve::StaticSolver;
+    use std::f64::consts::PI;
+    let (l, b, t, e): (f64, f64, f64, f64) = (12.0, 1.0, 0.1, 1.2e6);
+    let m_max = 2.0 * PI * e * b * t.powi(3) / 12.0 / l;
+    let cloud = rectangle_with_spacing(l, b, 0.25).unwrap();
+    let root = cloud.indices("edge_x0").unwrap().to_vec();
+    let tip = cloud.set("edge_x1").unwrap().clone();
+    let mid = tip.indices[tip.len() / 2];
+    let y0: Vec<f64> = cloud.positions.iter().map(|p| p.y).collect();
+    let mut sim = SimulationBuilder::new()
+        .particles(cloud)
+        .thickness(t)
+        .material(SaintVenantKirchhoff::new(e, 0.0, 1.0).unwrap())
+        .constraint(Constraint::clamped(root))
+        .load(Load::LineMoment {
+            set: tip,
+            moment_per_length: Vector3::new(0.0, -m_max / b, 0.0),
+            time_function: TimeFunction::Constant,
+        })
+        .build()
+        .unwrap();
+    let mut q = QuasiStaticParams::new();
+    q.solver = StaticSolver::Newton;
+    let levels = [0.5, 1.0, 1.5, 2.0, 1.5, 1.0, 0.5, 0.0];
+    let mut rows = Vec::new();
+    solve(&mut sim, &levels, &q, |s, ev| {
+        if let shellsph::solve::Event::Level(p) = ev {
+            let x = s.positions()[mid];
+            let off = s
+                .positions()
+                .iter()
+                .zip(&y0)
+                .map(|(p, y)| (p.y - y).abs())
+                .fold(0.0, f64::max);
+            rows.push((p.load_factor, x, off));
+        }
+        keep_going(s, ev)
+    })
+    .expect("the roll-up converges at every level");
+    assert_eq!(rows.len(), levels.len());
+    for &(lambda, x, off) in &rows {
+        let exact = if lambda == 0.0 {
+            Vector3::new(l, 0.0, 0.0)
+        } else {
+            let (r, th) = (l / (2.0 * PI * lambda), 2.0 * PI * lambda);
+            Vector3::new(r * th.sin(), 0.0, r * (1.0 - th.cos()))
+        };
+        let err = ((x.x - exact.x).powi(2) + (x.z - exact.z).powi(2)).sqrt() / l;
+        println!(
+            "M/Mmax {lambda}: tip error {err:.3e} L, out of plane {:.1e} L",
+            off / l
+        );
+        assert!(off / l < 1e-3, "left its plane at {lambda}: {off}");
+        // the coarse strip's curvature error grows with the curvature (∝ λ²)
+        // (measured 3.4e-3 / 9.3e-3 / 1.9e-2 / 3.7e-2 L at 0.5 / 1 / 1.5 / 2 Mmax)
+        let bound = if lambda == 0.0 {
+            1e-9
+        } else {
+            0.004 + 0.01 * lambda * lambda
+        };
+        assert!(err < bound, "tip error {err} L at {lambda} (bound {bound})");
+    }
+    // two coils: the tip is back near the root
+    let (_, x2, _) = rows[3];
+    assert!(
+        (x2 - Vector3::new(0.0, x2.y, 0.0)).norm() < 0.05 * l,
+        "{x2}"
+    );
+    // and flat again at zero load
+    let (_, x0, _) = rows[7];
+    assert!((x0 - Vector3::new(l, x0.y, 0.0)).norm() < 1e-6 * l, "{x0}");
+}
