@@ -133,14 +133,13 @@ fn thin_clamped_plates_match_plate_theory() {
     }
 }
 
-/// Irregular particles (jitter of 25 % of the spacing, edges kept, areas *not*
-/// recomputed, so mass and stiffness are unevenly spread): Sze 3.1 at Pmax stays within
-/// 5 % of S4R (measured: W +1.4 %, -U +3.7 %; the regular grid gives 0.1 %).
-#[test]
-fn irregular_particles_sze_end_shear() {
+/// Sze 3.1 at Pmax on a strip whose particles are jittered by `fraction` of the spacing
+/// (edges kept, areas *not* recomputed, so mass and stiffness are unevenly spread):
+/// (W, −U) at the tip and the relaxation steps.
+fn jittered_sze_end_shear(fraction: f64) -> (f64, f64, u64) {
     let (l, b, t, e) = (10.0, 1.0, 0.1, 1.2e6);
     let mut cloud = rectangle_with_spacing(l, b, 0.2).unwrap();
-    cloud.jitter(0.25, 7).unwrap();
+    cloud.jitter(fraction, 7).unwrap();
     let root = cloud.indices("edge_x0").unwrap().to_vec();
     let tip = cloud.set("edge_x1").unwrap().clone();
     let mid = tip.indices[tip.len() / 2];
@@ -156,11 +155,26 @@ fn irregular_particles_sze_end_shear() {
         })
         .build()
         .unwrap();
-    solve(&mut sim, &[0.5, 1.0], &QuasiStaticParams::new(), keep_going).unwrap();
+    let path = solve(&mut sim, &[0.5, 1.0], &QuasiStaticParams::new(), keep_going).unwrap();
     let u = sim.displacement(mid).unwrap();
-    println!("jittered: -U {} W {}", -u.x, u.z);
-    assert!((u.z - 6.698).abs() / 6.698 < 0.05);
-    assert!((-u.x - 3.286).abs() / 3.286 < 0.05);
+    let steps = path.iter().map(|p| p.steps).sum();
+    println!(
+        "jittered {fraction}: -U {} W {} in {steps} steps",
+        -u.x, u.z
+    );
+    (u.z, -u.x, steps)
+}
+
+/// Irregular particles, ±25 % and ±45 % of the spacing: Sze 3.1 at Pmax stays within 3 %
+/// and 6 % of S4R (measured at the defaults: 25 %: W +0.35 %, −U +1.20 % in 74,150 steps;
+/// 45 %: W +1.69 %, −U +4.40 % in 109,350 steps; the regular grid +0.13 / +0.36 %).
+#[test]
+fn irregular_particles_sze_end_shear() {
+    for (fraction, bound) in [(0.25, 0.03), (0.45, 0.06)] {
+        let (w, u, _) = jittered_sze_end_shear(fraction);
+        assert!((w - 6.698).abs() / 6.698 < bound, "{fraction}: W {w}");
+        assert!((u - 3.286).abs() / 3.286 < bound, "{fraction}: -U {u}");
+    }
 }
 
 /// A free plate spinning as a rigid body about an in-plane axis through its centre for a
