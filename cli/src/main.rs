@@ -20,9 +20,8 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
-use shellsph::output::CsvWriter;
 use shellsph::output::SeriesWriter;
-use shellsph::scene::{RunSpec, Scene};
+use shellsph::scene::{RunSpec, Scene, probe_csv_stem};
 use shellsph::solve::Event;
 use shellsph::{Result, ShellError};
 use vtu_reader::{read_pvd_file, read_vtu_file};
@@ -148,7 +147,7 @@ fn run(path: &Path, out: Option<PathBuf>) -> Result<bool> {
     }
     let every = scene.output.vtu_every;
     let start = std::time::Instant::now();
-    let report = scene.run(&mut sim, |s, ev| {
+    let report = scene.run_streaming(&mut sim, Some(&out), |s, ev| {
         let rate = s.steps() as f64 / start.elapsed().as_secs_f64().max(1e-9);
         match ev {
             Event::Step => {
@@ -192,15 +191,8 @@ fn run(path: &Path, out: Option<PathBuf>) -> Result<bool> {
     );
     let x_label = if dynamic { "time [s]" } else { "load factor" };
     for s in &report.probes {
-        let file = sanitize(&s.name);
-        let mut csv = CsvWriter::create(
-            out.join(format!("{file}.csv")),
-            &["time", "load_factor", &s.name],
-        )?;
-        for k in 0..s.value.len() {
-            csv.row(&[s.time[k], s.load_factor[k], s.value[k]])?;
-        }
-        csv.flush()?;
+        // the CSV was streamed during the run; the plot shows the kept records
+        let file = probe_csv_stem(&s.name);
         let xs = if dynamic { &s.time } else { &s.load_factor };
         let mut pts: Vec<(f64, f64)> = xs.iter().copied().zip(s.value.iter().copied()).collect();
         if !dynamic {
@@ -232,18 +224,6 @@ fn run(path: &Path, out: Option<PathBuf>) -> Result<bool> {
         );
     }
     Ok(ok)
-}
-
-fn sanitize(s: &str) -> String {
-    s.chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
-                c
-            } else {
-                '_'
-            }
-        })
-        .collect()
 }
 
 fn write_text(path: &Path, s: &str) -> Result<()> {

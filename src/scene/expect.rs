@@ -40,17 +40,13 @@ impl Scene {
                     },
                 )?;
                 let (at, measured) = match (e.measure, e.at_load_factor) {
-                    (Measure::Frequency, _) => ("frequency".to_string(), frequency(s)),
+                    (Measure::Frequency, _) => ("frequency".to_string(), s.frequency()),
                     (Measure::Value, Some(lf)) => {
-                        let k = s
-                            .load_factor
-                            .iter()
-                            .position(|&l| (l - lf).abs() <= 1e-12 * lf.abs().max(1.0));
-                        (format!("P={lf}"), k.map(|k| s.value[k]).unwrap_or(f64::NAN))
+                        (format!("P={lf}"), s.at_load_factor(lf).unwrap_or(f64::NAN))
                     }
                     (Measure::Value, None) => (
                         "end".to_string(),
-                        s.value.last().copied().unwrap_or(f64::NAN),
+                        s.last.map(|(_, _, v)| v).unwrap_or(f64::NAN),
                     ),
                 };
                 let error = if e.absolute {
@@ -71,22 +67,4 @@ impl Scene {
             })
             .collect()
     }
-}
-
-/// Frequency \[Hz\] from the first two sign changes of a record after its first two
-/// samples (linear interpolation of each crossing): `f = 1 / (2 (t₂ - t₁))`. NaN if the
-/// record crosses zero fewer than twice.
-pub fn frequency(s: &ProbeSeries) -> f64 {
-    let mut crossings = Vec::new();
-    for k in 2..s.value.len() {
-        let (prev, w) = (s.value[k - 1], s.value[k]);
-        if prev > 0.0 && w <= 0.0 || prev < 0.0 && w >= 0.0 {
-            let dt = s.time[k] - s.time[k - 1];
-            crossings.push(s.time[k] - dt * w / (w - prev));
-            if crossings.len() == 2 {
-                return 0.5 / (crossings[1] - crossings[0]);
-            }
-        }
-    }
-    f64::NAN
 }

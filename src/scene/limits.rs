@@ -31,8 +31,9 @@ pub struct LimitsSpec {
     /// Largest input file read (the scene file itself and an OBJ mesh) \[bytes\]; only
     /// regular files are read. Default 256 MiB.
     pub max_input_bytes: u64,
-    /// Largest number of probe values kept in memory (`probes × records`). Default
-    /// 20,000,000 (480 MB).
+    /// Largest number of probe values a run records (`probes × records`), each streamed to
+    /// the probe's CSV by the runner (about 25 bytes a value; memory keeps at most
+    /// [`super::MAX_KEPT_RECORDS`] per probe). Default 20,000,000 (about 500 MB of CSV).
     pub max_probe_values: u64,
 }
 

@@ -39,11 +39,11 @@ mod limits;
 mod run;
 mod schema;
 
-pub use expect::{ExpectCheck, frequency};
+pub use expect::ExpectCheck;
 pub use limits::{
     LimitsSpec, MAX_MESSAGE, MAX_SCENE_FILE_BYTES, bounded, probe_file_stem, valid_file_stem,
 };
-pub use run::{ProbeSeries, RunReport};
+pub use run::{MAX_KEPT_RECORDS, ProbeSeries, RunReport, probe_csv_stem};
 pub use schema::{
     ConstraintKind, ConstraintSpec, EffectSpec, ExpectSpec, FrameSpec, GeometrySpec,
     InitialVelocitySpec, LinkedSpec, LoadSpec, MaterialSpec, Measure, MotionSpec, OutputSpec,

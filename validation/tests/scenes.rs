@@ -224,6 +224,62 @@ absolute = true
     assert!(r.checks[0].passed);
 }
 
+/// A dynamic run longer than the kept records: every record is streamed to the probe's
+/// CSV, memory holds a thinned copy, and the expectations read the full record (issue 10,
+/// item 4: probe records used to grow in memory until the run ended).
+#[test]
+fn long_runs_stream_every_probe_record() {
+    use shellsph::output::read_csv_file;
+    use shellsph::scene::MAX_KEPT_RECORDS;
+    let src = format!(
+        "{}{}",
+        GOOD.replace("end_time = 1e-3", "end_time = 0.3"),
+        r#"
+[initial_velocity]
+kind = "cantilever_mode"
+length = 1.0
+beta = 1.8751041
+amplitude = 1.0e-3
+direction = [0.0, 0.0, 1.0]
+[[expect]]
+probe = "w"
+measure = "frequency"
+reference = 1.0
+tolerance = 1e9
+"#
+    );
+    let scene = Scene::from_toml_str(&src, "long.toml").unwrap();
+    let mut sim = scene.build().unwrap();
+    let dir = std::env::temp_dir().join(format!("shellsph-stream-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let r = scene
+        .run_streaming(&mut sim, Some(&dir), |_, _| {
+            Ok(std::ops::ControlFlow::Continue(()))
+        })
+        .unwrap();
+    let (header, rows) = read_csv_file(dir.join("w.csv")).unwrap();
+    std::fs::remove_dir_all(&dir).ok();
+    assert_eq!(header, ["time", "load_factor", "w"]);
+    let p = &r.probes[0];
+    assert!(r.steps as usize > MAX_KEPT_RECORDS, "{} steps", r.steps);
+    assert_eq!(rows.len() as u64, r.steps + 1);
+    assert_eq!(p.records, r.steps + 1);
+    assert!(p.value.len() <= MAX_KEPT_RECORDS);
+    assert_eq!(p.last.unwrap().2, rows.last().unwrap()[2]);
+    // the frequency from the whole streamed record, as the check computed it
+    let mut crossings = Vec::new();
+    for k in 2..rows.len() {
+        let (v0, v1) = (rows[k - 1][2], rows[k][2]);
+        if (v0 > 0.0 && v1 <= 0.0 || v0 < 0.0 && v1 >= 0.0) && crossings.len() < 2 {
+            let (t0, t1) = (rows[k - 1][0], rows[k][0]);
+            crossings.push(t1 - (t1 - t0) * v1 / (v1 - v0));
+        }
+    }
+    assert_eq!(crossings.len(), 2, "the probe oscillates");
+    let f = 0.5 / (crossings[1] - crossings[0]);
+    assert_eq!(r.checks[0].measured, f);
+}
+
 /// Run scene `name` and its shellsph-validation function; every case measurement must be matched
 /// by an `[[expect]]` check with the same signed error `measured - reference` (the
 /// roll-up's closing measure is stated as `1 + d/L` against 1 in the case and as `d/L`
