@@ -729,10 +729,8 @@ impl Effect for HourglassControl {
                 for (a, e, ga) in &dir {
                     gdir[*a] -= (delta * (kt * e) + ga * (c * s)) * 0.5;
                 }
+                sink.add_outer(&coef, &(pm * -0.5));
                 for &(k, ck) in &coef {
-                    for &(l, cl) in &coef {
-                        sink.add(k, false, l, false, &(pm * (-0.5 * ck * cl)));
-                    }
                     for (a, e, ga) in &dir {
                         let hxd = (id * (kt * e) + (nbar * ga.transpose() + pn * (s / len)) * c)
                             * (0.5 * ck);

@@ -14,6 +14,19 @@ pub trait TangentSink {
     /// orientation (`rotation = true`), so that the director moves by `δd = θ × d`:
     /// `∂/∂θ = ∂/∂d · (-[d]×)` ([`skew`]). Blocks of one `(row, col)` pair add up.
     fn add(&mut self, row: usize, torque: bool, col: usize, rotation: bool, block: &Matrix3<f64>);
+
+    /// Add `c_k c_l block` as the force–translation block `∂f_k/∂x_l` for every pair of
+    /// entries `(k, c_k)`, `(l, c_l)` of `coef` (particles sorted ascending, each once):
+    /// the Jacobian of a force `f_k = -c_k ∂E/∂y` through a combination `y = Σ_l c_l x_l`
+    /// of positions, as a stabilisation pair gives. The default calls [`Self::add`] for
+    /// every pair; the solvers' sink does it with one block search per row.
+    fn add_outer(&mut self, coef: &[(usize, f64)], block: &Matrix3<f64>) {
+        for &(k, ck) in coef {
+            for &(l, cl) in coef {
+                self.add(k, false, l, false, &(block * (ck * cl)));
+            }
+        }
+    }
 }
 
 /// The cross-product matrix `[a]×` of `a`, with `[a]× b = a × b`.

@@ -231,6 +231,10 @@ impl<'a> Assembly<'a> {
 }
 
 impl TangentSink for Assembly<'_> {
+    fn add_outer(&mut self, coef: &[(usize, f64)], block: &Matrix3<f64>) {
+        self.outer(coef, block);
+    }
+
     /// `K(row, col) -= B̃_rowᵀ J B̃_col` (the stiffness is minus the force Jacobian).
     fn add(&mut self, row: usize, torque: bool, col: usize, rotation: bool, j: &Matrix3<f64>) {
         let Some(b) = self.pattern.block(row, col) else {
@@ -251,6 +255,49 @@ impl TangentSink for Assembly<'_> {
             let base = off + a * cn;
             for e in cols.clone() {
                 self.values[base + e] -= jt.dot(&d.vector[col][e]);
+            }
+        }
+    }
+}
+
+impl Assembly<'_> {
+    /// [`TangentSink::add_outer`] without a block search per pair: `coef` is sorted, so
+    /// the blocks of row `k` are found by searching forward in its sorted columns.
+    fn outer(&mut self, coef: &[(usize, f64)], j: &Matrix3<f64>) {
+        let d = self.dofs;
+        for &(k, ck) in coef {
+            let tk = d.translations[k] as usize;
+            if tk == 0 {
+                continue;
+            }
+            let start = self.pattern.offsets[k];
+            let cols = &self.pattern.cols[start..self.pattern.offsets[k + 1]];
+            let mut jt = [Vector3::zeros(); 3];
+            for (a, v) in jt.iter_mut().enumerate().take(tk) {
+                *v = j.tr_mul(&d.vector[k][a]) * ck;
+            }
+            let mut from = 0;
+            for &(l, cl) in coef {
+                let tl = d.translations[l] as usize;
+                match cols[from..].binary_search(&(l as u32)) {
+                    Ok(q) => {
+                        from += q;
+                        let off = self.pattern.value_offset[start + from];
+                        let cn = d.count[l] as usize;
+                        for (a, v) in jt.iter().enumerate().take(tk) {
+                            let base = off + a * cn;
+                            for e in 0..tl {
+                                self.values[base + e] -= cl * v.dot(&d.vector[l][e]);
+                            }
+                        }
+                    }
+                    Err(q) => {
+                        from += q;
+                        if tl > 0 {
+                            self.missing.push((k, l));
+                        }
+                    }
+                }
             }
         }
     }
