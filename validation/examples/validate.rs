@@ -18,6 +18,8 @@
 //!                                       # (--solver=relaxation | newton | arc_length | both)
 //! cargo run --release --example validate -- --refinement=0.25 # another refinement row
 //!                                       # (comma-separated; prints only, writes no docs)
+//! cargo run --release --example validate -- --jobs=2   # the runs on two threads (same
+//!                                       # report; wall times then share the cores)
 //! cargo run --release --example validate -- --check  # CI: every case once at refinement
 //!                                       # 0.25 and its implicit solve there, prints only,
 //!                                       # exits 1 if a case fails to run
@@ -32,7 +34,7 @@ use std::fmt::Write as _;
 
 use shellsph::solve::StaticSolver;
 use shellsph::sph::GradientCorrection;
-use shellsph_validation::{self as cases, CaseKind, CaseOptions, Measurement};
+use shellsph_validation::{self as cases, Case, CaseKind, CaseOptions, Measurement};
 
 /// The refinement row (spacing ∝ 1/refinement).
 const ROW: [f64; 3] = [0.5, 0.75, 1.0];
@@ -92,48 +94,94 @@ fn main() {
         "arc_length" => (false, Some(StaticSolver::ArcLength)),
         _ => (true, Some(StaticSolver::Newton)),
     };
-    let mut rows: Vec<Row> = Vec::new();
-    let mut implicit_rows: Vec<Measurement> = Vec::new();
-    let mut failures = Vec::new();
+    let jobs_arg: usize = match args.iter().find_map(|a| a.strip_prefix("--jobs=")) {
+        Some(n) => n.parse().ok().filter(|&n| n >= 1).unwrap_or_else(|| {
+            eprintln!("--jobs: not a positive integer: {n}");
+            std::process::exit(2)
+        }),
+        None => 1,
+    };
+    // every (case, refinement, gradient, solver) run, in report order
+    let mut jobs: Vec<(Case, f64, GradientCorrection, StaticSolver)> = Vec::new();
     for case in cases::all() {
         if !filters.is_empty() && !filters.iter().any(|f| case.name.contains(f.as_str())) {
             continue;
         }
-        let mut jobs: Vec<(f64, GradientCorrection, StaticSolver)> = Vec::new();
         if relax {
-            jobs.extend(runs.iter().map(|&(r, g)| (r, g, StaticSolver::Relaxation)));
+            jobs.extend(
+                runs.iter()
+                    .map(|&(r, g)| (case, r, g, StaticSolver::Relaxation)),
+            );
         }
         if let Some(s) = implicit
             && case.kind == CaseKind::Static
         {
-            jobs.push((top, default, s));
+            jobs.push((case, top, default, s));
         }
-        for (r, g, solver) in jobs {
-            let mut opts = CaseOptions::new().refined(r);
-            opts.params.gradient = g;
-            opts.quasi_static.solver = solver;
-            let name = case.kind.solver_name(solver);
-            match (case.run)(&opts) {
-                Ok(ms) => {
-                    for m in ms {
-                        let json = m.to_json();
-                        println!("{{\"refinement\":{r},\"solver\":\"{name}\",{}", &json[1..]);
-                        if solver == StaticSolver::Relaxation {
-                            rows.push(Row {
-                                refinement: r,
-                                gradient: g,
-                                m,
-                            });
-                        } else {
-                            implicit_rows.push(m);
+    }
+    // run them on `--jobs` threads (each run is serial and independent; the report keeps
+    // the order above whatever order they finish in)
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let results: Vec<(usize, Result<Vec<Measurement>, String>)> = std::thread::scope(|scope| {
+        let workers: Vec<_> = (0..jobs_arg.min(jobs.len()).max(1))
+            .map(|_| {
+                scope.spawn(|| {
+                    let mut done = Vec::new();
+                    loop {
+                        let k = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                        let Some(&(case, r, g, solver)) = jobs.get(k) else {
+                            return done;
+                        };
+                        let mut opts = CaseOptions::new().refined(r);
+                        opts.params.gradient = g;
+                        opts.quasi_static.solver = solver;
+                        let name = case.kind.solver_name(solver);
+                        let out = (case.run)(&opts).map_err(|e| e.to_string());
+                        if let Ok(ms) = &out {
+                            for m in ms {
+                                let json = m.to_json();
+                                println!(
+                                    "{{\"refinement\":{r},\"solver\":\"{name}\",{}",
+                                    &json[1..]
+                                );
+                            }
                         }
+                        done.push((k, out));
+                    }
+                })
+            })
+            .collect();
+        let mut all: Vec<_> = workers
+            .into_iter()
+            .flat_map(|w| w.join().expect("a validation worker panicked"))
+            .collect();
+        all.sort_by_key(|(k, _)| *k);
+        all
+    });
+    let mut rows: Vec<Row> = Vec::new();
+    let mut implicit_rows: Vec<Measurement> = Vec::new();
+    let mut failures = Vec::new();
+    for (k, out) in results {
+        let (case, r, g, solver) = jobs[k];
+        match out {
+            Ok(ms) => {
+                for m in ms {
+                    if solver == StaticSolver::Relaxation {
+                        rows.push(Row {
+                            refinement: r,
+                            gradient: g,
+                            m,
+                        });
+                    } else {
+                        implicit_rows.push(m);
                     }
                 }
-                Err(e) => {
-                    let what = format!("{} (refinement {r}, {}, {name}): {e}", case.name, label(g));
-                    eprintln!("{what}");
-                    failures.push(what);
-                }
+            }
+            Err(e) => {
+                let name = case.kind.solver_name(solver);
+                let what = format!("{} (refinement {r}, {}, {name}): {e}", case.name, label(g));
+                eprintln!("{what}");
+                failures.push(what);
             }
         }
     }
