@@ -85,10 +85,11 @@ fn main() {
             .map(|(p, y)| (p.y - y).abs())
             .fold(0.0, f64::max);
         println!(
-            "M/Mmax {:6.3}: {:7} iterations/steps, tip error {:.3e} L, out of plane {:.1e} L, \
-             residual {:.1e}, {:.0} s",
+            "M/Mmax {:6.3}: {:7} steps/residuals, {:3} iterations, tip error {:.3e} L, \
+             out of plane {:.1e} L, residual {:.1e}, {:.0} s",
             lambda,
             p.steps,
+            p.iterations,
             err,
             off_plane / l,
             p.residual,
@@ -98,7 +99,7 @@ fn main() {
     });
     match r {
         Ok(path) => println!(
-            "done: {} levels, {} iterations/steps, largest tip error {worst:.3e} L",
+            "done: {} levels, {} steps/residuals, largest tip error {worst:.3e} L",
             path.len(),
             path.iter().map(|p| p.steps).sum::<u64>()
         ),
