@@ -99,6 +99,25 @@ pub enum ShellError {
         /// The number of particles.
         count: usize,
     },
+    /// A point load or point probe at a point that is not on the shell: farther than
+    /// [`crate::model::MAX_POINT_DISTANCE`] `× h` from the nearest particle, or farther than
+    /// [`crate::model::MAX_NORMAL_OFFSET`] `× h` from its tangent plane.
+    #[error(
+        "point ({}, {}, {}) is not on the shell: {distance:e} m from the nearest particle {particle} and {normal_offset:e} m off its tangent plane (smoothing length {smoothing:e} m)",
+        point[0], point[1], point[2]
+    )]
+    PointOffShell {
+        /// The point \[m\].
+        point: [f64; 3],
+        /// The nearest particle.
+        particle: usize,
+        /// Distance from it \[m\].
+        distance: f64,
+        /// Distance from its tangent plane \[m\].
+        normal_offset: f64,
+        /// Its smoothing length `h` \[m\].
+        smoothing: f64,
+    },
     /// A named particle set does not exist.
     #[error("no particle set named `{name}` (known sets: {})", known.join(", "))]
     NoSuchSet {

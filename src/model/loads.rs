@@ -153,12 +153,38 @@ impl NodalLoad {
 )]
 #[non_exhaustive]
 pub enum Load {
-    /// Force \[N\] on one particle.
+    /// Force \[N\] at one particle, distributed by
+    /// [`crate::solve::SolverParams::point_loads`]: by default
+    /// ([`PointLoadDistribution::Consistent`](crate::model::PointLoadDistribution)) as the
+    /// work-conjugate `f_j = N_j F` of the kernel interpolant at the particle
+    /// ([`crate::model::PointInterpolant`]), with `Nodal` all on the particle.
     PointForce {
         /// Particle index.
         particle: usize,
         /// Global force vector \[N\].
         force: Vector3<f64>,
+        /// Time dependence.
+        time_function: TimeFunction,
+    },
+    /// Force \[N\] at a point `x_p` of the reference surface (not necessarily a particle),
+    /// always distributed consistently: `f_j = N_j F` with the weights of
+    /// [`crate::model::PointInterpolant::at_point`] (`Σ f_j = F`). Errors at build: a
+    /// non-finite point, a point off the shell ([`crate::ShellError::PointOffShell`]).
+    PointForceAt {
+        /// The point \[m\] (reference configuration).
+        point: Vector3<f64>,
+        /// Global force vector \[N\].
+        force: Vector3<f64>,
+        /// Time dependence.
+        time_function: TimeFunction,
+    },
+    /// Moment \[N·m\] at a point `x_p` of the reference surface, `τ_j = N_j M` (as
+    /// [`Self::PointForceAt`]).
+    PointMomentAt {
+        /// The point \[m\] (reference configuration).
+        point: Vector3<f64>,
+        /// Global moment vector \[N·m\].
+        moment: Vector3<f64>,
         /// Time dependence.
         time_function: TimeFunction,
     },
@@ -171,7 +197,8 @@ pub enum Load {
         /// Time dependence.
         time_function: TimeFunction,
     },
-    /// Moment \[N·m\] on one particle's rotational DOFs.
+    /// Moment \[N·m\] at one particle's rotational DOFs, distributed like
+    /// [`Self::PointForce`] (`τ_j = N_j M`).
     PointMoment {
         /// Particle index.
         particle: usize,

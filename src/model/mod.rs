@@ -4,6 +4,7 @@
 mod constraints;
 mod effects;
 mod geometry;
+mod interpolant;
 mod loads;
 mod pressure;
 mod selection;
@@ -29,6 +30,10 @@ pub use geometry::{
     cylindrical_panel, cylindrical_panel_with_spacing, from_triangles, rectangle,
     rectangle_with_spacing, spherical_sector_uniform, spherical_zone, spherical_zone_uniform,
     twisted_strip, twisted_strip_with_spacing,
+};
+pub use interpolant::{
+    INTERPOLANT_MAX_CONDITION, MAX_NORMAL_OFFSET, MAX_POINT_DISTANCE, PointInterpolant,
+    PointLoadDistribution,
 };
 pub(crate) use loads::NodalLoad;
 pub use loads::{Load, MAX_DRILLING_FRACTION, TimeFunction};

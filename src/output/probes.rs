@@ -47,6 +47,18 @@ pub enum Probe {
         /// 0, 1 or 2.
         component: usize,
     },
+    /// Component of the interpolated displacement `u_h(x_p) = Σ_j N_j u_j` \[m\] at a point
+    /// `x_p` of the reference surface, with the weights of
+    /// [`crate::model::PointInterpolant`] (`Σ N_j = 1`, `Σ N_j ξ_j = 0`): the displacement
+    /// work-conjugate to a consistent point load there (`Σ_j f_j·u_j = F·u_h(x_p)`). Under
+    /// a point load it differs from the nodal displacement of the particle at `x_p`
+    /// (docs/theory.md §7). Each read rebuilds the weights (one pass over the particles).
+    PointDisplacement {
+        /// The point \[m\] (reference configuration).
+        point: nalgebra::Vector3<f64>,
+        /// 0, 1 or 2.
+        component: usize,
+    },
     /// Length of the displacement of a particle \[m\].
     DisplacementNorm {
         /// Particle index.
@@ -92,6 +104,10 @@ impl Probe {
                 component,
             } => (Some(particle), component),
             Probe::DisplacementNorm { particle } => (Some(particle), 0),
+            Probe::PointDisplacement { point, component } => {
+                sim.point_interpolant(point)?;
+                (None, component)
+            }
             _ => (None, 0),
         };
         if let Some(p) = p
@@ -125,6 +141,11 @@ impl Probe {
             } => sim
                 .displacement(particle)
                 .map_or(f64::NAN, |u| u[component.min(2)]),
+            Probe::PointDisplacement { point, component } => {
+                sim.point_interpolant(point).map_or(f64::NAN, |ip| {
+                    sim.interpolated_displacement(&ip)[component.min(2)]
+                })
+            }
             Probe::DisplacementNorm { particle } => {
                 sim.displacement(particle).map_or(f64::NAN, |u| u.norm())
             }

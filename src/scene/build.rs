@@ -11,7 +11,7 @@ use crate::error::{Result, ShellError};
 use crate::model::{
     self, ArtificialViscosity, Constraint, ConstraintFrame, Dofs, FollowerPressure,
     HourglassControl, KelvinVoigtDamping, LinkedTranslation, Load, ParticleCloud, ParticleSet,
-    PrescribedMotion,
+    PointLoadDistribution, PrescribedMotion,
 };
 use crate::parallel::Parallelism;
 use crate::shell::Kinematics;
@@ -220,6 +220,13 @@ impl Scene {
                 "cspm" => GradientCorrection::Cspm,
                 "adaptive" => GradientCorrection::Adaptive,
                 _ => return Err(word("gradient (adaptive | quadratic | cspm)")),
+            };
+        }
+        if let Some(d) = &s.point_loads {
+            p.point_loads = match d.as_str() {
+                "consistent" => PointLoadDistribution::Consistent,
+                "nodal" => PointLoadDistribution::Nodal,
+                _ => return Err(word("point_loads (consistent | nodal)")),
             };
         }
         if let Some(v) = s.h_over_dp {

@@ -202,6 +202,10 @@ pub struct SolverSpec {
     /// Kernel-gradient correction: `"adaptive"` (default: second order away from the
     /// constraints, CSPM next to them), `"cspm"` or `"quadratic"` (second order everywhere).
     pub gradient: Option<String>,
+    /// Distribution of point forces and moments given on a particle: `"consistent"`
+    /// (default: `f_j = N_j F` with the first-order-consistent kernel weights at the
+    /// particle, docs/theory.md §7) or `"nodal"` (all on the particle).
+    pub point_loads: Option<String>,
     /// Rotary-inertia scale `α ≥ 1`, default 1.
     pub rotary_inertia_scaling: Option<f64>,
     /// Time step / critical estimate, default 0.5.

@@ -7,12 +7,12 @@ use nalgebra::{UnitQuaternion, Vector3};
 use crate::error::{Result, ShellError};
 use crate::model::{Constraint, LinkedTranslation, ResolvedConstraints};
 use crate::model::{Effect, HourglassControl, SetupContext};
-use crate::model::{Load, NodalLoad, TimeFunction};
+use crate::model::{Load, NodalLoad, PointInterpolant, PointLoadDistribution, TimeFunction};
 use crate::model::{ParticleCloud, ParticleSet, Particles, Spacing};
 use crate::shell::{Integration, SaintVenantKirchhoff};
 use crate::shell::{ReferenceGeometry, ReferenceInput};
 use crate::solve::{Simulation, SolverParams, State, Work};
-use crate::sph::{AllPairs, PairFilter, SymmetryPlane, local_spacing};
+use crate::sph::{AllPairs, Kernel, PairFilter, SymmetryPlane, local_spacing};
 
 /// Thickness of the shell: one value or one per particle.
 #[derive(Debug, Clone, PartialEq)]
@@ -280,7 +280,14 @@ impl SimulationBuilder {
         )?;
         let mut loads = Vec::with_capacity(self.loads.len());
         for (name, l) in self.loads {
-            loads.push(resolve_load(name, l, &geo, &cloud.sets, &material)?);
+            loads.push(resolve_load(
+                name,
+                l,
+                &geo,
+                &cloud.sets,
+                &material,
+                (&kernel, self.params.point_loads),
+            )?);
         }
         // the default stabilisation, unless switched off or given by the user
         let mut effects: Vec<Box<dyn Effect>> = Vec::with_capacity(self.effects.len() + 1);
@@ -481,6 +488,7 @@ fn resolve_load(
     geo: &ReferenceGeometry,
     sets: &BTreeMap<String, ParticleSet>,
     mat: &SaintVenantKirchhoff,
+    (kernel, point_loads): (&dyn Kernel, PointLoadDistribution),
 ) -> Result<NodalLoad> {
     let n = geo.len();
     let all = |p: Particles| p.resolve(n, sets);
@@ -505,7 +513,14 @@ fn resolve_load(
         } => {
             check_vec(&force, "force")?;
             let pi = check_particle(particle, n)?;
-            mk(vec![pi], vec![force], vec![], time_function)
+            match point_loads {
+                PointLoadDistribution::Nodal => mk(vec![pi], vec![force], vec![], time_function),
+                _ => {
+                    let ip = PointInterpolant::at_particle(geo, kernel, particle)?;
+                    let f = ip.forces(&force);
+                    mk(ip.particles, f, vec![], time_function)
+                }
+            }
         }
         Load::PointMoment {
             particle,
@@ -513,12 +528,42 @@ fn resolve_load(
             time_function,
         } => {
             check_vec(&moment, "moment")?;
-            mk(
-                vec![check_particle(particle, n)?],
-                vec![Vector3::zeros()],
-                vec![moment],
-                time_function,
-            )
+            let pi = check_particle(particle, n)?;
+            match point_loads {
+                PointLoadDistribution::Nodal => mk(
+                    vec![pi],
+                    vec![Vector3::zeros()],
+                    vec![moment],
+                    time_function,
+                ),
+                _ => {
+                    let ip = PointInterpolant::at_particle(geo, kernel, particle)?;
+                    let m = ip.torques(&moment);
+                    let f = vec![Vector3::zeros(); m.len()];
+                    mk(ip.particles, f, m, time_function)
+                }
+            }
+        }
+        Load::PointForceAt {
+            point,
+            force,
+            time_function,
+        } => {
+            check_vec(&force, "force")?;
+            let ip = PointInterpolant::at_point(geo, kernel, point)?;
+            let f = ip.forces(&force);
+            mk(ip.particles, f, vec![], time_function)
+        }
+        Load::PointMomentAt {
+            point,
+            moment,
+            time_function,
+        } => {
+            check_vec(&moment, "moment")?;
+            let ip = PointInterpolant::at_point(geo, kernel, point)?;
+            let m = ip.torques(&moment);
+            let f = vec![Vector3::zeros(); m.len()];
+            mk(ip.particles, f, m, time_function)
         }
         Load::LineForce {
             set,

@@ -1,6 +1,7 @@
 //! The solver's numerical parameters and their validation.
 
 use crate::error::{Result, ShellError};
+use crate::model::PointLoadDistribution;
 use crate::parallel::Parallelism;
 use crate::shell::Kinematics;
 use crate::sph::{GradientCorrection, KernelKind};
@@ -70,6 +71,14 @@ pub struct SolverParams {
     /// plain Reissner–Mindlin shear (a cantilever at `t/L = 1e-3` then reads 2.3 % too
     /// stiff; docs/stability.md, item 9).
     pub shear_stabilisation: f64,
+    /// How a point force or moment given on a particle is reduced to nodal loads. Default
+    /// [`PointLoadDistribution::Consistent`]: `f_j = N_j F`, `τ_j = N_j M` with the
+    /// first-order-consistent kernel weights `N_j` at the particle
+    /// ([`crate::model::PointInterpolant`]; `Σ N_j = 1`, `Σ N_j ξ_j = 0`), the
+    /// work-conjugate of the interpolated displacement `u_h = Σ N_j u_j`;
+    /// [`PointLoadDistribution::Nodal`] puts it all on the particle (docs/theory.md §7
+    /// gives the measurements that chose the default).
+    pub point_loads: PointLoadDistribution,
     /// How per-particle loops run. Default serial.
     pub parallelism: Parallelism,
 }
@@ -95,6 +104,7 @@ impl SolverParams {
             damping: 0.0,
             hourglass: crate::model::DEFAULT_HOURGLASS,
             shear_stabilisation: DEFAULT_SHEAR_STABILISATION,
+            point_loads: PointLoadDistribution::Consistent,
             parallelism: Parallelism::Serial,
         }
     }

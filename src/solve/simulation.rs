@@ -9,6 +9,7 @@ use super::params::SolverParams;
 use super::state::{Mirrored, State, Work};
 use crate::error::{Result, ShellError};
 use crate::model::{Effect, EnergyKind, NodalLoad, ResolvedConstraints, StepContext};
+use crate::model::{PointInterpolant, PointLoadDistribution};
 use crate::shell::{
     GeneralisedStress, Integration, ReferenceGeometry, Resultants, SaintVenantKirchhoff,
     force_pass, particle_resultants, stress_pass,
@@ -221,6 +222,42 @@ impl Simulation {
     pub fn displacements(&self) -> Vec<Vector3<f64>> {
         let (x, x0) = (&self.state.x, &self.geo.position[..self.len()]);
         x.iter().zip(x0).map(|(x, x0)| x - x0).collect()
+    }
+    /// The kernel interpolant at the point `point` \[m\] of the reference surface
+    /// ([`PointInterpolant::at_point`], with this model's kernel, smoothing lengths and
+    /// symmetry planes): the weights of a consistent point load there and of its
+    /// work-conjugate displacement ([`Self::interpolated_displacement`]).
+    pub fn point_interpolant(&self, point: Vector3<f64>) -> Result<PointInterpolant> {
+        PointInterpolant::at_point(&self.geo, &self.params.kernel, point)
+    }
+    /// The interpolated displacement `u_h(x_p) = Σ_s W_s (x_s − X_s)` \[m\] at the point of
+    /// `interpolant`: under a consistent point load at `x_p`
+    /// ([`crate::model::PointLoadDistribution::Consistent`]) the displacement conjugate to
+    /// it (`Σ_j f_j·u_j = F·u_h(x_p)`). Cost: one pass over its 15–30 particles.
+    pub fn interpolated_displacement(&self, interpolant: &PointInterpolant) -> Vector3<f64> {
+        let (x, x0) = (&self.state.x, &self.geo.position);
+        interpolant
+            .particles
+            .iter()
+            .zip(&interpolant.translation)
+            .filter(|(s, _)| (**s as usize) < x.len())
+            .map(|(&s, w)| w * (x[s as usize] - x0[s as usize]))
+            .sum()
+    }
+    /// The displacement conjugate to a point load at real particle `i` \[m\] under the
+    /// model's [`SolverParams::point_loads`]: the interpolated `u_h(X_i)` for
+    /// `Consistent`, the particle's own `x_i − X_i` for `Nodal`.
+    pub fn point_load_displacement(&self, i: usize) -> Result<Vector3<f64>> {
+        match self.params.point_loads {
+            PointLoadDistribution::Nodal => self.displacement(i),
+            _ => Ok(
+                self.interpolated_displacement(&PointInterpolant::at_particle(
+                    &self.geo,
+                    &self.params.kernel,
+                    i,
+                )?),
+            ),
+        }
     }
     /// Generalised stresses of the last force evaluation (`s`, energy, `F_m`).
     pub fn stresses(&self) -> &[GeneralisedStress] {

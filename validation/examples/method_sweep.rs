@@ -8,9 +8,14 @@
 //! ```
 //! `GRAD` is `adaptive`, `cspm`, `quadratic` or several separated by commas; `SHEAR` the shear
 //! stabilisation values `α` (`SolverParams::shear_stabilisation`, default: the default).
+//! Flags after them: `--point consistent,nodal` (`SolverParams::point_loads`, default: the
+//! default), `--mirror` (`CaseOptions::mirror_planes`), `--nodal-readout`
+//! (`CaseOptions::nodal_readout`). Besides the validation cases, `CASE` may name
+//! `clamped_plate_point_load` (`unseen::clamped_plate_point_load`).
 
+use shellsph::model::PointLoadDistribution;
 use shellsph::sph::GradientCorrection;
-use shellsph_validation::{self as cases, CaseOptions};
+use shellsph_validation::{self as cases, Case, CaseKind, CaseOptions};
 
 fn list(s: &str) -> Vec<f64> {
     s.split(',').filter_map(|x| x.parse().ok()).collect()
@@ -30,35 +35,62 @@ fn main() {
             _ => GradientCorrection::Cspm,
         })
         .collect();
-    let shears = a
+    let flag = |f: &str| a.iter().any(|x| x == f);
+    let pos: Vec<&String> = a.iter().filter(|x| !x.starts_with("--")).collect();
+    let points: Vec<PointLoadDistribution> = a
+        .iter()
+        .position(|x| x == "--point")
+        .and_then(|k| a.get(k + 1))
+        .map_or(vec![PointLoadDistribution::default()], |s| {
+            s.split(',')
+                .map(|p| match p {
+                    "nodal" => PointLoadDistribution::Nodal,
+                    _ => PointLoadDistribution::Consistent,
+                })
+                .collect()
+        });
+    let shears = pos
         .get(4)
+        .filter(|s| !s.contains("consistent") && !s.contains("nodal"))
         .map_or(vec![shellsph::solve::DEFAULT_SHEAR_STABILISATION], |s| {
             list(s)
         });
-    for case in cases::all()
-        .into_iter()
-        .filter(|c| c.name.contains(a[0].as_str()))
-    {
-        for &g in &grads {
-            for c in list(&a[2]) {
-                for &alpha in &shears {
-                    for r in list(&a[1]) {
-                        let mut o = CaseOptions::new().refined(r);
-                        o.params.hourglass = c;
-                        o.params.gradient = g;
-                        o.params.shear_stabilisation = alpha;
-                        match (case.run)(&o) {
-                            Ok(ms) => {
-                                for m in ms {
-                                    println!(
-                                        "{{\"refinement\":{r},\"c_hg\":{c},\"gradient\":\"{g:?}\",\"shear\":{alpha},\"m\":{}}}",
-                                        m.to_json()
-                                    );
+    let mut all = cases::all();
+    all.push(Case {
+        name: "clamped_plate_point_load",
+        description: "clamped square plate, central point load (unseen)",
+        run: cases::unseen::clamped_plate_point_load,
+        kind: CaseKind::Static,
+    });
+    for case in all.into_iter().filter(|c| c.name.contains(a[0].as_str())) {
+        for &pt in &points {
+            for &g in &grads {
+                for c in list(&a[2]) {
+                    for &alpha in &shears {
+                        for r in list(&a[1]) {
+                            let mut o = CaseOptions::new().refined(r);
+                            o.params.point_loads = pt;
+                            o.mirror_planes = flag("--mirror");
+                            o.nodal_readout = flag("--nodal-readout");
+                            o.params.hourglass = c;
+                            o.params.gradient = g;
+                            o.params.shear_stabilisation = alpha;
+                            match (case.run)(&o) {
+                                Ok(ms) => {
+                                    for m in ms {
+                                        println!(
+                                            "{{\"point\":\"{pt:?}\",\"mirror\":{},\"nodal_readout\":{},\"refinement\":{r},\"c_hg\":{c},\"gradient\":\"{g:?}\",\"shear\":{alpha},\"m\":{}}}",
+                                            o.mirror_planes,
+                                            o.nodal_readout,
+                                            m.to_json()
+                                        );
+                                    }
                                 }
+                                Err(e) => println!(
+                                    "{{\"point\":\"{pt:?}\",\"mirror\":{},\"refinement\":{r},\"c_hg\":{c},\"gradient\":\"{g:?}\",\"shear\":{alpha},\"error\":\"{e}\"}}",
+                                    o.mirror_planes
+                                ),
                             }
-                            Err(e) => println!(
-                                "{{\"refinement\":{r},\"c_hg\":{c},\"gradient\":\"{g:?}\",\"shear\":{alpha},\"error\":\"{e}\"}}"
-                            ),
                         }
                     }
                 }

@@ -12,7 +12,7 @@ use std::f64::consts::FRAC_PI_2;
 
 use nalgebra::Vector3;
 
-use super::{CaseOptions, Measurement, timed};
+use super::{CaseOptions, Measurement, load_point_displacement, timed};
 use shellsph::error::Result;
 use shellsph::model::Constraint;
 use shellsph::model::cylindrical_panel;
@@ -178,7 +178,7 @@ pub fn pinched_cylinder(opts: &CaseOptions) -> Result<Vec<Measurement>> {
         let cloud = cylindrical_panel(300.0, 300.0, 0.0, FRAC_PI_2, n_ax, n)?;
         let probe = cloud.indices("corner_x1_theta0")?[0];
         let [crown, side] = quarter_arc_symmetry(&cloud)?;
-        let b = SimulationBuilder::new()
+        let mut b = SimulationBuilder::new()
             .params(opts.params.clone())
             .thickness(3.0)
             .material(
@@ -192,18 +192,25 @@ pub fn pinched_cylinder(opts: &CaseOptions) -> Result<Vec<Measurement>> {
                 cloud.indices("edge_axial0")?.to_vec(),
                 Vector3::x(),
             ))
-            .constraint(axial_symmetry(&cloud, "edge_axial1")?)
-            .constraint(crown)
-            .constraint(side)
             .load(Load::PointForce {
                 particle: probe,
                 force: Vector3::new(0.0, 0.0, -0.25),
                 time_function: TimeFunction::Constant,
-            })
-            .particles(cloud);
-        let mut sim = b.build()?;
+            });
+        if opts.mirror_planes {
+            b = b
+                .symmetry_plane(Vector3::new(300.0, 0.0, 0.0), Vector3::x())
+                .symmetry_plane(Vector3::zeros(), Vector3::y())
+                .symmetry_plane(Vector3::zeros(), Vector3::z());
+        } else {
+            b = b
+                .constraint(axial_symmetry(&cloud, "edge_axial1")?)
+                .constraint(crown)
+                .constraint(side);
+        }
+        let mut sim = b.particles(cloud).build()?;
         let (w, p) = linear_solve(&mut sim, 1.0, opts, |s| {
-            -s.displacement(probe).map(|u| u.z).unwrap_or(f64::NAN)
+            -load_point_displacement(s, probe, opts).z
         })?;
         Ok((w, sim.len(), p, stab(&sim)))
     })?;
@@ -365,7 +372,7 @@ pub fn sze_pinched_semicylinder(opts: &CaseOptions) -> Result<Vec<Measurement>> 
     let cloud = cylindrical_panel(r, l, 0.0, FRAC_PI_2, n_ax, n_arc)?;
     let probe = cloud.indices("corner_x1_theta0")?[0];
     let [crown, side] = quarter_arc_symmetry(&cloud)?;
-    let b = SimulationBuilder::new()
+    let mut b = SimulationBuilder::new()
         .params(opts.params.clone())
         .thickness(0.03)
         .material(
@@ -376,15 +383,19 @@ pub fn sze_pinched_semicylinder(opts: &CaseOptions) -> Result<Vec<Measurement>> 
                 .build()?,
         )
         .constraint(Constraint::clamped(cloud.indices("edge_axial0")?.to_vec()))
-        .constraint(crown)
-        .constraint(side)
         .load(Load::PointForce {
             particle: probe,
             force: Vector3::new(0.0, 0.0, -1000.0),
             time_function: TimeFunction::Constant,
-        })
-        .particles(cloud);
-    let mut sim = b.build()?;
+        });
+    if opts.mirror_planes {
+        b = b
+            .symmetry_plane(Vector3::zeros(), Vector3::y())
+            .symmetry_plane(Vector3::zeros(), Vector3::z());
+    } else {
+        b = b.constraint(crown).constraint(side);
+    }
+    let mut sim = b.particles(cloud).build()?;
     let mut out = Vec::new();
     let mut wall = start.elapsed().as_secs_f64();
     let mut cost = ImplicitCost::default();
@@ -398,7 +409,7 @@ pub fn sze_pinched_semicylinder(opts: &CaseOptions) -> Result<Vec<Measurement>> 
             .iter()
             .find(|(lf, _)| (lf - p.load_factor).abs() < 1e-12)
         {
-            let w = -s.displacement(probe).map(|u| u.z).unwrap_or(f64::NAN);
+            let w = -load_point_displacement(s, probe, opts).z;
             out.push(measurement(
                 "sze_3_7_pinched_semicylinder",
                 format!("-W@P/Pmax={lf}"),
@@ -465,7 +476,7 @@ pub fn hinged_roof_snap_through(opts: &CaseOptions) -> Result<Vec<Measurement>> 
     follow(&mut sim, &al, |s, e| {
         if let Event::PathStep(p) = e {
             cost += p.cost;
-            let w = -s.displacement(centre).map(|u| u.z).unwrap_or(f64::NAN);
+            let w = -load_point_displacement(s, centre, opts).z;
             path.push((w, p.load_factor));
             let top = path.iter().map(|q| q.1).fold(f64::MIN, f64::max);
             if p.load_factor < 0.8 * top || w > 3.0 * t {

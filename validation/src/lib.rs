@@ -29,6 +29,32 @@ pub struct CaseOptions {
     pub params: SolverParams,
     /// Quasi-static solver parameters.
     pub quasi_static: QuasiStaticParams,
+    /// Point-loaded cases with symmetry (pinched cylinder, Sze 3.7, the centrally loaded
+    /// clamped plate of [`unseen::clamped_plate_point_load`]) model their symmetry edges
+    /// with mirror planes ([`shellsph::solve::SimulationBuilder::symmetry_plane`], full
+    /// neighbourhoods; explicit relaxation only) instead of boundary conditions. Default
+    /// `false`.
+    pub mirror_planes: bool,
+    /// Point-loaded cases read the nodal displacement of the loaded particle even under
+    /// a consistent point load (default `false`: the displacement conjugate to the load,
+    /// [`shellsph::solve::Simulation::point_load_displacement`]).
+    pub nodal_readout: bool,
+}
+
+/// The displacement a point-loaded case reads at the loaded particle `i`: the one
+/// work-conjugate to the load ([`shellsph::solve::Simulation::point_load_displacement`]), or the particle's
+/// own with [`CaseOptions::nodal_readout`]; NaN if it cannot be read.
+pub fn load_point_displacement(
+    sim: &shellsph::solve::Simulation,
+    i: usize,
+    opts: &CaseOptions,
+) -> nalgebra::Vector3<f64> {
+    let u = if opts.nodal_readout {
+        sim.displacement(i)
+    } else {
+        sim.point_load_displacement(i)
+    };
+    u.unwrap_or_else(|_| nalgebra::Vector3::repeat(f64::NAN))
 }
 
 impl Default for CaseOptions {
@@ -44,6 +70,8 @@ impl CaseOptions {
             refinement: 1.0,
             params: SolverParams::new(),
             quasi_static: QuasiStaticParams::new(),
+            mirror_planes: false,
+            nodal_readout: false,
         }
     }
     /// The same options at another refinement.

@@ -7,15 +7,19 @@
 //!   unit force spread over the tip edge `α = 90°`, in the plane (radial at the tip,
 //!   reference 0.08734) or out of it (0.5022); displacement of the tip-edge centre along
 //!   the load. A curved strip a few particles wide, bent in and out of its plane.
+//! * Clamped square plate under a central point load ([`clamped_plate_point_load`]):
+//!   Kirchhoff series `w_c = 0.005612 P a²/D` (Timoshenko & Woinowsky-Krieger's
+//!   0.00560 to their three digits).
 
 use std::f64::consts::FRAC_PI_2;
 
 use nalgebra::Vector3;
 
-use super::{CaseOptions, Measurement, timed};
+use super::{CaseOptions, Measurement, load_point_displacement, timed};
 use shellsph::error::Result;
 use shellsph::model::Constraint;
 use shellsph::model::annulus;
+use shellsph::model::rectangle;
 use shellsph::model::{Load, TimeFunction};
 use shellsph::shell::SaintVenantKirchhoff;
 use shellsph::solve::{SimulationBuilder, keep_going, solve};
@@ -73,4 +77,74 @@ pub fn curved_beam(opts: &CaseOptions, across: usize) -> Result<Vec<Measurement>
         });
     }
     Ok(out)
+}
+
+/// Clamped square plate (`a = 1`, `t/a = 0.01`, `E = 1e7`, `ν = 0.3`) under a central point
+/// load `P`, quarter model `[0, a/2]²` with `32 × refinement` intervals each way: the
+/// edges `x = a/2`, `y = a/2` clamped, the symmetry lines `x = 0`, `y = 0` as boundary
+/// conditions or, with [`CaseOptions::mirror_planes`], as mirror planes; `P/4` at the
+/// corner `(0, 0)`, solved at a linear level. `w_c D/(P a²)` against the Kirchhoff series
+/// value 0.005612 (Timoshenko & Woinowsky-Krieger 1959, §44, 0.00560 to their three
+/// digits). Reissner–Mindlin adds a shear deflection that is logarithmically singular under
+/// a true point load, `w_s ≈ P/(2π k G t) ln(a/r)`; at `t/a = 0.01` it is
+/// `8.1 (t/a)² ln(a/r) ≈ 0.3 %` of the Kirchhoff value at `r = a/64`, below the
+/// discretisation errors measured here.
+pub fn clamped_plate_point_load(opts: &CaseOptions) -> Result<Vec<Measurement>> {
+    let (a, t, e, nu, p) = (1.0, 0.01, 1.0e7, 0.3, 1.0e-3);
+    let d = e * t * t * t / (12.0 * (1.0 - nu * nu));
+    let n = ((32.0 * opts.refinement).round() as usize).max(2);
+    let ((w, np, cost, stabilisation), wall) = timed(|| {
+        let cloud = rectangle(0.5 * a, 0.5 * a, n, n)?;
+        let corner = cloud.nearest(Vector3::zeros()).unwrap_or(0);
+        let mut b = SimulationBuilder::new()
+            .params(opts.params.clone())
+            .thickness(t)
+            .material(
+                SaintVenantKirchhoff::builder()
+                    .youngs_modulus(e)
+                    .poisson_ratio(nu)
+                    .density(1.0)
+                    .build()?,
+            )
+            .constraint(Constraint::clamped(cloud.indices("edge_x1")?.to_vec()))
+            .constraint(Constraint::clamped(cloud.indices("edge_y1")?.to_vec()))
+            .load(Load::PointForce {
+                particle: corner,
+                force: Vector3::new(0.0, 0.0, -0.25 * p),
+                time_function: TimeFunction::Constant,
+            });
+        if opts.mirror_planes {
+            b = b
+                .symmetry_plane(Vector3::zeros(), Vector3::x())
+                .symmetry_plane(Vector3::zeros(), Vector3::y());
+        } else {
+            b = b
+                .constraint(Constraint::symmetry(
+                    cloud.indices("edge_x0")?.to_vec(),
+                    Vector3::x(),
+                    Vector3::z(),
+                ))
+                .constraint(Constraint::symmetry(
+                    cloud.indices("edge_y0")?.to_vec(),
+                    Vector3::y(),
+                    Vector3::z(),
+                ));
+        }
+        let mut sim = b.particles(cloud).build()?;
+        let path = solve(&mut sim, &[1.0], &opts.quasi_static, keep_going)?;
+        let w = -load_point_displacement(&sim, corner, opts).z;
+        Ok((w, sim.len(), path[0].cost, sim.stabilisation_fraction()))
+    })?;
+    Ok(vec![Measurement {
+        case: "clamped_plate_point_load".into(),
+        quantity: "w_centre D/(P a^2) (t/a=0.01)".into(),
+        reference: 0.005612,
+        measured: w * d / (p * a * a),
+        particles: np,
+        steps: cost.residual_evaluations,
+        wall_s: wall,
+        source: "Kirchhoff series (Timoshenko & Woinowsky-Krieger 1959)",
+        stabilisation,
+        cost,
+    }])
 }

@@ -1,0 +1,279 @@
+//! The first-order-consistent kernel interpolant at a point of the reference surface, and
+//! the point-load distribution it defines (docs/theory.md §7).
+//!
+//! A point force `F` \[N\] at `x_p` has the potential `−F·u_h(x_p)`, where
+//!
+//! ```text
+//! u_h(x_p) = Σ_j N_j u_j,   N_j = w_j c·p_j,   w_j = V0_j W(|X_j − x_p|, h_p),
+//! p_j = (1, ξ1_j/h_p, ξ2_j/h_p),   ξ_j = (e1·(X_j − x_p), e2·(X_j − x_p)),
+//! M = Σ_j w_j p_j p_jᵀ (3×3),   c = M⁻¹ (1, 0, 0)
+//! ```
+//!
+//! is the reproducing-kernel (moving-least-squares) interpolant of the nodal values on the
+//! reference configuration: `Σ N_j = 1` and `Σ N_j ξ_j = 0`, so it reproduces every field
+//! that is linear in the tangent coordinates at `x_p`, on one-sided (edge) and irregular
+//! neighbourhoods too. Its variation gives the nodal forces `f_j = N_j F` exactly
+//! (work-conjugate: `Σ_j f_j·u_j = F·u_h(x_p)`), with `Σ_j f_j = F`. A point moment `M`
+//! gives the torques `N_j M` (the rotations interpolated with the same weights).
+
+use std::collections::BTreeMap;
+
+use nalgebra::{Matrix3, Vector3};
+
+use crate::error::{Result, ShellError};
+use crate::shell::ReferenceGeometry;
+use crate::sph::Kernel;
+
+/// How a point force or moment given on a particle ([`crate::model::Load::PointForce`],
+/// [`crate::model::Load::PointMoment`]) is reduced to nodal forces; a load given at a point
+/// ([`crate::model::Load::PointForceAt`], [`crate::model::Load::PointMomentAt`]) always
+/// uses [`Self::Consistent`].
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "snake_case")
+)]
+#[non_exhaustive]
+pub enum PointLoadDistribution {
+    /// The work-conjugate distribution of the kernel interpolant ([`PointInterpolant`]):
+    /// `f_j = N_j F` \[N\], `τ_j = N_j M` \[N·m\] over the particles within the kernel
+    /// support `2 h_p` of the load point, `Σ N_j = 1`, `Σ N_j ξ_j = 0`. The displacement
+    /// conjugate to the load is `u_h(x_p) = Σ N_j u_j`
+    /// ([`crate::output::Probe::PointDisplacement`]).
+    #[default]
+    Consistent,
+    /// The whole force (moment) on the one particle: `f_p = F`. Its conjugate displacement
+    /// is the particle's own `u_p`. On a particle whose neighbourhood is point-symmetric
+    /// (`σ_p = Σ_j V0_j g_pj = 0`) its own gradient does not see it, and the load drives the
+    /// odd–even mode that only the stabilisation resists (docs/theory.md §7, §10).
+    Nodal,
+}
+
+/// Largest accepted condition number of the interpolant's moment matrix `M` \[-\] (with
+/// the offsets scaled by `h_p`, `M` is of order one on any two-dimensional neighbourhood);
+/// above it (a neighbourhood that is collinear or a single particle) the interpolant falls
+/// back to the Shepard weights `N_j = w_j / Σ_k w_k`, which keep `Σ N_j = 1` but not the
+/// first moment ([`PointInterpolant::linear`] is then `false`).
+pub const INTERPOLANT_MAX_CONDITION: f64 = 1e6;
+
+/// A point of the reference surface lies on the shell when its distance from the nearest
+/// particle `k` is at most this many smoothing lengths `h_k` \[-\], and its distance from
+/// `k`'s tangent plane at most [`MAX_NORMAL_OFFSET`] `× h_k`.
+pub const MAX_POINT_DISTANCE: f64 = 1.0;
+
+/// See [`MAX_POINT_DISTANCE`] \[-\].
+pub const MAX_NORMAL_OFFSET: f64 = 0.25;
+
+/// The kernel interpolant at one point `x_p` of the reference surface, folded onto the real
+/// particles: `u_h(x_p) = Σ_s W_s u_s` \[m\] and `θ_h(x_p) = Σ_s Θ_s θ_s`.
+///
+/// Without symmetry planes `W_s = Θ_s = N_s I`. With them
+/// ([`crate::solve::SimulationBuilder::symmetry_plane`]) a mirror particle `g` of source `s`
+/// under the image `T` moves as `u_g = T u_s`, `ω_g = det(T) T ω_s`, so
+/// `W_s = N_s I + Σ_{g→s} N_g T_g`, `Θ_s = N_s I + Σ_{g→s} N_g det(T_g) T_g` (symmetric:
+/// `f_s = W_s F` is the load's force on `s`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PointInterpolant {
+    /// The point `x_p` \[m\].
+    pub point: Vector3<f64>,
+    /// The nearest real particle (its normal and tangents frame the offsets `ξ`, its
+    /// smoothing length is `h_p`).
+    pub nearest: usize,
+    /// Smoothing length `h_p` \[m\] of the weights (support `2 h_p`).
+    pub smoothing: f64,
+    /// The real particles with a nonzero weight, ascending.
+    pub particles: Vec<u32>,
+    /// `W_s` per listed particle \[-\] (translations).
+    pub translation: Vec<Matrix3<f64>>,
+    /// `Θ_s` per listed particle \[-\] (rotations, axial vectors).
+    pub rotation: Vec<Matrix3<f64>>,
+    /// Whether the weights reproduce linear fields (`false`: the Shepard fallback of
+    /// [`INTERPOLANT_MAX_CONDITION`]).
+    pub linear: bool,
+}
+
+impl PointInterpolant {
+    /// The interpolant at real particle `particle`'s reference position.
+    ///
+    /// Errors: [`ShellError::NoSuchParticle`] for an index out of range.
+    pub fn at_particle(
+        geo: &ReferenceGeometry,
+        kernel: &dyn Kernel,
+        particle: usize,
+    ) -> Result<Self> {
+        if particle >= geo.len() {
+            return Err(ShellError::NoSuchParticle {
+                what: "point interpolant",
+                particle,
+                count: geo.len(),
+            });
+        }
+        Self::build(geo, kernel, geo.position[particle], particle)
+    }
+
+    /// The interpolant at the point `point` \[m\] of the reference surface.
+    ///
+    /// Errors: a non-finite point ([`ShellError::InvalidParameter`]); a point farther than
+    /// [`MAX_POINT_DISTANCE`] `× h_k` from the nearest particle `k`, or farther than
+    /// [`MAX_NORMAL_OFFSET`] `× h_k` from its tangent plane ([`ShellError::PointOffShell`]).
+    pub fn at_point(
+        geo: &ReferenceGeometry,
+        kernel: &dyn Kernel,
+        point: Vector3<f64>,
+    ) -> Result<Self> {
+        if !point.iter().all(|c| c.is_finite()) {
+            return Err(ShellError::InvalidParameter {
+                name: "point",
+                value: point
+                    .iter()
+                    .copied()
+                    .find(|c| !c.is_finite())
+                    .unwrap_or(0.0),
+                reason: "must be finite",
+            });
+        }
+        let n = geo.len();
+        let nearest = (0..n)
+            .min_by(|&a, &b| {
+                (geo.position[a] - point)
+                    .norm_squared()
+                    .total_cmp(&(geo.position[b] - point).norm_squared())
+            })
+            .ok_or(ShellError::NoParticles)?;
+        let h = geo.smoothing[nearest];
+        let off = point - geo.position[nearest];
+        let (distance, normal) = (off.norm(), geo.normal[nearest].dot(&off).abs());
+        if !(distance <= MAX_POINT_DISTANCE * h && normal <= MAX_NORMAL_OFFSET * h) {
+            return Err(ShellError::PointOffShell {
+                point: [point.x, point.y, point.z],
+                particle: nearest,
+                distance,
+                normal_offset: normal,
+                smoothing: h,
+            });
+        }
+        Self::build(geo, kernel, point, nearest)
+    }
+
+    fn build(
+        geo: &ReferenceGeometry,
+        kernel: &dyn Kernel,
+        point: Vector3<f64>,
+        nearest: usize,
+    ) -> Result<Self> {
+        let h = geo.smoothing[nearest];
+        let (e1, e2) = (geo.e1[nearest], geo.e2[nearest]);
+        let reach = kernel.support_radius(h);
+        let total = geo.position.len();
+        // (global index, w_j, p_j)
+        let mut near: Vec<(usize, f64, Vector3<f64>)> = Vec::new();
+        let mut m = Matrix3::zeros();
+        for j in 0..total {
+            let r = geo.position[j] - point;
+            let d = r.norm();
+            if d >= reach {
+                continue;
+            }
+            let w = geo.area[j] * kernel.w(d, h);
+            if w <= 0.0 {
+                continue;
+            }
+            let p = Vector3::new(1.0, e1.dot(&r) / h, e2.dot(&r) / h);
+            m += p * p.transpose() * w;
+            near.push((j, w, p));
+        }
+        let sum: f64 = near.iter().map(|q| q.1).sum();
+        if !(sum > 0.0 && sum.is_finite()) {
+            return Err(ShellError::PointOffShell {
+                point: [point.x, point.y, point.z],
+                particle: nearest,
+                distance: (point - geo.position[nearest]).norm(),
+                normal_offset: geo.normal[nearest]
+                    .dot(&(point - geo.position[nearest]))
+                    .abs(),
+                smoothing: h,
+            });
+        }
+        let eig = m.symmetric_eigenvalues();
+        let (lo, hi) = (eig.min(), eig.max());
+        let c = (lo > 0.0 && hi / lo <= INTERPOLANT_MAX_CONDITION)
+            .then(|| m.cholesky().map(|ch| ch.solve(&Vector3::x())))
+            .flatten();
+        let linear = c.is_some();
+        let ghosts = geo.ghosts();
+        let mut fold: BTreeMap<u32, (Matrix3<f64>, Matrix3<f64>)> = BTreeMap::new();
+        for &(j, w, p) in &near {
+            let nj = match &c {
+                Some(c) => w * c.dot(&p),
+                None => w / sum,
+            };
+            let (s, t, axial) = if j < geo.len() {
+                (j, Matrix3::identity(), Matrix3::identity())
+            } else {
+                let (s, im) = ghosts.of(j);
+                (s, im.matrix, im.matrix * im.det)
+            };
+            let e = fold
+                .entry(s as u32)
+                .or_insert((Matrix3::zeros(), Matrix3::zeros()));
+            e.0 += t * nj;
+            e.1 += axial * nj;
+        }
+        let mut particles = Vec::with_capacity(fold.len());
+        let mut translation = Vec::with_capacity(fold.len());
+        let mut rotation = Vec::with_capacity(fold.len());
+        for (s, (a, b)) in fold {
+            particles.push(s);
+            translation.push(a);
+            rotation.push(b);
+        }
+        Ok(Self {
+            point,
+            nearest,
+            smoothing: h,
+            particles,
+            translation,
+            rotation,
+            linear,
+        })
+    }
+
+    /// `Σ_s W_s v_s`: the interpolated value at the point of a nodal (translational) field
+    /// `v` over the real particles (displacements \[m\], velocities \[m/s\], ...). Entries
+    /// beyond `v.len()` are skipped.
+    pub fn interpolate(&self, v: &[Vector3<f64>]) -> Vector3<f64> {
+        self.particles
+            .iter()
+            .zip(&self.translation)
+            .filter_map(|(&s, w)| v.get(s as usize).map(|x| w * x))
+            .sum()
+    }
+
+    /// `Σ_s Θ_s θ_s`: the interpolated value of a nodal axial field (rotations,
+    /// angular velocities \[rad/s\]).
+    pub fn interpolate_axial(&self, v: &[Vector3<f64>]) -> Vector3<f64> {
+        self.particles
+            .iter()
+            .zip(&self.rotation)
+            .filter_map(|(&s, w)| v.get(s as usize).map(|x| w * x))
+            .sum()
+    }
+
+    /// The nodal forces `f_s = W_s F` \[N\] of a point force `F` \[N\] at the point, the
+    /// variation of the potential `−F·u_h(x_p)`, one per [`Self::particles`].
+    pub fn forces(&self, force: &Vector3<f64>) -> Vec<Vector3<f64>> {
+        self.translation
+            .iter()
+            .map(|w| w.transpose() * force)
+            .collect()
+    }
+
+    /// The nodal torques `τ_s = Θ_s M` \[N·m\] of a point moment `M` \[N·m\] at the point.
+    pub fn torques(&self, moment: &Vector3<f64>) -> Vec<Vector3<f64>> {
+        self.rotation
+            .iter()
+            .map(|w| w.transpose() * moment)
+            .collect()
+    }
+}
