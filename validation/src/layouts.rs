@@ -726,7 +726,12 @@ impl LayoutCase {
         }
         let mut sim: Simulation = b.particles(cloud).build()?;
         let path = solve(&mut sim, &[lambda], &opts.quasi_static, keep_going)?;
-        let u = sim.displacement(probe)?;
+        // point-loaded cases read the displacement conjugate to the load
+        let u = if matches!(self.name, "pinched_cylinder" | "dome") {
+            crate::load_point_displacement(&sim, probe, opts)
+        } else {
+            sim.displacement(probe)?
+        };
         Ok((u.dot(&dir) / lambda, path[0].steps))
     }
 }

@@ -638,14 +638,16 @@ fn stalled_relaxation_is_not_converged() {
     );
 }
 
-/// A sudden large point load (a free-edge deflection of 0.63 × the plate size) stays
+/// A sudden large point load (a free-edge deflection of 0.64 × the plate size) stays
 /// bounded under the default energy checks: no error, displacement below the plate size,
-/// balance within 1e-4. (Twice the load, 1.03 L, stops with `EnergyImbalance`: the
-/// hourglass control takes 10.7 % of the peak strain energy during the impact, step 384.)
-/// Measured with first-order CSPM: with the default adaptive correction (second order at
-/// the free edge the force hits) the impact puts more energy into the grid-scale mode and
-/// the default check stops the run with `EnergyImbalance` (stabilisation 29 % of the
-/// strain energy at step 704 against the 25 % limit) — typed, not silent.
+/// balance within 1e-4. Measured at the defaults (adaptive gradient correction, consistent
+/// point load): max |u| 0.641 m, balance error 1.3e-7, stabilisation 2.8 % of the strain
+/// energy. With the load on the one particle (`PointLoadDistribution::Nodal`) and the
+/// adaptive correction the default check stopped the run (stabilisation 29 % of the
+/// strain energy at step 704 against the 25 % limit), so this test was pinned to CSPM
+/// until the consistent distribution became the default (CSPM with the nodal load: 0.63 L;
+/// twice the load, 1.03 L, stopped with `EnergyImbalance`, the stabilisation taking
+/// 10.7 % of the peak strain energy at step 384).
 #[test]
 fn sudden_large_point_load_stays_bounded() {
     // with the default energy checks on: F = 1 N deflects the free edge by 0.63 L
@@ -663,10 +665,7 @@ fn sudden_point_load(force: f64, tol: Option<f64>) -> (f64, shellsph::solve::Ene
     let cloud = rectangle(1.0, 1.0, 10, 10).unwrap();
     let edge = cloud.indices("edge_x0").unwrap().to_vec();
     let corner = cloud.nearest(Vector3::new(1.0, 0.5, 0.0)).unwrap();
-    let mut params = SolverParams::new();
-    params.gradient = GradientCorrection::Cspm;
     let mut sim = SimulationBuilder::new()
-        .params(params)
         .particles(cloud)
         .thickness(0.02)
         .material(SaintVenantKirchhoff::new(1e6, 0.3, 1.0).unwrap())
