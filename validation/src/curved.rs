@@ -167,9 +167,12 @@ pub fn scordelis_lo(opts: &CaseOptions) -> Result<Vec<Measurement>> {
 /// planes, [`SimulationBuilder::symmetry_plane`], the load point gets a full
 /// neighbourhood, and a point force on a particle whose own displacement its gradient does
 /// not see (`σ_i = 0`) drives the odd–even mode that only the stabilisation resists:
-/// +268 / +148 / +88 % at refinement 0.5 / 0.75 / 1 with `c_hg = 0.2`, like the full
-/// model; docs/theory.md §10); radial load `P/4 = 0.25` inward at the crown
-/// of the mid-length section (`λ = 1`, the response is linear at P = 1). Radial displacement under the load against 1.8248e-5.
+/// +268 / +148 / +88 % at refinement 0.5 / 0.75 / 1 with `c_hg = 0.2` and the load on the
+/// particle, like the full model, docs/theory.md §10; +24.4 / +17.0 / +11.6 % with the
+/// default consistent load, §7; [`CaseOptions::mirror_planes`]); radial load `P/4 = 0.25`
+/// inward at the crown
+/// of the mid-length section (`λ = 1`, the response is linear at P = 1). Radial
+/// displacement conjugate to the load ([`load_point_displacement`]) against 1.8248e-5.
 /// Refinement 1: 48 arc × 31 axial intervals (1,568 particles).
 pub fn pinched_cylinder(opts: &CaseOptions) -> Result<Vec<Measurement>> {
     let n = intervals(48, opts);
@@ -361,7 +364,10 @@ pub fn macneal_harder_straight(opts: &CaseOptions) -> Result<Vec<Measurement>> {
 /// (13 levels give the same answers to 4 digits at 32 arc intervals). The response at
 /// `P/Pmax = 0.25` sits on the steep part of the load–deflection curve and converges
 /// from above at about first order: +13.7 % at 16 arc intervals, +6.0 % at 32, +4.0 % at
-/// 48, +2.6 % at 80 (0.5 and 1.0: +2.9 / +3.0 % at 32, +1.8 / +1.9 % at 48).
+/// 48, +2.6 % at 80 (0.5 and 1.0: +2.9 / +3.0 % at 32, +1.8 / +1.9 % at 48), measured with
+/// the load on the particle; the default consistent load reads +6.55 / +4.72 / +3.81 % at
+/// 24 / 36 / 48 arc intervals, and with [`CaseOptions::mirror_planes`] +6.05 / +3.68 /
+/// +2.80 % (docs/theory.md §7). `−W` is the displacement conjugate to the load.
 pub fn sze_pinched_semicylinder(opts: &CaseOptions) -> Result<Vec<Measurement>> {
     let (r, l) = (1.016, 3.048);
     let n_arc = intervals(48, opts);

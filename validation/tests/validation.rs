@@ -95,9 +95,11 @@ fn ssss_plate_converges_under_refinement() {
 }
 
 /// The hinged cylindrical roof (Sze et al. 2004, t = 12.7) followed by arc length through
-/// its limit point: the limit load within 3 % of ABAQUS S4R. (The centre deflection at the
-/// limit, +7 % at the default stabilisation, is reported by `validate`, not checked: the
-/// path is flat there, docs/validation.md.)
+/// its limit point: the limit load within 3 % of ABAQUS S4R, and the centre deflection at
+/// the limit within 5 %. (The path is flat there, so the deflection is the less certain
+/// of the two: with the default consistent point load it reads +0.52 / −2.04 / −2.90 % at
+/// refinement 0.5 / 0.75 / 1; with the load on the one particle it read +36 / +15.6 /
+/// +7.28 %, docs/theory.md §7.)
 #[test]
 fn hinged_roof_limit_load_within_3_percent() {
     let ms = curved::hinged_roof_snap_through(&CaseOptions::new()).unwrap();
@@ -105,5 +107,5 @@ fn hinged_roof_limit_load_within_3_percent() {
         println!("{}", m.to_json());
     }
     check(&ms[..1], 0.03);
-    assert!(ms[1].measured.is_finite() && ms[1].measured > 0.0);
+    check(&ms[1..], 0.05);
 }
