@@ -323,7 +323,11 @@ fn stabilised_tangent_matches_differences() {
 /// Arc length follows the hinged cylindrical roof (Sze et al. 2004, t = 12.7, coarse
 /// 16 × 16) through its limit point: the load factor rises, peaks and falls while the
 /// centre keeps moving down, and every step converges quadratically (each residual below
-/// 100 × the square of the previous once under 0.1).
+/// 100 × the square of the previous once under 0.1, plus a round-off floor of 1e-10: the
+/// residual is relative to `|f_ext|`, and the default consistent point load spreads the
+/// force over about 20 particles, so `|f_ext|` is about a quarter of the nodal load's and
+/// the floor rises with it — measured: 4.2e-4 → 2.0e-8 → 1.4e-11 at step 7, where 1e-11
+/// was the floor with the nodal load).
 #[test]
 fn arc_length_passes_the_limit_point_of_the_hinged_roof() {
     use shellsph::solve::{ArcLengthParams, follow};
@@ -379,7 +383,7 @@ fn arc_length_passes_the_limit_point_of_the_hinged_roof() {
         assert!(*h.last().unwrap() < 1e-8, "step {}: {h:?}", p.step);
         let tail: Vec<f64> = h.iter().copied().skip_while(|&r| r > 0.1).collect();
         for w in tail.windows(2) {
-            assert!(w[1] < 100.0 * w[0] * w[0] + 1e-11, "step {}: {h:?}", p.step);
+            assert!(w[1] < 100.0 * w[0] * w[0] + 1e-10, "step {}: {h:?}", p.step);
         }
     }
 }
