@@ -12,7 +12,7 @@ use std::f64::consts::FRAC_PI_2;
 
 use nalgebra::Vector3;
 
-use super::{CaseOptions, Measurement, timed};
+use super::{CaseOptions, Measurement, load_point_displacement, timed};
 use shellsph::error::Result;
 use shellsph::model::Constraint;
 use shellsph::model::cylindrical_panel;
@@ -167,9 +167,12 @@ pub fn scordelis_lo(opts: &CaseOptions) -> Result<Vec<Measurement>> {
 /// planes, [`SimulationBuilder::symmetry_plane`], the load point gets a full
 /// neighbourhood, and a point force on a particle whose own displacement its gradient does
 /// not see (`σ_i = 0`) drives the odd–even mode that only the stabilisation resists:
-/// +268 / +148 / +88 % at refinement 0.5 / 0.75 / 1 with `c_hg = 0.2`, like the full
-/// model; docs/theory.md §10); radial load `P/4 = 0.25` inward at the crown
-/// of the mid-length section (`λ = 1`, the response is linear at P = 1). Radial displacement under the load against 1.8248e-5.
+/// +268 / +148 / +88 % at refinement 0.5 / 0.75 / 1 with `c_hg = 0.2` and the load on the
+/// particle, like the full model, docs/theory.md §10; +24.4 / +17.0 / +11.6 % with the
+/// default consistent load, §7; [`CaseOptions::mirror_planes`]); radial load `P/4 = 0.25`
+/// inward at the crown
+/// of the mid-length section (`λ = 1`, the response is linear at P = 1). Radial
+/// displacement conjugate to the load ([`load_point_displacement`]) against 1.8248e-5.
 /// Refinement 1: 48 arc × 31 axial intervals (1,568 particles).
 pub fn pinched_cylinder(opts: &CaseOptions) -> Result<Vec<Measurement>> {
     let n = intervals(48, opts);
@@ -178,7 +181,7 @@ pub fn pinched_cylinder(opts: &CaseOptions) -> Result<Vec<Measurement>> {
         let cloud = cylindrical_panel(300.0, 300.0, 0.0, FRAC_PI_2, n_ax, n)?;
         let probe = cloud.indices("corner_x1_theta0")?[0];
         let [crown, side] = quarter_arc_symmetry(&cloud)?;
-        let b = SimulationBuilder::new()
+        let mut b = SimulationBuilder::new()
             .params(opts.params.clone())
             .thickness(3.0)
             .material(
@@ -192,18 +195,25 @@ pub fn pinched_cylinder(opts: &CaseOptions) -> Result<Vec<Measurement>> {
                 cloud.indices("edge_axial0")?.to_vec(),
                 Vector3::x(),
             ))
-            .constraint(axial_symmetry(&cloud, "edge_axial1")?)
-            .constraint(crown)
-            .constraint(side)
             .load(Load::PointForce {
                 particle: probe,
                 force: Vector3::new(0.0, 0.0, -0.25),
                 time_function: TimeFunction::Constant,
-            })
-            .particles(cloud);
-        let mut sim = b.build()?;
+            });
+        if opts.mirror_planes {
+            b = b
+                .symmetry_plane(Vector3::new(300.0, 0.0, 0.0), Vector3::x())
+                .symmetry_plane(Vector3::zeros(), Vector3::y())
+                .symmetry_plane(Vector3::zeros(), Vector3::z());
+        } else {
+            b = b
+                .constraint(axial_symmetry(&cloud, "edge_axial1")?)
+                .constraint(crown)
+                .constraint(side);
+        }
+        let mut sim = b.particles(cloud).build()?;
         let (w, p) = linear_solve(&mut sim, 1.0, opts, |s| {
-            -s.displacement(probe).map(|u| u.z).unwrap_or(f64::NAN)
+            -load_point_displacement(s, probe, opts).z
         })?;
         Ok((w, sim.len(), p, stab(&sim)))
     })?;
@@ -354,7 +364,10 @@ pub fn macneal_harder_straight(opts: &CaseOptions) -> Result<Vec<Measurement>> {
 /// (13 levels give the same answers to 4 digits at 32 arc intervals). The response at
 /// `P/Pmax = 0.25` sits on the steep part of the load–deflection curve and converges
 /// from above at about first order: +13.7 % at 16 arc intervals, +6.0 % at 32, +4.0 % at
-/// 48, +2.6 % at 80 (0.5 and 1.0: +2.9 / +3.0 % at 32, +1.8 / +1.9 % at 48).
+/// 48, +2.6 % at 80 (0.5 and 1.0: +2.9 / +3.0 % at 32, +1.8 / +1.9 % at 48), measured with
+/// the load on the particle; the default consistent load reads +6.55 / +4.72 / +3.81 % at
+/// 24 / 36 / 48 arc intervals, and with [`CaseOptions::mirror_planes`] +6.05 / +3.68 /
+/// +2.80 % (docs/theory.md §7). `−W` is the displacement conjugate to the load.
 pub fn sze_pinched_semicylinder(opts: &CaseOptions) -> Result<Vec<Measurement>> {
     let (r, l) = (1.016, 3.048);
     let n_arc = intervals(48, opts);
@@ -365,7 +378,7 @@ pub fn sze_pinched_semicylinder(opts: &CaseOptions) -> Result<Vec<Measurement>> 
     let cloud = cylindrical_panel(r, l, 0.0, FRAC_PI_2, n_ax, n_arc)?;
     let probe = cloud.indices("corner_x1_theta0")?[0];
     let [crown, side] = quarter_arc_symmetry(&cloud)?;
-    let b = SimulationBuilder::new()
+    let mut b = SimulationBuilder::new()
         .params(opts.params.clone())
         .thickness(0.03)
         .material(
@@ -376,15 +389,19 @@ pub fn sze_pinched_semicylinder(opts: &CaseOptions) -> Result<Vec<Measurement>> 
                 .build()?,
         )
         .constraint(Constraint::clamped(cloud.indices("edge_axial0")?.to_vec()))
-        .constraint(crown)
-        .constraint(side)
         .load(Load::PointForce {
             particle: probe,
             force: Vector3::new(0.0, 0.0, -1000.0),
             time_function: TimeFunction::Constant,
-        })
-        .particles(cloud);
-    let mut sim = b.build()?;
+        });
+    if opts.mirror_planes {
+        b = b
+            .symmetry_plane(Vector3::zeros(), Vector3::y())
+            .symmetry_plane(Vector3::zeros(), Vector3::z());
+    } else {
+        b = b.constraint(crown).constraint(side);
+    }
+    let mut sim = b.particles(cloud).build()?;
     let mut out = Vec::new();
     let mut wall = start.elapsed().as_secs_f64();
     let mut cost = ImplicitCost::default();
@@ -398,7 +415,7 @@ pub fn sze_pinched_semicylinder(opts: &CaseOptions) -> Result<Vec<Measurement>> 
             .iter()
             .find(|(lf, _)| (lf - p.load_factor).abs() < 1e-12)
         {
-            let w = -s.displacement(probe).map(|u| u.z).unwrap_or(f64::NAN);
+            let w = -load_point_displacement(s, probe, opts).z;
             out.push(measurement(
                 "sze_3_7_pinched_semicylinder",
                 format!("-W@P/Pmax={lf}"),
@@ -465,7 +482,7 @@ pub fn hinged_roof_snap_through(opts: &CaseOptions) -> Result<Vec<Measurement>> 
     follow(&mut sim, &al, |s, e| {
         if let Event::PathStep(p) = e {
             cost += p.cost;
-            let w = -s.displacement(centre).map(|u| u.z).unwrap_or(f64::NAN);
+            let w = -load_point_displacement(s, centre, opts).z;
             path.push((w, p.load_factor));
             let top = path.iter().map(|q| q.1).fold(f64::MIN, f64::max);
             if p.load_factor < 0.8 * top || w > 3.0 * t {
