@@ -28,7 +28,7 @@ fn geometry(
     kernel: KernelKind,
     gradient: GradientCorrection,
 ) -> ReferenceGeometry {
-    geometry_with(cloud, h_over_dp, kernel, gradient, &[])
+    geometry_with(cloud, h_over_dp, kernel, gradient, &[], true)
 }
 
 fn geometry_with(
@@ -37,6 +37,7 @@ fn geometry_with(
     kernel: KernelKind,
     gradient: GradientCorrection,
     constrained: &[bool],
+    consistency: bool,
 ) -> ReferenceGeometry {
     let t = vec![0.01; cloud.len()];
     ReferenceGeometry::new(
@@ -49,6 +50,7 @@ fn geometry_with(
             max_condition: 1e4,
             gradient,
             constrained,
+            consistency,
             planes: &[],
         },
         &kernel,
@@ -203,7 +205,9 @@ fn adaptive_correction_is_cspm_next_to_constraints_and_second_order_elsewhere() 
         constrained[k] = true;
     }
     let kind = KernelKind::WendlandC2;
-    let build = |g| geometry_with(&cloud, 1.3, kind, g, &constrained);
+    // the rule itself, without the integration-consistency correction (which changes the
+    // weights of both kinds of row near the edges)
+    let build = |g| geometry_with(&cloud, 1.3, kind, g, &constrained, false);
     let (ad, cs, qu) = (
         build(GradientCorrection::Adaptive),
         build(GradientCorrection::Cspm),
@@ -229,6 +233,6 @@ fn adaptive_correction_is_cspm_next_to_constraints_and_second_order_elsewhere() 
     assert_eq!(near, 3 * 11);
     assert!(far > 0);
     // without constraints the adaptive correction is the second-order one
-    let free = geometry(&cloud, 1.3, kind, GradientCorrection::Adaptive);
+    let free = geometry_with(&cloud, 1.3, kind, GradientCorrection::Adaptive, &[], false);
     assert_eq!(free.neighbours.grad, qu.neighbours.grad);
 }

@@ -234,6 +234,9 @@ impl Scene {
         if let Some(v) = s.time_step_safety {
             p.time_step_safety = v;
         }
+        if let Some(v) = s.consistency {
+            p.consistency = v;
+        }
         if let Some(v) = s.max_condition {
             p.max_condition = v;
         }

@@ -202,6 +202,9 @@ pub struct SolverSpec {
     /// Kernel-gradient correction: `"adaptive"` (default: second order away from the
     /// constraints, CSPM next to them), `"cspm"` or `"quadratic"` (second order everywhere).
     pub gradient: Option<String>,
+    /// Integration-consistent gradient weights (the linear patch test on irregular layouts),
+    /// default `true`; `false` keeps the weights of `gradient` unchanged.
+    pub consistency: Option<bool>,
     /// Rotary-inertia scale `α ≥ 1`, default 1.
     pub rotary_inertia_scaling: Option<f64>,
     /// Time step / critical estimate, default 0.5.

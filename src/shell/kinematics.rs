@@ -84,6 +84,9 @@ pub struct ReferenceInput<'a> {
     /// Per particle, whether a constraint fixes one of its DOFs (empty: none); read by
     /// [`crate::sph::GradientCorrection::Adaptive`].
     pub constrained: &'a [bool],
+    /// Whether the gradient weights are made integration-consistent
+    /// ([`crate::sph::consistency`]; [`crate::solve::SolverParams::consistency`]).
+    pub consistency: bool,
     /// Symmetry planes of the model, realised by mirror particles
     /// ([`crate::sph::Ghosts`]); empty for none.
     pub planes: &'a [SymmetryPlane],
@@ -182,6 +185,7 @@ impl ReferenceGeometry {
             max_condition: inp.max_condition,
             gradient: inp.gradient,
             constrained: inp.constrained,
+            consistency: inp.consistency,
             duplicate_tolerance: 1e-9 * h_min,
             ghosts: &ghosts,
         };

@@ -251,6 +251,7 @@ impl SimulationBuilder {
                 max_condition: self.params.max_condition,
                 gradient: self.params.gradient,
                 constrained: &constrained,
+                consistency: self.params.consistency,
                 planes: &planes,
             },
             &kernel,

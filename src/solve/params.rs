@@ -52,6 +52,17 @@ pub struct SolverParams {
     /// Kernel-gradient correction. Default [`GradientCorrection::Adaptive`] (second order
     /// away from the constraints, CSPM next to them).
     pub gradient: GradientCorrection,
+    /// Integration-consistent gradient weights (docs/theory.md §2, [`crate::sph::consistency`]).
+    /// `true` (the default) adds to the weights `w_ij = V0_j g_ij` \[m\] chosen by
+    /// [`Self::gradient`] the change of least norm `Σ_ij |c_ij|² h_i² / (V0_j W_ij)` that
+    /// keeps every reproducing condition of each particle (`Σ_j ξ_ij ⊗ w_ij = I`, and the
+    /// quadratic moments of the second-order particles) and makes the discrete divergence
+    /// theorem hold at every interior particle `k`,
+    /// `Q_kᵀ Σ_i V0_i Q_i w_ik − V0_k Σ_j w_kj = 0` \[m²\] (the linear patch test of the
+    /// symmetric force form). Set-up only: the step costs the same. Nothing changes where the
+    /// layout is point-symmetric (the generators, bit for bit). `false` keeps the weights of
+    /// [`Self::gradient`] as they are.
+    pub consistency: bool,
     /// Mass-proportional damping coefficient `c` \[1/s\] on translations and rotations.
     /// Default 0 (off).
     pub damping: f64,
@@ -92,6 +103,7 @@ impl SolverParams {
             time_step_safety: 0.5,
             max_condition: crate::sph::DEFAULT_MAX_CONDITION,
             gradient: GradientCorrection::Adaptive,
+            consistency: true,
             damping: 0.0,
             hourglass: crate::model::DEFAULT_HOURGLASS,
             shear_stabilisation: DEFAULT_SHEAR_STABILISATION,

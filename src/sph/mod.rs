@@ -2,6 +2,7 @@
 //! the CSPM kernel-gradient correction, the neighbour search with its corrected
 //! gradients, and cuts (slits, cracks) that hide pairs from each other.
 
+pub mod consistency;
 mod correction;
 mod cut;
 mod kernel;

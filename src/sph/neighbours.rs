@@ -18,6 +18,7 @@ use nalgebra::{Matrix2, Vector2, Vector3};
 use crate::error::{Result, ShellError};
 use crate::sph::Ghosts;
 use crate::sph::Kernel;
+use crate::sph::consistency::{Rows, make_consistent};
 use crate::sph::{
     GradientCorrection, correction_matrix, quadratic_max_condition, quadratic_weights,
 };
@@ -72,6 +73,9 @@ pub struct SearchInput<'a> {
     /// [`GradientCorrection::Adaptive`], which keeps CSPM next to such particles); empty
     /// when nothing is constrained.
     pub constrained: &'a [bool],
+    /// Whether to make the weights integration-consistent at interior particles
+    /// (`crate::sph::consistency`, docs/theory.md §2).
+    pub consistency: bool,
     /// Distance \[m\] below which two particles count as duplicates.
     pub duplicate_tolerance: f64,
     /// The mirror particles of the symmetry planes (none: `Ghosts { real: n, .. }`).
@@ -324,6 +328,7 @@ impl Neighbours {
             -kernel.dw_dr(r, pair_h(i, j)) / r * tangential(i, j)
         };
         let mut fit: Vec<(Vector2<f64>, f64)> = Vec::new();
+        let mut second = vec![false; n];
         for i in 0..n {
             let rg = offsets[i]..offsets[i + 1];
             let pairs = rg.clone().map(|p| {
@@ -356,7 +361,7 @@ impl Neighbours {
                 }));
                 let limit = quadratic_max_condition(input.max_condition);
                 match quadratic_weights(i, &fit, h[i], limit, &mut g[rg.clone()]) {
-                    Ok(()) => {}
+                    Ok(()) => second[i] = true,
                     // the adaptive choice keeps the (exact for linear fields) CSPM weights
                     // of a particle whose quadratic fit is ill-conditioned; on error
                     // `quadratic_weights` has not touched them
@@ -366,6 +371,30 @@ impl Neighbours {
                 }
             }
             correction.push(b);
+        }
+        if input.consistency {
+            let mut xi = Vec::with_capacity(index.len());
+            let mut w = Vec::with_capacity(index.len());
+            for i in 0..n {
+                for p in offsets[i]..offsets[i + 1] {
+                    let j = index[p] as usize;
+                    xi.push(tangential(i, j));
+                    w.push(kernel.w(distance[p], pair_h(i, j)));
+                }
+            }
+            let rows = Rows {
+                offsets: &offsets,
+                index: &index,
+                xi: &xi,
+                kernel: &w,
+                areas: input.areas,
+                smoothing: h,
+                e1: input.e1,
+                e2: input.e2,
+                second_order: &second,
+                constrained: input.constrained,
+            };
+            make_consistent(&rows, &mut g)?;
         }
         drop(distance);
         let mut out = Self {

@@ -5,6 +5,7 @@
 //! ```text
 //! cargo run --release --example layouts              # refinement 1, write the section
 //! cargo run --release --example layouts -- 0.5 roof  # another refinement, only some cases, print only
+//! cargo run --release --example layouts -- 1 plate --no-consistency --hg=0.1  # other weights / c_hg
 //! ```
 
 use std::fmt::Write as _;
@@ -101,7 +102,18 @@ fn main() {
         .iter()
         .filter(|a| a.parse::<f64>().is_err() && !a.starts_with("--"))
         .collect();
-    let opts = CaseOptions::new();
+    let mut opts = CaseOptions::new();
+    // `--no-consistency`: the weights without the integration-consistency correction
+    if args.iter().any(|a| a == "--no-consistency") {
+        opts.params.consistency = false;
+    }
+    // `--hg=C`: another stabilisation coefficient c_hg
+    if let Some(c) = args
+        .iter()
+        .find_map(|a| a.strip_prefix("--hg=").and_then(|v| v.parse().ok()))
+    {
+        opts.params.hourglass = c;
+    }
     let mut table = String::new();
     let _ = writeln!(
         table,

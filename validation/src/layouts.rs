@@ -743,7 +743,21 @@ impl LayoutCase {
 /// the mean magnitude of one term `V0_i V0_j |g_ij|` of the sum. Default solver set-up,
 /// frames of a flat sheet (all alike).
 pub fn divergence_residual(cloud: &ParticleCloud) -> Result<(f64, f64)> {
+    divergence_residual_with(cloud, &shellsph::solve::SolverParams::new(), 2)
+}
+
+/// [`divergence_residual`] with other solver parameters (e.g. the integration-consistency
+/// correction off, `SolverParams::consistency = false`) over the particles more than
+/// `rings` neighbour rings away from the sets `u0`, `u1`, `v0`, `v1` (`rings = 2`: the
+/// particles whose neighbours' neighbourhoods do not reach them; `1`: whose own
+/// neighbourhoods do not).
+pub fn divergence_residual_with(
+    cloud: &ParticleCloud,
+    params: &shellsph::solve::SolverParams,
+    rings: usize,
+) -> Result<(f64, f64)> {
     let sim = SimulationBuilder::new()
+        .params(params.clone())
         .particles(cloud.clone())
         .thickness(0.01)
         .material(
@@ -762,10 +776,16 @@ pub fn divergence_residual(cloud: &ParticleCloud) -> Result<(f64, f64)> {
             boundary[i] = true;
         }
     }
-    let touches = |k: usize| boundary[k] || nb.of(k).iter().any(|&i| boundary[i as usize]);
+    // the particles within `rings` neighbour rings of the boundary sets
+    let mut near = boundary;
+    for _ in 0..rings {
+        near = (0..cloud.len())
+            .map(|k| near[k] || nb.of(k).iter().any(|&i| near[i as usize]))
+            .collect();
+    }
     let (mut sum, mut worst, mut count) = (0.0, 0.0f64, 0usize);
     for j in 0..cloud.len() {
-        if touches(j) || nb.of(j).iter().any(|&i| touches(i as usize)) {
+        if near[j] {
             continue;
         }
         let (mut e, mut terms) = (nalgebra::Vector2::zeros(), 0.0);

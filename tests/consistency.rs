@@ -1,0 +1,130 @@
+//! Integration-consistent gradient weights (`shellsph::sph::consistency`, docs/theory.md
+//! §2): the linear patch test of the symmetric force form on irregular layouts, the
+//! reproducing conditions the correction keeps, and what it does on degenerate input.
+
+use nalgebra::{Matrix3, Vector2, Vector3};
+use proptest::prelude::*;
+use shellsph::model::rectangle;
+use shellsph::prelude::*;
+use shellsph::sph::GradientCorrection;
+
+fn build(cloud: &ParticleCloud, gradient: GradientCorrection, consistency: bool) -> Simulation {
+    SimulationBuilder::new()
+        .params(SolverParams {
+            gradient,
+            consistency,
+            ..SolverParams::new()
+        })
+        .particles(cloud.clone())
+        .thickness(0.01)
+        .material(SaintVenantKirchhoff::new(1.0e6, 0.3, 1.0).unwrap())
+        .build()
+        .unwrap()
+}
+
+/// The particles more than one neighbour ring away from the plate's edges: their shape
+/// functions vanish on the boundary, so a constant stress must leave them in equilibrium.
+fn interior(sim: &Simulation, cloud: &ParticleCloud) -> Vec<usize> {
+    let nb = &sim.reference().neighbours;
+    let mut edge = vec![false; cloud.len()];
+    for &i in cloud.indices("boundary").unwrap() {
+        edge[i] = true;
+    }
+    (0..cloud.len())
+        .filter(|&k| !edge[k] && !nb.of(k).iter().any(|&i| edge[i as usize]))
+        .collect()
+}
+
+/// Largest interior force over the largest force, under the linear in-plane field
+/// `x = X + H X` (constant strain, constant stress).
+fn patch_test(cloud: &ParticleCloud, gradient: GradientCorrection, consistency: bool) -> f64 {
+    let mut sim = build(cloud, gradient, consistency);
+    let h = Matrix3::new(2e-3, 5e-4, 0.0, -3e-4, -1e-3, 0.0, 0.0, 0.0, 0.0);
+    for i in 0..sim.len() {
+        let x = sim.reference().position[i];
+        sim.set_position(i, x + h * x).unwrap();
+    }
+    sim.evaluate_forces_now();
+    let (f, _) = sim.generalised_forces();
+    let scale = f.iter().map(|v| v.norm()).fold(0.0, f64::max);
+    assert!(scale > 0.0);
+    let ids = interior(&sim, cloud);
+    assert!(ids.len() > 50, "{} interior particles", ids.len());
+    ids.iter().map(|&k| f[k].norm()).fold(0.0, f64::max) / scale
+}
+
+/// A 25 % jittered plate fails the patch test with the plain weights (interior forces of
+/// the order of the edge forces) and passes it to round-off with the correction, with
+/// every gradient correction.
+#[test]
+fn jittered_layout_passes_the_patch_test_only_with_the_correction() {
+    let mut cloud = rectangle(1.0, 1.0, 16, 16).unwrap();
+    cloud.jitter(0.25, 7).unwrap();
+    for g in [
+        GradientCorrection::Adaptive,
+        GradientCorrection::Cspm,
+        GradientCorrection::Quadratic,
+    ] {
+        let without = patch_test(&cloud, g, false);
+        let with = patch_test(&cloud, g, true);
+        assert!(without > 1e-2, "{g:?} without the correction: {without:e}");
+        assert!(with < 1e-9, "{g:?} with the correction: {with:e}");
+    }
+}
+
+/// On the generator's regular grid the interior already passes (point symmetry): the
+/// correction changes the weights only within a few rows of the edges, where the one-
+/// sided rows leave a residual, and the interior rows keep the kernel-gradient weights.
+#[test]
+fn regular_grid_passes_either_way() {
+    let cloud = rectangle(1.0, 1.0, 16, 16).unwrap();
+    assert!(patch_test(&cloud, GradientCorrection::Adaptive, false) < 0.5);
+    assert!(patch_test(&cloud, GradientCorrection::Adaptive, true) < 1e-9);
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(12))]
+
+    /// The corrected weights keep linear exactness (`Σ_j ξ_ij ⊗ w_ij = I`) and, with the
+    /// second-order correction, quadratic exactness, at every particle of a jittered
+    /// plate; and they pass the divergence condition at the interior.
+    #[test]
+    fn corrected_weights_keep_the_reproducing_conditions(
+        jitter in 0.05f64..0.35,
+        seed in 0u64..1000,
+        a in prop::array::uniform3(-2.0f64..2.0),
+        q in prop::array::uniform3(-2.0f64..2.0),
+    ) {
+        let mut cloud = rectangle(1.0, 0.8, 12, 10).unwrap();
+        cloud.jitter(jitter, seed).unwrap();
+        let sim = build(&cloud, GradientCorrection::Quadratic, true);
+        let g = sim.reference();
+        let nb = &g.neighbours;
+        let f = |x: &Vector3<f64>| a[0] * x.x + a[1] * x.y + a[2]
+            + q[0] * x.x * x.x + q[1] * x.x * x.y + q[2] * x.y * x.y;
+        for i in 0..g.len() {
+            let x = g.position[i];
+            let mut grad = Vector2::zeros();
+            for p in nb.range(i) {
+                let j = nb.index[p] as usize;
+                grad += Vector2::new(nb.grad[p][0], nb.grad[p][1]) * (f(&g.position[j]) - f(&x));
+            }
+            let exact = Vector3::new(a[0] + 2.0 * q[0] * x.x + q[1] * x.y, a[1] + q[1] * x.x + 2.0 * q[2] * x.y, 0.0);
+            let want = Vector2::new(exact.dot(&g.e1[i]), exact.dot(&g.e2[i]));
+            prop_assert!((grad - want).norm() < 1e-8, "particle {}: {} vs {}", i, grad, want);
+        }
+    }
+}
+
+/// Degenerate input never panics nor yields NaN: a cloud too small to have interior
+/// particles keeps its weights; a strip one support wide has none either.
+#[test]
+fn small_and_narrow_clouds_build_with_finite_weights() {
+    for (lx, ly, nx, ny) in [(1.0, 1.0, 3, 3), (1.0, 0.1, 40, 2), (1.0, 1.0, 6, 6)] {
+        let mut cloud = rectangle(lx, ly, nx, ny).unwrap();
+        cloud.jitter(0.3, 3).unwrap();
+        let with = build(&cloud, GradientCorrection::Adaptive, true);
+        let nb = &with.reference().neighbours;
+        assert!(nb.grad.iter().all(|g| g[0].is_finite() && g[1].is_finite()));
+    }
+}
