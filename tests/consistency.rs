@@ -69,17 +69,34 @@ fn jittered_layout_passes_the_patch_test_only_with_the_correction() {
         let with = patch_test(&cloud, g, true);
         assert!(without > 1e-2, "{g:?} without the correction: {without:e}");
         assert!(with < 1e-9, "{g:?} with the correction: {with:e}");
+        let report = build(&cloud, g, true)
+            .reference()
+            .neighbours
+            .consistency
+            .unwrap();
+        assert!(report.interior > 50 && report.before > 0.1, "{report:?}");
+        assert!(report.after < 1e-11 && report.iterations > 0, "{report:?}");
+        assert!(
+            build(&cloud, g, false)
+                .reference()
+                .neighbours
+                .consistency
+                .is_none()
+        );
     }
 }
 
-/// On the generator's regular grid the interior already passes (point symmetry): the
-/// correction changes the weights only within a few rows of the edges, where the one-
-/// sided rows leave a residual, and the interior rows keep the kernel-gradient weights.
+/// On the generator's regular grid the interior is point-symmetric and passes, but the
+/// particles one and two rings in from the edges do not: the rows that contain them are
+/// one-sided (measured: up to 0.36 terms of the sum, docs/theory.md §2). With the
+/// correction every particle more than one ring from the edge passes to round-off.
 #[test]
-fn regular_grid_passes_either_way() {
+fn regular_grid_fails_near_the_edges_without_the_correction() {
     let cloud = rectangle(1.0, 1.0, 16, 16).unwrap();
-    assert!(patch_test(&cloud, GradientCorrection::Adaptive, false) < 0.5);
-    assert!(patch_test(&cloud, GradientCorrection::Adaptive, true) < 1e-9);
+    let without = patch_test(&cloud, GradientCorrection::Adaptive, false);
+    let with = patch_test(&cloud, GradientCorrection::Adaptive, true);
+    assert!(without > 1e-3, "without the correction: {without:e}");
+    assert!(with < 1e-9, "with the correction: {with:e}");
 }
 
 proptest! {

@@ -30,11 +30,17 @@
 //! With `Π_i` the `μ`-orthogonal projector on the null space of row `i`'s reproducing
 //! conditions and `D` the linear map `c ↦ (e_k)_{k interior}`, the solution is
 //! `c = Π μ Dᵀ λ` with `(D Π μ Dᵀ) λ = −e⁰`, a sparse symmetric positive (semi-)definite
-//! system of two unknowns per interior particle, solved by Jacobi-preconditioned conjugate
-//! gradients (no matrix is formed). Where `e⁰` is already zero to round-off (point-
+//! system of two unknowns per interior particle (its blocks couple particles two
+//! neighbour rings apart), assembled row by row and solved by faer's sparse Cholesky
+//! factorisation with one step of iterative refinement. Where `e⁰` is already zero to round-off (point-
 //! symmetric layouts: the library's generators) the weights are left bit-for-bit.
 
 use nalgebra::{SMatrix, SVector, Vector2, Vector3};
+
+use faer::linalg::solvers::Solve;
+use faer::sparse::linalg::solvers::{Llt, SymbolicLlt};
+use faer::sparse::{SparseColMat, Triplet};
+use faer::{MatMut, Side};
 
 use crate::error::{Result, ShellError};
 
@@ -46,7 +52,7 @@ type V5 = SVector<f64, 5>;
 /// jittered layout at `h/dp = 1.3` stays below π/3).
 pub const BOUNDARY_GAP: f64 = 2.0 * std::f64::consts::FRAC_PI_3;
 
-/// Relative tolerance of the conjugate-gradient solve: the interior residual
+/// Relative tolerance of the solve: the interior residual
 /// `max_k |e_k|` after the correction over the mean magnitude of one term
 /// `|V0_i w_ik|` \[-\].
 pub const CONSISTENCY_TOLERANCE: f64 = 1e-11;
@@ -75,16 +81,18 @@ pub(crate) struct Rows<'a> {
     pub constrained: &'a [bool],
 }
 
-/// Outcome of [`make_consistent`].
+/// What the correction did, kept in [`crate::sph::Neighbours::consistency`].
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct Report {
-    /// Interior particles whose divergence condition was imposed.
+pub struct ConsistencyReport {
+    /// Interior particles whose divergence condition `e_k = 0` was imposed.
     pub interior: usize,
-    /// `max_k |e_k|` over the mean term, before.
+    /// `max_k |e_k|` over the interior before the correction, in units of the mean
+    /// magnitude of one term `|V0_i w_ik|` \[-\].
     pub before: f64,
-    /// The same after (equal to `before` if nothing was changed).
+    /// The same after (equal to `before` if nothing was changed) \[-\].
     pub after: f64,
-    /// Conjugate-gradient iterations (0: nothing to correct).
+    /// Solves with the factorised system (0: nothing to correct; 2: with one step of
+    /// iterative refinement).
     pub iterations: usize,
 }
 
@@ -128,9 +136,10 @@ fn has_gap(r: &Rows<'_>, i: usize) -> bool {
 ///
 /// A row whose reproducing conditions cannot be kept with a change (its moment matrix in
 /// the `μ` norm is singular: fewer neighbours than conditions) is held fixed. Errors with
-/// [`ShellError::Geometry`] when the conjugate-gradient solve does not reach
-/// [`CONSISTENCY_TOLERANCE`] (conditions that the free weights cannot satisfy).
-pub(crate) fn make_consistent(r: &Rows<'_>, grad: &mut [[f64; 2]]) -> Result<Report> {
+/// [`ShellError::Geometry`] when the system is singular (interior conditions that the free
+/// weights cannot satisfy, or dependent ones) or the residual after the solve exceeds
+/// [`CONSISTENCY_TOLERANCE`].
+pub(crate) fn make_consistent(r: &Rows<'_>, grad: &mut [[f64; 2]]) -> Result<ConsistencyReport> {
     let n = r.offsets.len() - 1;
     let range = |i: usize| r.offsets[i]..r.offsets[i + 1];
     // boundary particles and the interior
@@ -210,7 +219,7 @@ pub(crate) fn make_consistent(r: &Rows<'_>, grad: &mut [[f64; 2]]) -> Result<Rep
     let mut e0 = vec![Vector2::zeros(); m];
     residual(grad, &mut e0);
     let before = max_norm(&e0) / scale;
-    let untouched = Report {
+    let untouched = ConsistencyReport {
         interior: m,
         before,
         after: before,
@@ -257,69 +266,145 @@ pub(crate) fn make_consistent(r: &Rows<'_>, grad: &mut [[f64; 2]]) -> Result<Rep
             }
         }
     };
-    // Jacobi preconditioner: the diagonal of D μ Dᵀ (the projector left out)
-    let mut diag = vec![0.0; m];
+    // S = D Π μ Dᵀ, assembled row by row: with G_i the columns of D for row i's
+    // variables, S_i = G_i μ G_iᵀ − (G_i μ Bᵀ) M⁻¹ (B μ G_iᵀ), per 2 × 2 block (k, l ≤ k)
+    let mut blocks: Vec<std::collections::HashMap<usize, [[f64; 2]; 2]>> =
+        vec![std::collections::HashMap::new(); m];
+    let mut local: Vec<(usize, usize)> = Vec::new(); // (interior slot, pair or usize::MAX)
     for i in 0..n {
-        for p in range(i) {
-            let k = r.index[p] as usize;
-            let a2 = r.areas[i] * r.areas[i] * mu[p];
-            if k < n && interior[k] {
-                diag[slot[k]] += a2;
+        let Some(minv) = projectors[i].minv.as_ref() else {
+            continue;
+        };
+        let (q, h) = (r.second_order[i], r.smoothing[i]);
+        let rg = range(i);
+        // the constraints row i's variables enter: i itself, and its interior neighbours
+        local.clear();
+        if interior[i] {
+            local.push((slot[i], usize::MAX));
+        }
+        for p in rg.clone() {
+            let j = r.index[p] as usize;
+            if j < n && interior[j] {
+                local.push((slot[j], p));
             }
-            if interior[i] {
-                diag[slot[i]] += a2;
+        }
+        let nl = local.len();
+        if nl == 0 {
+            continue;
+        }
+        // column of D for variable (p, component a), restricted to the local constraints:
+        // V0_i R_ji e_a at j's slot, −V0_i e_a at i's
+        let col = |p: usize, a: usize, out: &mut [f64]| {
+            out.iter_mut().for_each(|v| *v = 0.0);
+            let j = r.index[p] as usize;
+            let mut e = Vector2::zeros();
+            e[a] = r.areas[i];
+            for (l, &(_, lp)) in local.iter().enumerate() {
+                if lp == usize::MAX {
+                    out[2 * l + a] -= r.areas[i];
+                } else if lp == p {
+                    let t = transfer(r, j, i, &e);
+                    out[2 * l] += t.x;
+                    out[2 * l + 1] += t.y;
+                }
+            }
+        };
+        let mut sl = nalgebra::DMatrix::<f64>::zeros(2 * nl, 2 * nl);
+        let mut y = [
+            nalgebra::DMatrix::<f64>::zeros(2 * nl, 5),
+            nalgebra::DMatrix::<f64>::zeros(2 * nl, 5),
+        ];
+        let mut g = vec![0.0; 2 * nl];
+        for p in rg {
+            if mu[p] == 0.0 {
+                continue;
+            }
+            let bp = basis(&r.xi[p], h, q);
+            for (a, ya) in y.iter_mut().enumerate() {
+                col(p, a, &mut g);
+                for (u, &gu) in g.iter().enumerate() {
+                    if gu == 0.0 {
+                        continue;
+                    }
+                    for (v, &gv) in g.iter().enumerate() {
+                        sl[(u, v)] += mu[p] * gu * gv;
+                    }
+                    for (c, &b) in bp.iter().enumerate() {
+                        ya[(u, c)] += mu[p] * gu * b;
+                    }
+                }
+            }
+        }
+        let minv = nalgebra::DMatrix::from_column_slice(5, 5, minv.as_slice());
+        for ya in &y {
+            sl -= ya * &minv * ya.transpose();
+        }
+        for (lk, &(k, _)) in local.iter().enumerate() {
+            for (ll, &(l, _)) in local.iter().enumerate() {
+                if l > k {
+                    continue;
+                }
+                let blk = blocks[k].entry(l).or_insert([[0.0; 2]; 2]);
+                for (a, row) in blk.iter_mut().enumerate() {
+                    for (b, v) in row.iter_mut().enumerate() {
+                        *v += sl[(2 * lk + a, 2 * ll + b)];
+                    }
+                }
             }
         }
     }
-    if diag.iter().any(|&d| !(d > 0.0)) {
-        return Err(ShellError::Geometry(
-            "integration consistency: an interior particle has no free weight".into(),
-        ));
+    // lower triangle as triplets, then a sparse Cholesky factorisation (faer)
+    let mut triplets = Vec::new();
+    for (k, row) in blocks.iter().enumerate() {
+        for (&l, blk) in row {
+            for (a, vals) in blk.iter().enumerate() {
+                for (b, &v) in vals.iter().enumerate() {
+                    let (rr, cc) = (2 * k + a, 2 * l + b);
+                    if rr >= cc {
+                        triplets.push(Triplet::new(rr, cc, v));
+                    }
+                }
+            }
+        }
     }
-    // preconditioned conjugate gradients on S λ = −e⁰, S = D Π μ Dᵀ
-    let dot = |a: &[Vector2<f64>], b: &[Vector2<f64>]| -> f64 {
-        a.iter().zip(b).map(|(x, y)| x.dot(y)).sum()
+    drop(blocks);
+    let singular = |what: &str| {
+        ShellError::Geometry(format!(
+            "integration consistency: the divergence conditions of the interior particles \
+             are dependent or cannot be met by the free weights ({what})"
+        ))
+    };
+    let lower = SparseColMat::<usize, f64>::try_new_from_triplets(2 * m, 2 * m, &triplets)
+        .map_err(|e| singular(&format!("{e:?}")))?;
+    drop(triplets);
+    let symbolic = SymbolicLlt::try_new(lower.symbolic(), Side::Lower)
+        .map_err(|e| singular(&format!("{e:?}")))?;
+    let llt = Llt::try_new_with_symbolic(symbolic, lower.as_ref(), Side::Lower)
+        .map_err(|e| singular(&format!("{e:?}")))?;
+    let solve = |e: &[Vector2<f64>]| -> Vec<Vector2<f64>> {
+        let mut v: Vec<f64> = e.iter().flat_map(|x| [-x.x, -x.y]).collect();
+        llt.solve_in_place(MatMut::from_column_major_slice_mut(&mut v, 2 * m, 1));
+        v.chunks_exact(2)
+            .map(|c| Vector2::new(c[0], c[1]))
+            .collect()
     };
     let mut c = vec![[0.0; 2]; grad.len()];
-    let mut lambda = vec![Vector2::zeros(); m];
-    let mut res: Vec<Vector2<f64>> = e0.iter().map(|v| -v).collect();
-    let mut z: Vec<Vector2<f64>> = res.iter().zip(&diag).map(|(v, d)| v / *d).collect();
-    let mut dir = z.clone();
-    let mut rz = dot(&res, &z);
-    let mut sd = vec![Vector2::zeros(); m];
-    let target = CONSISTENCY_TOLERANCE * scale;
-    let max_iterations = 20 * m + 100;
-    let mut iterations = 0;
-    while max_norm(&res) > target {
-        if iterations >= max_iterations || !rz.is_finite() {
-            return Err(ShellError::Geometry(format!(
-                "integration consistency: conjugate gradients stopped after {iterations} \
-                 iterations at a residual of {:e} terms",
-                max_norm(&res) / scale
-            )));
-        }
-        apply_adjoint(&dir, &mut c);
-        residual(&c, &mut sd);
-        let curv = dot(&dir, &sd);
-        if !(curv > 0.0) {
-            return Err(ShellError::Geometry(
-                "integration consistency: the divergence conditions are dependent".into(),
-            ));
-        }
-        let alpha = rz / curv;
-        for k in 0..m {
-            lambda[k] += dir[k] * alpha;
-            res[k] -= sd[k] * alpha;
-            z[k] = res[k] / diag[k];
-        }
-        let rz_new = dot(&res, &z);
-        let beta = rz_new / rz;
-        rz = rz_new;
-        for k in 0..m {
-            dir[k] = z[k] + dir[k] * beta;
-        }
-        iterations += 1;
+    let mut lambda = solve(&e0);
+    // one step of iterative refinement against the round-off of the factorisation
+    apply_adjoint(&lambda, &mut c);
+    let mut e = vec![Vector2::zeros(); m];
+    residual(&c, &mut e);
+    for (ek, e0k) in e.iter_mut().zip(&e0) {
+        *ek += e0k;
     }
+    let iterations = if max_norm(&e) / scale > CONSISTENCY_TOLERANCE {
+        for (l, d) in lambda.iter_mut().zip(solve(&e)) {
+            *l += d;
+        }
+        2
+    } else {
+        1
+    };
     apply_adjoint(&lambda, &mut c);
     for (g, d) in grad.iter_mut().zip(&c) {
         g[0] += d[0];
@@ -327,10 +412,18 @@ pub(crate) fn make_consistent(r: &Rows<'_>, grad: &mut [[f64; 2]]) -> Result<Rep
     }
     let mut e1 = vec![Vector2::zeros(); m];
     residual(grad, &mut e1);
-    Ok(Report {
+    let after = max_norm(&e1) / scale;
+    // written so that a NaN residual is rejected too
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
+    if !(after <= CONSISTENCY_TOLERANCE) {
+        return Err(singular(&format!(
+            "residual {after:e} terms after the solve"
+        )));
+    }
+    Ok(ConsistencyReport {
         interior: m,
         before,
-        after: max_norm(&e1) / scale,
+        after,
         iterations,
     })
 }

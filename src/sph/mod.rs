@@ -9,6 +9,7 @@ mod kernel;
 mod mirror;
 mod neighbours;
 
+pub use consistency::ConsistencyReport;
 pub use correction::GradientCorrection;
 pub(crate) use correction::{
     DEFAULT_MAX_CONDITION, correction_matrix, quadratic_max_condition, quadratic_weights,

@@ -18,7 +18,7 @@ use nalgebra::{Matrix2, Vector2, Vector3};
 use crate::error::{Result, ShellError};
 use crate::sph::Ghosts;
 use crate::sph::Kernel;
-use crate::sph::consistency::{Rows, make_consistent};
+use crate::sph::consistency::{ConsistencyReport, Rows, make_consistent};
 use crate::sph::{
     GradientCorrection, correction_matrix, quadratic_max_condition, quadratic_weights,
 };
@@ -144,6 +144,9 @@ pub struct Neighbours {
     /// The mirror particles: an index `j >= len()` in [`Self::index`] is a ghost
     /// ([`crate::sph::Ghosts::of`]).
     pub ghosts: Ghosts,
+    /// What the integration-consistency correction did ([`crate::sph::consistency`]);
+    /// `None` when it was switched off.
+    pub consistency: Option<ConsistencyReport>,
 }
 
 impl Neighbours {
@@ -372,6 +375,7 @@ impl Neighbours {
             }
             correction.push(b);
         }
+        let mut consistency = None;
         if input.consistency {
             let mut xi = Vec::with_capacity(index.len());
             let mut w = Vec::with_capacity(index.len());
@@ -394,7 +398,7 @@ impl Neighbours {
                 second_order: &second,
                 constrained: input.constrained,
             };
-            make_consistent(&rows, &mut g)?;
+            consistency = Some(make_consistent(&rows, &mut g)?);
         }
         drop(distance);
         let mut out = Self {
@@ -404,6 +408,7 @@ impl Neighbours {
             grad_rev: Vec::new(),
             correction,
             ghosts: ghosts.clone(),
+            consistency,
         };
         // reverse pairs: j's row entry for i (for a ghost j = T(s): s's entry for T(i))
         let mut grad_rev = vec![[0.0; 2]; out.index.len()];
