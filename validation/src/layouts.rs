@@ -784,8 +784,8 @@ pub fn divergence_residual_with(
             .collect();
     }
     let (mut sum, mut worst, mut count) = (0.0, 0.0f64, 0usize);
-    for j in 0..cloud.len() {
-        if near[j] {
+    for (j, &close) in near.iter().enumerate() {
+        if close {
             continue;
         }
         let (mut e, mut terms) = (nalgebra::Vector2::zeros(), 0.0);
