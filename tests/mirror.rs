@@ -8,6 +8,12 @@
 //!   symmetric or not (central differences);
 //! * the mirror particles appear in no count or output;
 //! * bad planes are typed errors.
+//!
+//! All with the integration-consistency correction of the weights switched off
+//! (`SolverParams::consistency = false`): it treats particles with mirror neighbours as
+//! boundary particles (their divergence condition is left free), so the mirror model's
+//! weights near a plane differ from the full model's, whose particles there are interior
+//! (docs/theory.md §2, §10).
 
 use nalgebra::Vector3;
 use shellsph::ShellError;
@@ -21,6 +27,7 @@ use shellsph::sph::GradientCorrection;
 fn params(gradient: GradientCorrection) -> SolverParams {
     SolverParams {
         gradient,
+        consistency: false,
         ..SolverParams::new()
     }
 }
