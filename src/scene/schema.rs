@@ -206,6 +206,9 @@ pub struct SolverSpec {
     /// (default: `f_j = N_j F` with the first-order-consistent kernel weights at the
     /// particle, docs/theory.md §7) or `"nodal"` (all on the particle).
     pub point_loads: Option<String>,
+    /// Integration-consistent gradient weights (the linear patch test on irregular layouts),
+    /// default `true`; `false` keeps the weights of `gradient` unchanged.
+    pub consistency: Option<bool>,
     /// Rotary-inertia scale `α ≥ 1`, default 1.
     pub rotary_inertia_scaling: Option<f64>,
     /// Time step / critical estimate, default 0.5.

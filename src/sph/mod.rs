@@ -2,12 +2,14 @@
 //! the CSPM kernel-gradient correction, the neighbour search with its corrected
 //! gradients, and cuts (slits, cracks) that hide pairs from each other.
 
+pub mod consistency;
 mod correction;
 mod cut;
 mod kernel;
 mod mirror;
 mod neighbours;
 
+pub use consistency::ConsistencyReport;
 pub use correction::GradientCorrection;
 pub(crate) use correction::{
     DEFAULT_MAX_CONDITION, correction_matrix, quadratic_max_condition, quadratic_weights,

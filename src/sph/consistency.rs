@@ -1,0 +1,488 @@
+//! Integration-consistent gradient weights: the smallest change of the corrected weights
+//! that makes the discrete divergence theorem hold at interior particles (the linear patch
+//! test of the symmetric force form), computed once on the reference configuration.
+//!
+//! With the weights `w_ij = V0_j g_ij` (in `i`'s tangent frame, `Q_i = [e1_i e2_i]`) and
+//! `σ_i = Σ_j w_ij`, a constant stress `P` puts on particle `k` the force `−P e_k` with
+//!
+//! `e_k = Q_kᵀ Σ_{i: k ∈ N(i)} V0_i Q_i w_ik − V0_k σ_k`   \[m²\],
+//!
+//! the nodal quadrature of `∫ ∇φ_k dA`, which is zero in the continuum for every `k` whose
+//! shape function vanishes on the boundary. A layout without point symmetry (jittered,
+//! graded) leaves `e_k ≠ 0`, and the patch test fails. Because the stored energy
+//! `Π = Σ_i V0_i Ψ(A_i, D_i, d_i)` is built from the weights, *any* change of the weights
+//! keeps the force its exact variation and the stiffness symmetric; this module finds the
+//! change `c_ij` of least norm `Σ_ij |c_ij|² / μ_ij`, `μ_ij = V0_j W_ij / h_i²`, that
+//!
+//! * keeps every reproducing condition of row `i`: `Σ_j c_ij p_kᵀ(ξ_ij) = 0` for the
+//!   linear monomials `p = (ξ1, ξ2)/h` (all rows) and the quadratic ones
+//!   `(ξ1², ξ1ξ2, ξ2²)/h²` (the rows with second-order weights), so that
+//!   `Σ_j ξ_ij ⊗ w_ij = I` (and the quadratic exactness) is untouched;
+//! * makes `e_k = 0` at every interior particle `k`.
+//!
+//! Interior means: not a boundary particle and no boundary particle among its neighbours
+//! (a boundary particle's row contains `k`, so `φ_k ≠ 0` on the boundary and `e_k` is the
+//! boundary integral `∮ φ_k ν ds`, not zero). Boundary particles are those with an angular
+//! gap of more than [`BOUNDARY_GAP`] between consecutive neighbours (edges, corners, cut
+//! faces), constrained particles, and particles with mirror neighbours; their `e_k` is left
+//! free, which is consistent since `Σ_k e_k = 0` for any weights.
+//!
+//! With `Π_i` the `μ`-orthogonal projector on the null space of row `i`'s reproducing
+//! conditions and `D` the linear map `c ↦ (e_k)_{k interior}`, the solution is
+//! `c = Π μ Dᵀ λ` with `(D Π μ Dᵀ) λ = −e⁰`, a sparse symmetric positive (semi-)definite
+//! system of two unknowns per interior particle (its blocks couple particles two
+//! neighbour rings apart), assembled row by row and solved by faer's sparse Cholesky
+//! factorisation with one step of iterative refinement. Where `e⁰` is already zero to round-off (point-
+//! symmetric layouts: the library's generators) the weights are left bit-for-bit.
+
+use nalgebra::{SMatrix, SVector, Vector2, Vector3};
+
+use faer::linalg::solvers::Solve;
+use faer::sparse::linalg::solvers::{Llt, SymbolicLlt};
+use faer::sparse::{SparseColMat, Triplet};
+use faer::{MatMut, Side};
+
+use crate::error::{Result, ShellError};
+
+type M5 = SMatrix<f64, 5, 5>;
+type V5 = SVector<f64, 5>;
+
+/// Angular gap \[rad\] between consecutive neighbour directions above which a particle is a
+/// boundary particle: 2π/3 (an edge has π, a square corner 3π/2; the interior of a 25 %
+/// jittered layout at `h/dp = 1.3` stays below π/3).
+pub const BOUNDARY_GAP: f64 = 2.0 * std::f64::consts::FRAC_PI_3;
+
+/// Relative tolerance of the solve: the interior residual
+/// `max_k |e_k|` after the correction over the mean magnitude of one term
+/// `|V0_i w_ik|` \[-\].
+pub const CONSISTENCY_TOLERANCE: f64 = 1e-11;
+
+/// What the correction needs of each row, in the row particle's tangent frame.
+pub(crate) struct Rows<'a> {
+    /// CSR offsets (real particles).
+    pub offsets: &'a [usize],
+    /// Neighbour indices (`>= n` are mirror particles).
+    pub index: &'a [u32],
+    /// Tangential offsets `ξ_ij` \[m\] per pair.
+    pub xi: &'a [Vector2<f64>],
+    /// Kernel values `W_ij` \[1/m²\] per pair.
+    pub kernel: &'a [f64],
+    /// Areas `V0` \[m²\] (real particles first).
+    pub areas: &'a [f64],
+    /// Smoothing lengths `h_i` \[m\].
+    pub smoothing: &'a [f64],
+    /// Tangent frames `e1`, `e2` (real particles first).
+    pub e1: &'a [Vector3<f64>],
+    /// See `e1`.
+    pub e2: &'a [Vector3<f64>],
+    /// Per real particle: its weights are second order (quadratic exactness to keep).
+    pub second_order: &'a [bool],
+    /// Per real particle: a constraint holds one of its DOFs (may be empty).
+    pub constrained: &'a [bool],
+}
+
+/// What the correction did, kept in [`crate::sph::Neighbours::consistency`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ConsistencyReport {
+    /// Interior particles whose divergence condition `e_k = 0` was imposed.
+    pub interior: usize,
+    /// `max_k |e_k|` over the interior before the correction, in units of the mean
+    /// magnitude of one term `|V0_i w_ik|` \[-\].
+    pub before: f64,
+    /// The same after (equal to `before` if nothing was changed) \[-\].
+    pub after: f64,
+    /// Solves with the factorised system (0: nothing to correct; 2: with one step of
+    /// iterative refinement).
+    pub iterations: usize,
+}
+
+/// Per row: the `μ`-weighted moment matrix inverse of its reproducing conditions (zero-padded
+/// to 5 × 5 for the linear rows), or `None` when the row is held fixed.
+struct RowProjector {
+    minv: Option<M5>,
+}
+
+fn basis(xi: &Vector2<f64>, h: f64, quadratic: bool) -> V5 {
+    let (a, b) = (xi.x / h, xi.y / h);
+    if quadratic {
+        V5::new(a, b, a * a, a * b, b * b)
+    } else {
+        V5::new(a, b, 0.0, 0.0, 0.0)
+    }
+}
+
+/// `R_kᵢ v = Q_kᵀ Q_i v`: a tangent vector of `i`'s frame expressed in `k`'s.
+fn transfer(r: &Rows<'_>, k: usize, i: usize, v: &Vector2<f64>) -> Vector2<f64> {
+    if k == i {
+        return *v;
+    }
+    let g = r.e1[i] * v.x + r.e2[i] * v.y;
+    Vector2::new(r.e1[k].dot(&g), r.e2[k].dot(&g))
+}
+
+/// Whether particle `i` has an angular gap above [`BOUNDARY_GAP`] among its neighbours.
+fn has_gap(r: &Rows<'_>, i: usize) -> bool {
+    let rg = r.offsets[i]..r.offsets[i + 1];
+    if rg.len() < 3 {
+        return true;
+    }
+    let mut ang: Vec<f64> = r.xi[rg].iter().map(|x| x.y.atan2(x.x)).collect();
+    ang.sort_unstable_by(f64::total_cmp);
+    let wrap = ang[0] + std::f64::consts::TAU - ang[ang.len() - 1];
+    ang.windows(2).map(|w| w[1] - w[0]).fold(wrap, f64::max) > BOUNDARY_GAP
+}
+
+/// Correct `grad` (`w_ij` per pair, in the row's frame) in place; see the module docs.
+///
+/// A row whose reproducing conditions cannot be kept with a change (its moment matrix in
+/// the `μ` norm is singular: fewer neighbours than conditions) is held fixed. Errors with
+/// [`ShellError::Geometry`] when the system is singular (interior conditions that the free
+/// weights cannot satisfy, or dependent ones) or the residual after the solve exceeds
+/// [`CONSISTENCY_TOLERANCE`].
+pub(crate) fn make_consistent(r: &Rows<'_>, grad: &mut [[f64; 2]]) -> Result<ConsistencyReport> {
+    let n = r.offsets.len() - 1;
+    let range = |i: usize| r.offsets[i]..r.offsets[i + 1];
+    // boundary particles and the interior
+    let held = |k: usize| !r.constrained.is_empty() && r.constrained[k];
+    let boundary: Vec<bool> = (0..n)
+        .map(|i| held(i) || r.index[range(i)].iter().any(|&j| j as usize >= n) || has_gap(r, i))
+        .collect();
+    let interior: Vec<bool> = (0..n)
+        .map(|k| !boundary[k] && !r.index[range(k)].iter().any(|&j| boundary[j as usize]))
+        .collect();
+    // slot of each interior particle's two unknowns
+    let mut slot = vec![usize::MAX; n];
+    let mut m = 0;
+    for k in 0..n {
+        if interior[k] {
+            slot[k] = m;
+            m += 1;
+        }
+    }
+    // metric μ_ij = V0_j W_ij / h_i² per pair (zero for mirror neighbours: not varied)
+    let mu: Vec<f64> = (0..n)
+        .flat_map(|i| {
+            range(i).map(move |p| {
+                let j = r.index[p] as usize;
+                if j >= n {
+                    0.0
+                } else {
+                    r.areas[j] * r.kernel[p] / (r.smoothing[i] * r.smoothing[i])
+                }
+            })
+        })
+        .collect();
+    let projectors: Vec<RowProjector> = (0..n)
+        .map(|i| {
+            let q = r.second_order[i];
+            let mut mm = M5::zeros();
+            for p in range(i) {
+                let b = basis(&r.xi[p], r.smoothing[i], q);
+                mm += b * b.transpose() * mu[p];
+            }
+            let k = if q { 5 } else { 2 };
+            let block = mm.view((0, 0), (k, k)).clone_owned();
+            let minv = block.cholesky().map(|c| {
+                let inv = c.inverse();
+                let mut out = M5::zeros();
+                out.view_mut((0, 0), (k, k)).copy_from(&inv);
+                out
+            });
+            RowProjector { minv }
+        })
+        .collect();
+    // the residual e_k at interior particles, and the size of one term
+    let residual = |grad: &[[f64; 2]], out: &mut [Vector2<f64>]| {
+        out.iter_mut().for_each(|v| *v = Vector2::zeros());
+        for i in 0..n {
+            for p in range(i) {
+                let k = r.index[p] as usize;
+                let w = Vector2::new(grad[p][0], grad[p][1]);
+                if k < n && interior[k] {
+                    out[slot[k]] += transfer(r, k, i, &w) * r.areas[i];
+                }
+                if interior[i] {
+                    out[slot[i]] -= w * r.areas[i];
+                }
+            }
+        }
+    };
+    let (mut terms, mut count) = (0.0, 0usize);
+    for i in 0..n {
+        for p in range(i) {
+            terms += r.areas[i] * grad[p][0].hypot(grad[p][1]);
+            count += 1;
+        }
+    }
+    let scale = if count > 0 { terms / count as f64 } else { 1.0 };
+    let max_norm = |v: &[Vector2<f64>]| v.iter().map(|x| x.norm()).fold(0.0, f64::max);
+    let mut e0 = vec![Vector2::zeros(); m];
+    residual(grad, &mut e0);
+    let before = max_norm(&e0) / scale;
+    let untouched = ConsistencyReport {
+        interior: m,
+        before,
+        after: before,
+        iterations: 0,
+    };
+    if m == 0 || before <= CONSISTENCY_TOLERANCE {
+        return Ok(untouched);
+    }
+    // c = Π μ Dᵀ λ, per row
+    let apply_adjoint = |lambda: &[Vector2<f64>], c: &mut [[f64; 2]]| {
+        for i in 0..n {
+            let rg = range(i);
+            let pr = &projectors[i];
+            let Some(minv) = pr.minv.as_ref() else {
+                c[rg].iter_mut().for_each(|v| *v = [0.0; 2]);
+                continue;
+            };
+            let q = r.second_order[i];
+            let h = r.smoothing[i];
+            let li = if interior[i] {
+                lambda[slot[i]]
+            } else {
+                Vector2::zeros()
+            };
+            // t = μ Dᵀ λ, s = B t (one 5-vector per component)
+            let (mut s0, mut s1) = (V5::zeros(), V5::zeros());
+            for p in rg.clone() {
+                let j = r.index[p] as usize;
+                let mut y = -li;
+                if j < n && interior[j] {
+                    y += transfer(r, i, j, &lambda[slot[j]]);
+                }
+                let t = y * (r.areas[i] * mu[p]);
+                c[p] = [t.x, t.y];
+                let b = basis(&r.xi[p], h, q);
+                s0 += b * t.x;
+                s1 += b * t.y;
+            }
+            let (u0, u1) = (minv * s0, minv * s1);
+            for p in rg {
+                let b = basis(&r.xi[p], h, q);
+                c[p][0] -= mu[p] * b.dot(&u0);
+                c[p][1] -= mu[p] * b.dot(&u1);
+            }
+        }
+    };
+    // S = D Π μ Dᵀ, assembled row by row: with G_i the columns of D for row i's
+    // variables, S_i = G_i μ G_iᵀ − (G_i μ Bᵀ) M⁻¹ (B μ G_iᵀ), per 2 × 2 block (k, l ≤ k)
+    let mut blocks: Vec<std::collections::HashMap<usize, [[f64; 2]; 2]>> =
+        vec![std::collections::HashMap::new(); m];
+    let mut local: Vec<(usize, usize)> = Vec::new(); // (interior slot, pair or usize::MAX)
+    for i in 0..n {
+        let Some(minv) = projectors[i].minv.as_ref() else {
+            continue;
+        };
+        let (q, h) = (r.second_order[i], r.smoothing[i]);
+        let rg = range(i);
+        // the constraints row i's variables enter: i itself, and its interior neighbours
+        local.clear();
+        if interior[i] {
+            local.push((slot[i], usize::MAX));
+        }
+        for p in rg.clone() {
+            let j = r.index[p] as usize;
+            if j < n && interior[j] {
+                local.push((slot[j], p));
+            }
+        }
+        let nl = local.len();
+        if nl == 0 {
+            continue;
+        }
+        // column of D for variable (p, component a), restricted to the local constraints:
+        // V0_i R_ji e_a at j's slot, −V0_i e_a at i's
+        let col = |p: usize, a: usize, out: &mut [f64]| {
+            out.iter_mut().for_each(|v| *v = 0.0);
+            let j = r.index[p] as usize;
+            let mut e = Vector2::zeros();
+            e[a] = r.areas[i];
+            for (l, &(_, lp)) in local.iter().enumerate() {
+                if lp == usize::MAX {
+                    out[2 * l + a] -= r.areas[i];
+                } else if lp == p {
+                    let t = transfer(r, j, i, &e);
+                    out[2 * l] += t.x;
+                    out[2 * l + 1] += t.y;
+                }
+            }
+        };
+        let mut sl = nalgebra::DMatrix::<f64>::zeros(2 * nl, 2 * nl);
+        let mut y = [
+            nalgebra::DMatrix::<f64>::zeros(2 * nl, 5),
+            nalgebra::DMatrix::<f64>::zeros(2 * nl, 5),
+        ];
+        let mut g = vec![0.0; 2 * nl];
+        for p in rg {
+            if mu[p] == 0.0 {
+                continue;
+            }
+            let bp = basis(&r.xi[p], h, q);
+            for (a, ya) in y.iter_mut().enumerate() {
+                col(p, a, &mut g);
+                for (u, &gu) in g.iter().enumerate() {
+                    if gu == 0.0 {
+                        continue;
+                    }
+                    for (v, &gv) in g.iter().enumerate() {
+                        sl[(u, v)] += mu[p] * gu * gv;
+                    }
+                    for (c, &b) in bp.iter().enumerate() {
+                        ya[(u, c)] += mu[p] * gu * b;
+                    }
+                }
+            }
+        }
+        let minv = nalgebra::DMatrix::from_column_slice(5, 5, minv.as_slice());
+        for ya in &y {
+            sl -= ya * &minv * ya.transpose();
+        }
+        for (lk, &(k, _)) in local.iter().enumerate() {
+            for (ll, &(l, _)) in local.iter().enumerate() {
+                if l > k {
+                    continue;
+                }
+                let blk = blocks[k].entry(l).or_insert([[0.0; 2]; 2]);
+                for (a, row) in blk.iter_mut().enumerate() {
+                    for (b, v) in row.iter_mut().enumerate() {
+                        *v += sl[(2 * lk + a, 2 * ll + b)];
+                    }
+                }
+            }
+        }
+    }
+    // lower triangle as triplets, then a sparse Cholesky factorisation (faer)
+    let mut triplets = Vec::new();
+    for (k, row) in blocks.iter().enumerate() {
+        for (&l, blk) in row {
+            for (a, vals) in blk.iter().enumerate() {
+                for (b, &v) in vals.iter().enumerate() {
+                    let (rr, cc) = (2 * k + a, 2 * l + b);
+                    if rr >= cc {
+                        triplets.push(Triplet::new(rr, cc, v));
+                    }
+                }
+            }
+        }
+    }
+    drop(blocks);
+    let singular = |what: &str| {
+        ShellError::Geometry(format!(
+            "integration consistency: the divergence conditions of the interior particles \
+             are dependent or cannot be met by the free weights ({what})"
+        ))
+    };
+    let lower = SparseColMat::<usize, f64>::try_new_from_triplets(2 * m, 2 * m, &triplets)
+        .map_err(|e| singular(&format!("{e:?}")))?;
+    drop(triplets);
+    let symbolic = SymbolicLlt::try_new(lower.symbolic(), Side::Lower)
+        .map_err(|e| singular(&format!("{e:?}")))?;
+    let llt = Llt::try_new_with_symbolic(symbolic, lower.as_ref(), Side::Lower)
+        .map_err(|e| singular(&format!("{e:?}")))?;
+    let solve = |e: &[Vector2<f64>]| -> Vec<Vector2<f64>> {
+        let mut v: Vec<f64> = e.iter().flat_map(|x| [-x.x, -x.y]).collect();
+        llt.solve_in_place(MatMut::from_column_major_slice_mut(&mut v, 2 * m, 1));
+        v.chunks_exact(2)
+            .map(|c| Vector2::new(c[0], c[1]))
+            .collect()
+    };
+    let mut c = vec![[0.0; 2]; grad.len()];
+    let mut lambda = solve(&e0);
+    // one step of iterative refinement against the round-off of the factorisation
+    apply_adjoint(&lambda, &mut c);
+    let mut e = vec![Vector2::zeros(); m];
+    residual(&c, &mut e);
+    for (ek, e0k) in e.iter_mut().zip(&e0) {
+        *ek += e0k;
+    }
+    let iterations = if max_norm(&e) / scale > CONSISTENCY_TOLERANCE {
+        for (l, d) in lambda.iter_mut().zip(solve(&e)) {
+            *l += d;
+        }
+        2
+    } else {
+        1
+    };
+    apply_adjoint(&lambda, &mut c);
+    for (g, d) in grad.iter_mut().zip(&c) {
+        g[0] += d[0];
+        g[1] += d[1];
+    }
+    let mut e1 = vec![Vector2::zeros(); m];
+    residual(grad, &mut e1);
+    let after = max_norm(&e1) / scale;
+    // written so that a NaN residual is rejected too
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
+    if !(after <= CONSISTENCY_TOLERANCE) {
+        return Err(singular(&format!(
+            "residual {after:e} terms after the solve"
+        )));
+    }
+    Ok(ConsistencyReport {
+        interior: m,
+        before,
+        after,
+        iterations,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A ring of six neighbours around particle 0 and a ring around each of them, all with
+    /// zero kernel weight (every pair at the support radius): no weight may change, and the
+    /// interior condition that cannot be met is a typed error, not a panic or NaN.
+    #[test]
+    fn conditions_without_free_weights_are_an_error() {
+        // a hexagonal patch: 0 at the centre, 1..=6 around, 7..=18 outside
+        let mut pts = vec![Vector2::zeros()];
+        for k in 0..6 {
+            let a = k as f64 * std::f64::consts::FRAC_PI_3;
+            pts.push(Vector2::new(a.cos(), a.sin()));
+        }
+        for k in 0..12 {
+            let a = k as f64 * std::f64::consts::PI / 6.0;
+            let r = if k % 2 == 0 { 2.0 } else { 3f64.sqrt() };
+            pts.push(Vector2::new(r * a.cos(), r * a.sin()));
+        }
+        let n = pts.len();
+        let (mut offsets, mut index, mut xi) = (vec![0], Vec::new(), Vec::new());
+        for i in 0..n {
+            for j in 0..n {
+                let d = pts[j] - pts[i];
+                if j != i && d.norm() < 1.01 {
+                    index.push(j as u32);
+                    xi.push(d);
+                }
+            }
+            offsets.push(index.len());
+        }
+        let kernel = vec![0.0; index.len()];
+        let e1 = vec![Vector3::x(); n];
+        let e2 = vec![Vector3::y(); n];
+        // a deliberately inconsistent weight set: the centre's row biased along +x
+        let mut grad: Vec<[f64; 2]> = xi.iter().map(|x| [x.x, x.y]).collect();
+        for g in &mut grad[offsets[0]..offsets[1]] {
+            g[0] += 0.3;
+        }
+        let rows = Rows {
+            offsets: &offsets,
+            index: &index,
+            xi: &xi,
+            kernel: &kernel,
+            areas: &vec![1.0; n],
+            smoothing: &vec![1.0; n],
+            e1: &e1,
+            e2: &e2,
+            second_order: &vec![false; n],
+            constrained: &[],
+        };
+        let before = grad.clone();
+        let e = make_consistent(&rows, &mut grad).unwrap_err();
+        assert!(matches!(e, ShellError::Geometry(_)), "{e}");
+        assert_eq!(grad, before);
+    }
+}
