@@ -107,6 +107,14 @@ const DIMENSIONS: &[Dimension] = &[
         }],
     },
     Dimension {
+        name: "integration consistency",
+        show: |o| if o.params.consistency { "on" } else { "off" }.into(),
+        alternatives: &[|o, _| {
+            o.params.consistency = false;
+            true
+        }],
+    },
+    Dimension {
         name: "through-thickness integration",
         show: |o| match o.params.gauss_points {
             0 => "exact (closed form)".into(),
