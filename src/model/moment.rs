@@ -41,18 +41,10 @@ pub fn axis_alignment(d: &Vector3<f64>, m: &Vector3<f64>) -> f64 {
 /// `m = 0` and for a director along the axis (`p = 0`), where no finite torque exists: the
 /// simulation refuses such a state before ([`crate::ShellError::DrillingMoment`]).
 pub fn axial_torque(d: &Vector3<f64>, m: &Vector3<f64>) -> Vector3<f64> {
-    let mm = m.norm();
-    if mm == 0.0 {
-        return Vector3::zeros();
+    match AxisSplit::of(d, m) {
+        Some(a) => (a.e - a.p * (a.c / a.p2)) * a.mm,
+        None => Vector3::zeros(),
     }
-    let e = m / mm;
-    let c = d.dot(&e);
-    let p = d - e * c;
-    let p2 = p.norm_squared();
-    if p2 <= f64::EPSILON {
-        return Vector3::zeros();
-    }
-    (e - p * (c / p2)) * mm
 }
 
 /// The Jacobian `∂τ/∂θ` of [`axial_torque`] with respect to a rotation `δθ` of the director
@@ -65,20 +57,36 @@ pub fn axial_torque(d: &Vector3<f64>, m: &Vector3<f64>) -> Vector3<f64> {
 /// the Hessian of `−Π_m` restricted to rotations (symmetric on the plane perpendicular to
 /// `d`, where the rotational DOFs live). Zero where [`axial_torque`] is zero.
 pub fn axial_torque_jacobian(d: &Vector3<f64>, m: &Vector3<f64>) -> Matrix3<f64> {
-    let mm = m.norm();
-    if mm == 0.0 {
+    let Some(AxisSplit { mm, e, c, p, p2 }) = AxisSplit::of(d, m) else {
         return Matrix3::zeros();
-    }
-    let e = m / mm;
-    let c = d.dot(&e);
-    let p = d - e * c;
-    let p2 = p.norm_squared();
-    if p2 <= f64::EPSILON {
-        return Matrix3::zeros();
-    }
+    };
     let b = p * e.transpose() + (Matrix3::identity() - e * e.transpose()) * c
         - p * p.transpose() * (2.0 * c / p2);
     b * skew(d) * (mm / p2)
+}
+
+/// The split of a director `d` against the axis of a moment `m = M ê`: `M`, `ê`,
+/// `c = d·ê`, `p = d − c ê` and `|p|²`; `None` for `m = 0` or `d` along the axis.
+struct AxisSplit {
+    mm: f64,
+    e: Vector3<f64>,
+    c: f64,
+    p: Vector3<f64>,
+    p2: f64,
+}
+
+impl AxisSplit {
+    fn of(d: &Vector3<f64>, m: &Vector3<f64>) -> Option<Self> {
+        let mm = m.norm();
+        if mm == 0.0 {
+            return None;
+        }
+        let e = m / mm;
+        let c = d.dot(&e);
+        let p = d - e * c;
+        let p2 = p.norm_squared();
+        (p2 > f64::EPSILON).then_some(Self { mm, e, c, p, p2 })
+    }
 }
 
 #[cfg(test)]
