@@ -42,7 +42,6 @@ pub struct ProbeSeries {
     /// Times of the first two sign changes of the value after its first two records
     /// (linear interpolation between records) \[s\].
     pub crossings: Vec<f64>,
-    previous: Option<(f64, f64)>,
 }
 
 impl ProbeSeries {
@@ -59,7 +58,7 @@ impl ProbeSeries {
     /// Take one record; `thin` lets the kept copy be thinned (dynamic runs).
     pub fn push(&mut self, time: f64, load_factor: f64, value: f64, thin: bool) {
         if self.records >= 2
-            && let Some((t0, v0)) = self.previous
+            && let Some((t0, _, v0)) = self.last
             && self.crossings.len() < 2
             && (v0 > 0.0 && value <= 0.0 || v0 < 0.0 && value >= 0.0)
         {
@@ -78,7 +77,6 @@ impl ProbeSeries {
                 self.stride = self.stride.max(1) * 2;
             }
         }
-        self.previous = Some((time, value));
         self.last = Some((time, load_factor, value));
         self.records += 1;
     }
