@@ -231,39 +231,9 @@ impl<'a> Assembly<'a> {
 }
 
 impl TangentSink for Assembly<'_> {
-    fn add_outer(&mut self, coef: &[(usize, f64)], block: &Matrix3<f64>) {
-        self.outer(coef, block);
-    }
-
-    /// `K(row, col) -= B̃_rowᵀ J B̃_col` (the stiffness is minus the force Jacobian).
-    fn add(&mut self, row: usize, torque: bool, col: usize, rotation: bool, j: &Matrix3<f64>) {
-        let Some(b) = self.pattern.block(row, col) else {
-            self.missing.push((row, col));
-            return;
-        };
-        let off = self.pattern.value_offset[b];
-        let d = self.dofs;
-        let cn = d.count[col] as usize;
-        // the translation DOFs of a particle come first, its rotations after them
-        let span = |p: usize, rot: bool| {
-            let t = d.translations[p] as usize;
-            if rot { t..d.count[p] as usize } else { 0..t }
-        };
-        let cols = span(col, rotation);
-        for a in span(row, torque) {
-            let jt = j.tr_mul(&d.vector[row][a]);
-            let base = off + a * cn;
-            for e in cols.clone() {
-                self.values[base + e] -= jt.dot(&d.vector[col][e]);
-            }
-        }
-    }
-}
-
-impl Assembly<'_> {
-    /// [`TangentSink::add_outer`] without a block search per pair: `coef` is sorted, so
-    /// the blocks of row `k` are found by searching forward in its sorted columns.
-    fn outer(&mut self, coef: &[(usize, f64)], j: &Matrix3<f64>) {
+    /// Without a block search per pair: `coef` is sorted, so the blocks of row `k` are
+    /// found by searching forward in its sorted columns.
+    fn add_outer(&mut self, coef: &[(usize, f64)], j: &Matrix3<f64>) {
         let d = self.dofs;
         for &(k, ck) in coef {
             let tk = d.translations[k] as usize;
@@ -298,6 +268,30 @@ impl Assembly<'_> {
                         }
                     }
                 }
+            }
+        }
+    }
+
+    /// `K(row, col) -= B̃_rowᵀ J B̃_col` (the stiffness is minus the force Jacobian).
+    fn add(&mut self, row: usize, torque: bool, col: usize, rotation: bool, j: &Matrix3<f64>) {
+        let Some(b) = self.pattern.block(row, col) else {
+            self.missing.push((row, col));
+            return;
+        };
+        let off = self.pattern.value_offset[b];
+        let d = self.dofs;
+        let cn = d.count[col] as usize;
+        // the translation DOFs of a particle come first, its rotations after them
+        let span = |p: usize, rot: bool| {
+            let t = d.translations[p] as usize;
+            if rot { t..d.count[p] as usize } else { 0..t }
+        };
+        let cols = span(col, rotation);
+        for a in span(row, torque) {
+            let jt = j.tr_mul(&d.vector[row][a]);
+            let base = off + a * cn;
+            for e in cols.clone() {
+                self.values[base + e] -= jt.dot(&d.vector[col][e]);
             }
         }
     }
