@@ -365,15 +365,7 @@ pub fn valid_file_stem(s: &str) -> bool {
 /// `A-Z a-z 0-9 - _` become `_`, lower-cased for comparison (case-insensitive file
 /// systems).
 pub fn probe_file_stem(name: &str) -> String {
-    name.chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
-                c.to_ascii_lowercase()
-            } else {
-                '_'
-            }
-        })
-        .collect()
+    super::probe_csv_stem(name).to_ascii_lowercase()
 }
 
 /// Longest message an error carries \[bytes\]; longer ones are cut (a parser may quote a
