@@ -4,7 +4,7 @@
 use proptest::prelude::*;
 use shellsph::model::{DEFAULT_HOURGLASS, cylindrical_panel, rectangle};
 use shellsph::prelude::*;
-use shellsph::solve::{Implicit, NewtonParams, StaticSolver};
+use shellsph::solve::{Implicit, LinearSolver, NewtonParams, StaticSolver};
 
 /// Solver parameters of these tests: the defaults, with the stabilisation coefficient
 /// `hourglass` given.
@@ -276,6 +276,70 @@ fn bad_newton_parameters_are_refused() {
     q.newton.tolerance = f64::NAN;
     let e = solve(&mut sim, &[1.0], &q, keep_going).unwrap_err();
     assert!(matches!(e, ShellError::InvalidParameter { .. }), "{e}");
+    let (mut sim, _) = strip(DEFAULT_HOURGLASS);
+    let mut q = newton();
+    q.newton.linear_solver = LinearSolver::Iterative {
+        tolerance: 0.0,
+        max_iterations: 100,
+    };
+    let e = solve(&mut sim, &[1.0], &q, keep_going).unwrap_err();
+    assert!(matches!(e, ShellError::InvalidParameter { .. }), "{e}");
+}
+
+/// The iterative linear solver (IC(0)-preconditioned GMRES) gives Newton the same
+/// equilibrium as the direct factorisation: the large-deflection strip (a nonlinear
+/// path, several Newton iterations) and a clamped plate under pressure (linear, thin:
+/// `a/t` = 100, the conditioning that makes iterative solvers work hard).
+#[test]
+fn iterative_linear_solver_lands_on_the_direct_answer() {
+    let mut qi = newton();
+    qi.newton.linear_solver = LinearSolver::iterative();
+    let (mut a, probe) = strip(DEFAULT_HOURGLASS);
+    solve(&mut a, &[1.0], &newton(), keep_going).unwrap();
+    let (mut b, _) = strip(DEFAULT_HOURGLASS);
+    let p = solve(&mut b, &[1.0], &qi, keep_going).unwrap();
+    assert!(
+        p[0].cost.krylov_iterations > p[0].iterations,
+        "{:?}",
+        p[0].cost
+    );
+    let (wa, wb) = (
+        a.displacement(probe).unwrap(),
+        b.displacement(probe).unwrap(),
+    );
+    assert!((wa - wb).norm() <= 1e-6 * wa.norm(), "{wa:?} vs {wb:?}");
+
+    let plate = || {
+        let cloud = rectangle(1.0, 1.0, 16, 16).unwrap();
+        let edges = cloud.indices("boundary").unwrap().to_vec();
+        let centre = cloud.nearest(Vector3::new(0.5, 0.5, 0.0)).unwrap();
+        let sim = SimulationBuilder::new()
+            .particles(cloud)
+            .thickness(0.01)
+            .material(SaintVenantKirchhoff::new(1e6, 0.3, 1.0).unwrap())
+            .constraint(Constraint::clamped(edges))
+            .load(Load::DeadPressure {
+                pressure: -1e-4,
+                particles: Particles::All,
+                time_function: TimeFunction::Constant,
+            })
+            .build()
+            .unwrap();
+        (sim, centre)
+    };
+    let (mut c, centre) = plate();
+    let pc = solve(&mut c, &[1.0], &newton(), keep_going).unwrap();
+    let (mut d, _) = plate();
+    let p = solve(&mut d, &[1.0], &qi, keep_going).unwrap();
+    // both end at the round-off floor of this thin plate (Newton accepts it)
+    let (rc, rd) = (pc[0].residual, p[0].residual);
+    assert!(rd < 1e-5 && rd < 10.0 * rc.max(1e-8), "{rd} vs {rc}");
+    let (wc, wd) = (
+        c.displacement(centre).unwrap(),
+        d.displacement(centre).unwrap(),
+    );
+    assert!(wc.z < 0.0);
+    assert!((wc - wd).norm() <= 1e-6 * wc.norm(), "{wc:?} vs {wd:?}");
 }
 
 /// `[solver] static = "newton"` in a scene selects the implicit solver: the small-load
@@ -302,6 +366,24 @@ fn scene_selects_the_static_solver() {
     );
     match Scene::from_toml_str(&with("static = \"implicit\""), "x.toml") {
         Err(ShellError::Parse { message, .. }) => assert!(message.contains("static"), "{message}"),
+        other => panic!("{:?}", other.err()),
+    }
+    let s = Scene::from_toml_str(
+        &with("static = \"newton\"\nlinear_solver = \"iterative\""),
+        "x.toml",
+    )
+    .unwrap();
+    assert_eq!(
+        s.quasi_static_params().unwrap().newton.linear_solver,
+        LinearSolver::iterative()
+    );
+    let mut sim = s.build().unwrap();
+    let r = s.run(&mut sim, keep_going).unwrap();
+    assert!(r.checks.iter().all(|c| c.passed), "{:?}", r.checks);
+    match Scene::from_toml_str(&with("linear_solver = \"cg\""), "x.toml") {
+        Err(ShellError::Parse { message, .. }) => {
+            assert!(message.contains("linear_solver"), "{message}")
+        }
         other => panic!("{:?}", other.err()),
     }
 }

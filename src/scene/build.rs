@@ -16,7 +16,8 @@ use crate::model::{
 use crate::parallel::Parallelism;
 use crate::shell::Kinematics;
 use crate::solve::{
-    QuasiStaticParams, Relaxation, Simulation, SimulationBuilder, SolverParams, StaticSolver,
+    LinearSolver, QuasiStaticParams, Relaxation, Simulation, SimulationBuilder, SolverParams,
+    StaticSolver,
 };
 use crate::sph::{GradientCorrection, KernelKind};
 
@@ -279,6 +280,19 @@ impl Scene {
                 value: f64::NAN,
                 reason: "unknown name",
             })?;
+        }
+        match self.solver.linear_solver.as_deref() {
+            None | Some("direct") => {}
+            Some("iterative") => {
+                q.newton.linear_solver = LinearSolver::iterative();
+            }
+            Some(_) => {
+                return Err(ShellError::InvalidParameter {
+                    name: "solver.linear_solver (direct | iterative)",
+                    value: f64::NAN,
+                    reason: "unknown name",
+                });
+            }
         }
         if let RunSpec::QuasiStatic {
             tolerance,

@@ -235,6 +235,10 @@ pub struct SolverSpec {
     /// ([`crate::solve::StaticSolver`]).
     #[serde(rename = "static")]
     pub static_solver: Option<String>,
+    /// How the implicit solvers solve each step's linear system: `"direct"` (default,
+    /// sparse Cholesky/LU) or `"iterative"` (IC(0)-preconditioned GMRES, memory linear in
+    /// the particle count) ([`crate::solve::LinearSolver`]).
+    pub linear_solver: Option<String>,
 }
 
 /// What a constraint fixes.

@@ -30,7 +30,9 @@ pub use energy::{
 pub use integrator::{
     balanced_rotary_scaling, critical_time_step, tangential_mass_scaling, time_step_bounds,
 };
-pub use newton::{ArcLengthParams, ArcLengthPoint, Implicit, ImplicitCost, NewtonParams, follow};
+pub use newton::{
+    ArcLengthParams, ArcLengthPoint, Implicit, ImplicitCost, LinearSolver, NewtonParams, follow,
+};
 pub use observer::{Event, Flow, keep_going};
 pub use params::{DEFAULT_SHEAR_STABILISATION, SolverParams};
 pub use quasistatic::{

@@ -5,20 +5,25 @@
 //! hops) and per row, the first and a later assembly \[s\], and for the solve: Newton
 //! iterations, factorisations, assembly and factorisation time \[s\], wall \[s\], and the
 //! peak resident set of the process so far (VmHWM, Linux; run one size per process for the
-//! peak of that size). See docs/quasistatic.md.
+//! peak of that size). With `--iterative` each Newton step is solved by IC(0)-preconditioned
+//! GMRES ([`LinearSolver::Iterative`], tolerance 1e-8) instead of the direct
+//! factorisation; the Krylov iterations are printed too, and the deflection at the
+//! centre so that the two solvers' answers can be compared. See docs/quasistatic.md.
 //!
 //! ```text
 //! cargo run --release --example implicit_scaling -- 20 30 40
+//! cargo run --release --example implicit_scaling -- 20 30 40 --iterative
 //! ```
 
 use shellsph::prelude::*;
-use shellsph::solve::{Implicit, StaticSolver};
+use shellsph::solve::{Implicit, LinearSolver, StaticSolver};
 
 fn main() -> Result<()> {
+    let iterative = std::env::args().any(|a| a == "--iterative");
     println!(
-        "| particles | DOFs | nonzeros | per row | first assembly [s] | assembly [s] | iterations | factorisations | assembly total [s] | factorisation [s] | wall [s] | peak RSS [MB] |"
+        "| particles | DOFs | nonzeros | per row | first assembly [s] | assembly [s] | iterations | factorisations | Krylov iterations | assembly total [s] | factorisation (or IC(0) + GMRES) [s] | wall [s] | peak RSS [MB] | w_centre |"
     );
-    println!("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+    println!("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     for n in std::env::args()
         .skip(1)
         .filter_map(|a| a.parse::<usize>().ok())
@@ -54,15 +59,21 @@ fn main() -> Result<()> {
         let later = t0.elapsed().as_secs_f64() - first;
         let (ndof, nnz) = (imp.ndof(), imp.nnz());
         let mut sim = build()?;
-        let q = QuasiStaticParams {
+        let mut q = QuasiStaticParams {
             solver: StaticSolver::Newton,
             ..QuasiStaticParams::new()
         };
+        if iterative {
+            q.newton.linear_solver = LinearSolver::iterative();
+        }
+        let centre = cloud
+            .nearest(nalgebra::Vector3::new(0.5, 0.5, 0.0))
+            .expect("a plate has particles");
         let t = std::time::Instant::now();
         let p = solve(&mut sim, &[1.0], &q, keep_going)?;
         let c = &p[0].cost;
         println!(
-            "| {} | {} | {} | {:.0} | {:.2} | {:.2} | {} | {} | {:.2} | {:.2} | {:.2} | {:.0} |",
+            "| {} | {} | {} | {:.0} | {:.2} | {:.2} | {} | {} | {} | {:.2} | {:.2} | {:.2} | {:.0} | {:.6e} |",
             sim.len(),
             ndof,
             nnz,
@@ -71,10 +82,12 @@ fn main() -> Result<()> {
             later,
             c.iterations,
             c.factorisations,
+            c.krylov_iterations,
             c.assembly_s,
             c.factor_s,
             t.elapsed().as_secs_f64(),
-            shellsph_validation::process_memory("VmHWM:").unwrap_or(f64::NAN) / 1e6
+            shellsph_validation::process_memory("VmHWM:").unwrap_or(f64::NAN) / 1e6,
+            sim.displacement(centre)?.z
         );
     }
     Ok(())

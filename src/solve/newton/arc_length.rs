@@ -41,6 +41,10 @@ pub struct ArcLengthParams {
     pub max_cutbacks: u32,
     /// Steps to take at most. Default 500.
     pub max_steps: u32,
+    /// How each iteration's linear system is solved (as
+    /// [`crate::solve::NewtonParams::linear_solver`]). Default
+    /// [`crate::solve::LinearSolver::Direct`].
+    pub linear_solver: super::LinearSolver,
 }
 
 impl Default for ArcLengthParams {
@@ -61,9 +65,11 @@ impl ArcLengthParams {
             max_growth: 10.0,
             max_cutbacks: 12,
             max_steps: 500,
+            linear_solver: super::LinearSolver::Direct,
         }
     }
     fn validate(&self) -> Result<()> {
+        self.linear_solver.validate()?;
         for (name, v) in [
             ("arc_length.initial_increment", self.initial_increment),
             ("arc_length.tolerance", self.tolerance),
@@ -132,6 +138,7 @@ pub fn follow(
 ) -> Result<Vec<ArcLengthPoint>> {
     params.validate()?;
     let mut imp = Implicit::new(sim)?;
+    imp.set_linear_solver(params.linear_solver);
     let out = follow_with(&mut imp, sim, params, &mut observer);
     sim.stop_motion();
     out

@@ -29,7 +29,9 @@ pub struct SparseSolver {
     lower: SymbolicSparseColMat<usize>,
     /// For every lower-triangle value: positions of `K(r, c)` and `K(c, r)` in `K`.
     lower_map: Vec<(usize, usize)>,
-    llt_symbolic: SymbolicLlt<usize>,
+    /// Symbolic Cholesky of `lower`, computed on the first [`Self::factor`] (an
+    /// iterative solve never needs it: its row structure is that of the full factor).
+    llt_symbolic: Option<SymbolicLlt<usize>>,
     /// Nonzeros of the assembled matrix (duplicates summed).
     pub nnz: usize,
 }
@@ -40,6 +42,121 @@ enum Kind {
     Cholesky(Llt<usize, f64>),
     /// LU of `K`.
     Lu(Box<Lu<usize, f64>>),
+    /// Incomplete Cholesky IC(0) of the symmetric part.
+    Incomplete(IncompleteCholesky),
+}
+
+/// An IC(0) factor `L̃` on the lower-triangle pattern (CSC, the diagonal first in every
+/// column), see [`SparseSolver::incomplete`].
+struct IncompleteCholesky {
+    col_ptr: Vec<usize>,
+    row_idx: Vec<usize>,
+    values: Vec<f64>,
+    /// The diagonal shift `α` the factorisation succeeded with.
+    shift: f64,
+}
+
+impl IncompleteCholesky {
+    /// IC(0) of the lower triangle `(cp, ri, sym)` (CSC, rows sorted, diagonal first).
+    fn new(cp: Vec<usize>, ri: Vec<usize>, sym: Vec<f64>) -> Result<Self> {
+        let n = cp.len() - 1;
+        // row access: for every row j, the (column k < j, value position) of L̃_jk
+        let mut row_count = vec![0usize; n + 1];
+        for c in 0..n {
+            for &r in &ri[cp[c] + 1..cp[c + 1]] {
+                row_count[r + 1] += 1;
+            }
+        }
+        for j in 0..n {
+            row_count[j + 1] += row_count[j];
+        }
+        let mut fill = row_count.clone();
+        let mut row_entries = vec![(0u32, 0usize); row_count[n]];
+        for c in 0..n {
+            for (p, &r) in ri.iter().enumerate().take(cp[c + 1]).skip(cp[c] + 1) {
+                row_entries[fill[r]] = (c as u32, p);
+                fill[r] += 1;
+            }
+        }
+        let diag: Vec<f64> = (0..n).map(|c| sym[cp[c]]).collect();
+        let mut mark = vec![usize::MAX; n];
+        let mut w = vec![0.0; n];
+        let mut values = vec![0.0; sym.len()];
+        let mut shift = 0.0;
+        'attempt: loop {
+            for j in 0..n {
+                let (a, b) = (cp[j], cp[j + 1]);
+                if ri[a] != j {
+                    return Err(faer_error(
+                        "incomplete Cholesky",
+                        "a column without its diagonal",
+                    ));
+                }
+                for p in a..b {
+                    mark[ri[p]] = j;
+                    w[ri[p]] = sym[p];
+                }
+                w[j] += shift * diag[j].abs();
+                for &(k, pjk) in &row_entries[row_count[j]..row_count[j + 1]] {
+                    let ljk = values[pjk];
+                    if ljk == 0.0 {
+                        continue;
+                    }
+                    // rows i >= j of column k: they start at L̃_jk (rows sorted)
+                    for q in pjk..cp[k as usize + 1] {
+                        let i = ri[q];
+                        if mark[i] == j {
+                            w[i] -= ljk * values[q];
+                        }
+                    }
+                }
+                let d = w[j];
+                if d <= 1e-14 * diag[j].abs() || !d.is_finite() {
+                    shift = if shift == 0.0 { 1e-4 } else { shift * 10.0 };
+                    if shift > 1.0 {
+                        return Err(faer_error(
+                            "incomplete Cholesky",
+                            format!("non-positive pivot at DOF {j} with the largest shift"),
+                        ));
+                    }
+                    mark.iter_mut().for_each(|m| *m = usize::MAX);
+                    continue 'attempt;
+                }
+                let ljj = d.sqrt();
+                values[a] = ljj;
+                for p in a + 1..b {
+                    values[p] = w[ri[p]] / ljj;
+                }
+            }
+            break;
+        }
+        Ok(Self {
+            col_ptr: cp,
+            row_idx: ri,
+            values,
+            shift,
+        })
+    }
+
+    /// `v ← (L̃ L̃ᵀ)⁻¹ v`: forward then backward substitution, column-oriented.
+    fn solve_in_place(&self, v: &mut [f64]) {
+        let (cp, ri, lv) = (&self.col_ptr, &self.row_idx, &self.values);
+        let n = cp.len() - 1;
+        for j in 0..n {
+            let yj = v[j] / lv[cp[j]];
+            v[j] = yj;
+            for p in cp[j] + 1..cp[j + 1] {
+                v[ri[p]] -= lv[p] * yj;
+            }
+        }
+        for j in (0..n).rev() {
+            let mut s = v[j];
+            for p in cp[j] + 1..cp[j + 1] {
+                s -= lv[p] * v[ri[p]];
+            }
+            v[j] = s / lv[cp[j]];
+        }
+    }
 }
 
 /// A factorised tangent (possibly of an earlier iteration: it preconditions GMRES on the
@@ -93,8 +210,6 @@ impl SparseSolver {
             lcp.push(lri.len());
         }
         let lower = SymbolicSparseColMat::new_checked(ndof, ndof, lcp, None, lri);
-        let llt_symbolic = SymbolicLlt::try_new(lower.as_ref(), Side::Lower)
-            .map_err(|e| faer_error("symbolic Cholesky", e))?;
         Ok(Self {
             ndof,
             symbolic,
@@ -102,7 +217,7 @@ impl SparseSolver {
             lu_symbolic: None,
             lower,
             lower_map,
-            llt_symbolic,
+            llt_symbolic: None,
             nnz,
         })
     }
@@ -116,20 +231,59 @@ impl SparseSolver {
 
     /// Factorise: Cholesky of the symmetric part if it is positive definite, else LU.
     pub fn factor(&mut self, t: &Tangent) -> Result<Factor> {
-        let v = t.k.val();
-        let sym: Vec<f64> = self
-            .lower_map
-            .iter()
-            .map(|&(a, b)| 0.5 * (v[a] + v[b]))
-            .collect();
+        if self.llt_symbolic.is_none() {
+            self.llt_symbolic = Some(
+                SymbolicLlt::try_new(self.lower.as_ref(), Side::Lower)
+                    .map_err(|e| faer_error("symbolic Cholesky", e))?,
+            );
+        }
+        let sym = self.symmetric_lower(t);
         let lower = SparseColMatRef::new(self.lower.as_ref(), &sym);
-        if let Ok(llt) = Llt::try_new_with_symbolic(self.llt_symbolic.clone(), lower, Side::Lower) {
+        let symbolic = self.llt_symbolic.clone().expect("set above");
+        if let Ok(llt) = Llt::try_new_with_symbolic(symbolic, lower, Side::Lower) {
             return Ok(Factor {
                 kind: Kind::Cholesky(llt),
                 ndof: self.ndof,
             });
         }
         self.lu(t)
+    }
+
+    /// The lower triangle of the symmetric part `(K + Kᵀ)/2`, in the order of `lower`.
+    fn symmetric_lower(&self, t: &Tangent) -> Vec<f64> {
+        let v = t.k.val();
+        self.lower_map
+            .iter()
+            .map(|&(a, b)| 0.5 * (v[a] + v[b]))
+            .collect()
+    }
+
+    /// Incomplete Cholesky factor without fill, IC(0), of the symmetric part of `K`:
+    /// `L̃ L̃ᵀ ≈ K_s` with `L̃` on the lower triangle of `K`'s own pattern (no
+    /// ordering, no symbolic factorisation: memory `≈ nnz(K)/2` values, against the
+    /// complete factor's fill). Left-looking, column `j`:
+    /// `L̃_ij = (K_s,ij − Σ_{k<j} L̃_ik L̃_jk) / L̃_jj` for `(i, j)` in the pattern,
+    /// `L̃_jj = √(K_s,jj − Σ_{k<j} L̃_jk²)`; the updates that would fall outside the
+    /// pattern are dropped. A pivot that is not positive (IC(0) of a positive definite
+    /// matrix can break down) restarts the factorisation of `K_s + α diag(K_s)` with
+    /// `α` = 1e-4, 1e-3, … up to 1 (Manteuffel's shift); beyond that
+    /// [`ShellError::NoTangent`]. Returns the factor and the shift used.
+    ///
+    /// Measured (docs/quasistatic.md): thinning the pattern first (leaving out entries
+    /// below `10⁻³ √|k_ii k_jj|`) raised the Krylov iterations of a clamped plate from 31
+    /// to 1,410; the tangent's whole pattern is kept.
+    pub fn incomplete(&self, t: &Tangent) -> Result<(Factor, f64)> {
+        let sym = self.symmetric_lower(t);
+        let (cp, ri) = (self.lower.col_ptr().to_vec(), self.lower.row_idx().to_vec());
+        let ic = IncompleteCholesky::new(cp, ri, sym)?;
+        let shift = ic.shift;
+        Ok((
+            Factor {
+                kind: Kind::Incomplete(ic),
+                ndof: self.ndof,
+            },
+            shift,
+        ))
     }
 
     /// LU of `K` itself.
@@ -175,10 +329,12 @@ impl Factor {
     }
 
     fn apply(&self, v: &mut [f64]) {
-        let m = MatMut::from_column_major_slice_mut(v, self.ndof, 1);
         match &self.kind {
-            Kind::Cholesky(llt) => llt.solve_in_place(m),
-            Kind::Lu(lu) => lu.solve_in_place(m),
+            Kind::Cholesky(llt) => {
+                llt.solve_in_place(MatMut::from_column_major_slice_mut(v, self.ndof, 1))
+            }
+            Kind::Lu(lu) => lu.solve_in_place(MatMut::from_column_major_slice_mut(v, self.ndof, 1)),
+            Kind::Incomplete(ic) => ic.solve_in_place(v),
         }
     }
 }
@@ -189,8 +345,21 @@ impl Factor {
 /// iterations. Returns the iterations taken, or `None` if the tolerance was not
 /// reached (then `b` holds the best iterate).
 pub fn gmres(m: &Factor, t: &Tangent, b: &mut [f64], max_iterations: usize) -> Option<usize> {
-    const RESTART: usize = 30;
-    const TOL: f64 = 1e-10;
+    gmres_with(m, t, b, max_iterations, 30, 1e-10)
+}
+
+/// [`gmres`] restarted every `restart` iterations, to the relative residual `tol`
+/// (`|b − K x| ≤ tol |b|`).
+pub fn gmres_with(
+    m: &Factor,
+    t: &Tangent,
+    b: &mut [f64],
+    max_iterations: usize,
+    restart: usize,
+    tol: f64,
+) -> Option<usize> {
+    #[allow(non_snake_case)]
+    let (RESTART, TOL) = (restart.max(1), tol);
     let k = &t.k;
     let n = b.len();
     let rhs = b.to_vec();
@@ -273,5 +442,96 @@ pub fn matvec(entries: &[(usize, usize)], values: &[f64], v: &[f64], y: &mut [f6
     y.iter_mut().for_each(|c| *c = 0.0);
     for (&(r, c), &k) in entries.iter().zip(values) {
         y[r] += k * v[c];
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A symmetric positive definite matrix: the 2-D five-point Laplacian of an `m × m`
+    /// grid plus `s` on the diagonal, as `(row, col)` entries and values.
+    fn laplacian(m: usize, s: f64) -> (usize, Vec<(usize, usize)>, Vec<f64>) {
+        let n = m * m;
+        let (mut e, mut v) = (Vec::new(), Vec::new());
+        for a in 0..m {
+            for b in 0..m {
+                let i = a * m + b;
+                e.push((i, i));
+                v.push(4.0 + s);
+                for (da, db) in [(0i64, 1i64), (1, 0), (0, -1), (-1, 0)] {
+                    let (x, y) = (a as i64 + da, b as i64 + db);
+                    if (0..m as i64).contains(&x) && (0..m as i64).contains(&y) {
+                        e.push((i, x as usize * m + y as usize));
+                        v.push(-1.0);
+                    }
+                }
+            }
+        }
+        (n, e, v)
+    }
+
+    /// On a tridiagonal matrix IC(0) has no fill to drop: it is the exact Cholesky
+    /// factor, and one application solves the system.
+    #[test]
+    fn incomplete_cholesky_is_exact_without_fill() {
+        let n = 50;
+        let (mut e, mut v) = (Vec::new(), Vec::new());
+        for i in 0..n {
+            e.push((i, i));
+            v.push(2.5);
+            if i + 1 < n {
+                e.extend([(i, i + 1), (i + 1, i)]);
+                v.extend([-1.0, -1.0]);
+            }
+        }
+        let s = SparseSolver::new(n, &e).unwrap();
+        let t = s.matrix(&v).unwrap();
+        let (f, shift) = s.incomplete(&t).unwrap();
+        assert_eq!(shift, 0.0);
+        let x: Vec<f64> = (0..n).map(|i| (i as f64 * 0.3).sin()).collect();
+        let mut b = vec![0.0; n];
+        matvec(&e, &v, &x, &mut b);
+        f.apply(&mut b);
+        for (a, c) in b.iter().zip(&x) {
+            assert!((a - c).abs() < 1e-12, "{a} vs {c}");
+        }
+    }
+
+    /// IC(0) preconditions GMRES on the 2-D Laplacian: the solution to the tolerance in
+    /// far fewer iterations than the unknowns, and the same solution as the direct
+    /// factorisation.
+    #[test]
+    fn incomplete_cholesky_preconditions_gmres() {
+        let (n, e, v) = laplacian(30, 1e-3);
+        let mut s = SparseSolver::new(n, &e).unwrap();
+        let t = s.matrix(&v).unwrap();
+        let x: Vec<f64> = (0..n).map(|i| (i as f64 * 0.17).cos()).collect();
+        let mut b = vec![0.0; n];
+        matvec(&e, &v, &x, &mut b);
+        let mut bi = b.clone();
+        let (f, _) = s.incomplete(&t).unwrap();
+        let k = gmres_with(&f, &t, &mut bi, 500, 60, 1e-10).expect("converges");
+        assert!(k > 1 && k < 120, "{k} iterations");
+        let direct = s.factor(&t).unwrap();
+        let mut bd = b.clone();
+        gmres(&direct, &t, &mut bd, 5).expect("direct");
+        for ((a, c), d) in bi.iter().zip(&bd).zip(&x) {
+            assert!((a - c).abs() < 1e-7 && (c - d).abs() < 1e-7, "{a} {c} {d}");
+        }
+    }
+
+    /// A matrix that is not positive definite breaks IC(0) down at every shift up to
+    /// the largest: a typed error, not a NaN factor.
+    #[test]
+    fn incomplete_cholesky_of_an_indefinite_matrix_is_an_error() {
+        let e = vec![(0, 0), (0, 1), (1, 0), (1, 1)];
+        let v = vec![1.0, 3.0, 3.0, 1.0];
+        let s = SparseSolver::new(2, &e).unwrap();
+        let t = s.matrix(&v).unwrap();
+        assert!(matches!(
+            s.incomplete(&t),
+            Err(ShellError::NoTangent { .. })
+        ));
     }
 }

@@ -24,7 +24,7 @@ mod tangent;
 use std::time::Instant;
 
 pub use arc_length::{ArcLengthParams, ArcLengthPoint, follow};
-pub use solver::{Implicit, ImplicitCost, NewtonParams};
+pub use solver::{Implicit, ImplicitCost, LinearSolver, NewtonParams};
 
 use super::observer::{Event, Flow};
 use super::quasistatic::{LoadPathPoint, QuasiStaticParams, StaticSolver};
@@ -47,6 +47,7 @@ pub(crate) fn solve_path(
     let result = (|| {
         let start = Instant::now();
         let mut imp = Implicit::new(sim)?;
+        imp.set_linear_solver(params.newton.linear_solver);
         let mut path = Vec::with_capacity(levels.len());
         let mut current = sim.load_factor.unwrap_or(0.0);
         let mut t0 = start;

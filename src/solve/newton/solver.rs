@@ -6,7 +6,7 @@ use std::time::Instant;
 use nalgebra::{UnitQuaternion, Vector3};
 
 use super::dofs::DofMap;
-use super::linear::{Factor, SparseSolver, Tangent, gmres};
+use super::linear::{Factor, SparseSolver, Tangent, gmres, gmres_with};
 use super::tangent::{Assembly, BlockPattern, Model, assemble_internal};
 use crate::error::{Result, ShellError};
 use crate::model::moment::axial_torque_jacobian;
@@ -115,6 +115,60 @@ pub struct Implicit {
     lu_only: bool,
     /// The last load increment Newton converged in (load stepping starts from it).
     pub(crate) last_increment: Option<f64>,
+    /// How the tangent systems are solved.
+    linear: LinearSolver,
+    /// Diagonal shift `α` of the last incomplete factorisation (iterative solver).
+    pub ic_shift: f64,
+}
+
+/// How each Newton step's linear system `K Δq = r` is solved.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum LinearSolver {
+    /// Sparse direct factorisation: faer's supernodal Cholesky of the symmetric part
+    /// (approximate minimum degree) as the preconditioner of GMRES, sparse LU when the
+    /// symmetric part is not positive definite. Exact to round-off; time `∝ N^1.9` and
+    /// memory ≈ 0.5 MB per particle on a plate (docs/quasistatic.md). The default.
+    Direct,
+    /// GMRES restarted every 60 iterations, preconditioned by an incomplete Cholesky
+    /// factor without fill, IC(0), of the symmetric part on the tangent's own pattern
+    /// (`linear::SparseSolver::incomplete`): memory linear in `N` (the tangent and one
+    /// factor of half its size), no symbolic factorisation. Each Newton step is solved
+    /// to `|r − K Δq| ≤ tolerance |r|`; a step that does not get there within
+    /// `max_iterations` Krylov iterations is taken as it is (inexact Newton: the
+    /// iterations' own residual check decides). The factor is kept from one Newton
+    /// iteration to the next while it converges within the budget.
+    Iterative {
+        /// Relative residual of each linear solve \[-\] (e.g. 1e-8).
+        tolerance: f64,
+        /// Krylov iterations per linear solve at most (e.g. 2,000).
+        max_iterations: usize,
+    },
+}
+
+impl LinearSolver {
+    /// The iterative solver with tolerance 1e-8 and at most 2,000 Krylov iterations.
+    pub fn iterative() -> Self {
+        Self::Iterative {
+            tolerance: 1e-8,
+            max_iterations: 2000,
+        }
+    }
+
+    pub(crate) fn validate(&self) -> Result<()> {
+        if let Self::Iterative {
+            tolerance,
+            max_iterations,
+        } = *self
+            && (!(tolerance > 0.0 && tolerance < 1.0) || max_iterations == 0)
+        {
+            return Err(ShellError::InvalidParameter {
+                name: "newton.linear_solver",
+                value: tolerance,
+                reason: "the iterative tolerance must be in (0, 1) and max_iterations > 0",
+            });
+        }
+        Ok(())
+    }
 }
 
 impl Implicit {
@@ -163,6 +217,8 @@ impl Implicit {
             cache: None,
             lu_only: false,
             last_increment: None,
+            linear: LinearSolver::Direct,
+            ic_shift: 0.0,
         };
         me.symbolic_s = start.elapsed().as_secs_f64();
         Ok(me)
@@ -193,6 +249,15 @@ impl Implicit {
         sim.evaluate_forces();
         self.cost.residual_evaluations += 2;
         r_abs <= ROUNDOFF_FACTOR * floor
+    }
+
+    /// Solve the tangent systems from now on with `linear` (the default is
+    /// [`LinearSolver::Direct`]); a kept factor is dropped.
+    pub fn set_linear_solver(&mut self, linear: LinearSolver) {
+        if self.linear != linear {
+            self.cache = None;
+        }
+        self.linear = linear;
     }
 
     /// Number of free DOFs.
@@ -356,6 +421,30 @@ impl Implicit {
         }
         let start = Instant::now();
         let rhs = b.to_vec();
+        if let LinearSolver::Iterative {
+            tolerance,
+            max_iterations,
+        } = self.linear
+        {
+            if let Some(f) = &self.cache {
+                if let Some(k) = gmres_with(f, t, b, max_iterations, 60, tolerance) {
+                    self.cost.krylov_iterations += k as u64;
+                    self.cost.factor_s += start.elapsed().as_secs_f64();
+                    return Ok(());
+                }
+                self.cost.krylov_iterations += max_iterations as u64;
+                b.copy_from_slice(&rhs);
+            }
+            let (f, shift) = self.solver.incomplete(t)?;
+            self.ic_shift = shift;
+            self.cost.factorisations += 1;
+            let k = gmres_with(&f, t, b, max_iterations, 60, tolerance);
+            self.cost.krylov_iterations += k.unwrap_or(max_iterations) as u64;
+            // kept only while it converges: a failed one is rebuilt next time
+            self.cache = k.map(|_| f);
+            self.cost.factor_s += start.elapsed().as_secs_f64();
+            return Ok(());
+        }
         if let Some(f) = &self.cache {
             if let Some(k) = gmres(f, t, b, 6) {
                 self.cost.krylov_iterations += k as u64;
@@ -609,6 +698,10 @@ pub struct NewtonParams {
     /// Halvings in a row of a load increment that does not converge before the level
     /// fails with [`ShellError::NotConverged`]. Default 10.
     pub max_cutbacks: u32,
+    /// How each step's linear system is solved. Default [`LinearSolver::Direct`]
+    /// (docs/quasistatic.md: the direct factorisation is faster up to ~20k particles on
+    /// the measured plates; [`LinearSolver::Iterative`] keeps memory linear beyond).
+    pub linear_solver: LinearSolver,
 }
 
 impl Default for NewtonParams {
@@ -627,6 +720,7 @@ impl NewtonParams {
             line_search: false,
             max_rotation: 0.5,
             max_cutbacks: 10,
+            linear_solver: LinearSolver::Direct,
         }
     }
     pub(crate) fn validate(&self) -> Result<()> {
@@ -649,7 +743,7 @@ impl NewtonParams {
         if self.max_iterations == 0 {
             return bad("newton.max_iterations", 0.0);
         }
-        Ok(())
+        self.linear_solver.validate()
     }
 }
 
