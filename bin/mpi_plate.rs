@@ -14,6 +14,10 @@
 //!   --viscosity       add the artificial viscosity (not distributed: the driver refuses)
 //!   --symmetry        a symmetry plane at y = 0 (not distributed: the driver refuses)
 //!   --vtu DIR         (distributed) each rank's piece DIR/plate_RANK.vtu, DIR/plate.pvtu
+//!   --static L1,L2,.. instead of the steps, a quasi-static solve (FIRE, the defaults of
+//!                     `QuasiStaticParams`) through the load factors L1, L2, ...
+//!   --tolerance R     relative residual of the quasi-static solve (default 1e-5)
+//!   --newton          the quasi-static solve by Newton (not distributed: refused)
 //! ```
 //!
 //! The plate: 1 × 1 m, t = 0.01 m, E = 1e6 Pa, ν = 0.3, ρ = 1, Morton-ordered particles,
@@ -39,6 +43,9 @@ struct Options {
     viscosity: bool,
     symmetry: bool,
     vtu: Option<String>,
+    levels: Option<Vec<f64>>,
+    tolerance: f64,
+    newton: bool,
 }
 
 fn options() -> std::result::Result<Options, String> {
@@ -52,6 +59,9 @@ fn options() -> std::result::Result<Options, String> {
         viscosity: false,
         symmetry: false,
         vtu: None,
+        levels: None,
+        tolerance: 1e-5,
+        newton: false,
     };
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
@@ -74,6 +84,19 @@ fn options() -> std::result::Result<Options, String> {
             "--viscosity" => o.viscosity = true,
             "--symmetry" => o.symmetry = true,
             "--vtu" => o.vtu = Some(value("--vtu")?),
+            "--static" => {
+                let levels = value("--static")?
+                    .split(',')
+                    .map(|l| l.parse::<f64>().map_err(|e| format!("--static: {e}")))
+                    .collect::<std::result::Result<Vec<_>, _>>()?;
+                o.levels = Some(levels);
+            }
+            "--tolerance" => {
+                o.tolerance = value("--tolerance")?
+                    .parse()
+                    .map_err(|e| format!("--tolerance: {e}"))?
+            }
+            "--newton" => o.newton = true,
             other => return Err(format!("unknown argument `{other}`")),
         }
     }
@@ -168,8 +191,103 @@ fn write_state(path: &str, u: &[Vector3<f64>], d: &[Vector3<f64>]) -> std::io::R
     f.flush()
 }
 
+fn static_params(o: &Options) -> QuasiStaticParams {
+    let mut p = QuasiStaticParams::new();
+    p.tolerance = o.tolerance;
+    if o.newton {
+        p.solver = shellsph::solve::StaticSolver::Newton;
+    }
+    p
+}
+
+fn print_levels(path: &[LoadPathPoint]) {
+    for p in path {
+        println!(
+            "level {} steps {} residual {:.3e} kinetic {:.3e} strain {:.6e}",
+            p.load_factor, p.steps, p.residual, p.kinetic_energy, p.strain_energy
+        );
+    }
+}
+
+/// The quasi-static solve, serial.
+fn serial_static(o: &Options, levels: &[f64]) -> std::result::Result<(), String> {
+    let mut sim = model(o).map_err(|e| e.to_string())?;
+    let t = Instant::now();
+    let path = shellsph::solve::solve(&mut sim, levels, &static_params(o), |_, _| {
+        Ok(std::ops::ControlFlow::Continue(()))
+    })
+    .map_err(|e| e.to_string())?;
+    let wall = t.elapsed().as_secs_f64();
+    print_levels(&path);
+    println!(
+        "serial particles {} static steps {} wall {wall:.3} s",
+        sim.len(),
+        path.iter().map(|p| p.steps).sum::<u64>()
+    );
+    if let Some(out) = &o.out {
+        let d = sim.directors().to_vec();
+        write_state(out, &sim.displacements(), &d).map_err(|e| e.to_string())?;
+    }
+    Ok(())
+}
+
+/// The quasi-static solve, distributed: rank 0 prints the levels, every rank its line.
+fn distributed_static(
+    o: &Options,
+    levels: &[f64],
+    run: &mut DistributedSimulation,
+    world: &mpi::topology::SimpleCommunicator,
+) -> std::result::Result<(), String> {
+    use mpi::traits::*;
+    let (b0, r0, e0) = (run.bytes_received(), run.reduction_bytes(), run.exchanges());
+    world.barrier();
+    let t = Instant::now();
+    let path = run
+        .solve(levels, &static_params(o), |_, _| {
+            Ok(std::ops::ControlFlow::Continue(()))
+        })
+        .map_err(|e| e.to_string())?;
+    world.barrier();
+    let wall = t.elapsed().as_secs_f64();
+    let steps: u64 = path.iter().map(|p| p.steps).sum();
+    let per = steps.max(1) as f64;
+    let residual = path.last().map_or(f64::NAN, |p| p.residual);
+    let line = format!(
+        "rank {} of {} owned {} static steps {steps} residual {residual:.3e} halo bytes received/step {:.0} in {:.2} exchanges reduction bytes received/step {:.0}",
+        run.rank(),
+        run.ranks(),
+        run.owned().len(),
+        (run.bytes_received() - b0) as f64 / per,
+        (run.exchanges() - e0) as f64 / per,
+        (run.reduction_bytes() - r0) as f64 / per,
+    );
+    if run.rank() == 0 {
+        print_levels(&path);
+        println!(
+            "ranks {} particles {} static steps {steps} wall {wall:.3} s",
+            run.ranks(),
+            run.local().len()
+        );
+        println!("{line}");
+        for r in 1..run.ranks() {
+            let (msg, _) = world.process_at_rank(r as i32).receive_vec::<u8>();
+            println!("{}", String::from_utf8_lossy(&msg));
+        }
+    } else {
+        world.process_at_rank(0).send(line.as_bytes());
+    }
+    let state = run.gather_state();
+    if let (Some((u, d)), Some(path)) = (state, &o.out) {
+        write_state(path, &u, &d).map_err(|e| e.to_string())?;
+    }
+    Ok(())
+}
+
 fn run() -> std::result::Result<(), String> {
     let o = options()?;
+    if let (true, Some(levels)) = (o.serial, &o.levels) {
+        return serial_static(&o, levels);
+    }
     if o.serial {
         let t0 = Instant::now();
         let mut sim = model(&o).map_err(|e| e.to_string())?;
@@ -202,6 +320,9 @@ fn run() -> std::result::Result<(), String> {
     let sim = model(&o).map_err(|e| e.to_string())?;
     let setup = t0.elapsed().as_secs_f64();
     let mut run = DistributedSimulation::new(sim, world.duplicate()).map_err(|e| e.to_string())?;
+    if let Some(levels) = &o.levels {
+        return distributed_static(&o, levels, &mut run, &world);
+    }
     run.step().map_err(|e| e.to_string())?;
     let (b0, e0) = (run.bytes_received(), run.exchanges());
     world.barrier();

@@ -23,15 +23,32 @@
 //! the trajectory (they are diagnostics and the inputs of the checks). Maxima (stretch,
 //! drilling fraction) are exact.
 //!
+//! Quasi-static solutions by dynamic relaxation ([`DistributedSimulation::solve`]) run
+//! distributed too, through the same code as the serial [`crate::solve::solve`]: every
+//! step is the distributed step above, and every sum the relaxation decides on (the
+//! relative residual and its load norm, the round-off floor of the residual, the kinetic
+//! and strain energies of the stop rule, the FIRE power `P = f·v` and the norms `|ṽ|`,
+//! `|f̃|` of its mixing, the Rayleigh quotient of adaptive damping and of the measured
+//! critical step) is an *ordered* sum: rank 0 sums its owned particles in order, hands the
+//! partial sum to rank 1, which continues it over its own, and so on; the last rank
+//! broadcasts the total. That is the serial sweep's sequence of additions, so the totals
+//! are the serial ones to the last bit, every rank takes the serial decisions and the
+//! converged state is bit-identical to the serial solve on any number of ranks. The price
+//! is latency: `ranks - 1` messages in sequence and a broadcast per sum (FIRE: one sum of
+//! three values per step), against `log₂(ranks)` for an `all_reduce`; a few scalars, no
+//! bandwidth (docs/performance.md, "Distributed runs").
+//!
 //! Not distributed: the set-up (every rank builds the whole [`Simulation`], reference
 //! geometry and full-length state arrays included: memory per rank is that of the serial
 //! model), output (per rank: `output::write_distributed_vtu`, a `.vtu` piece per rank and
 //! a `.pvtu` index; or gathered on rank 0 by [`DistributedSimulation::gather_state`]),
-//! the quasi-static solvers (relaxation, Newton, arc length: not reachable from the
-//! driver) and models with symmetry planes, linked translations or effects that do not
-//! implement [`crate::model::Effect::accumulate_owned`] (refused with
-//! [`ShellError::NotDistributed`]).
+//! the implicit static solvers (Newton, arc length: they assemble and factorise the
+//! tangent of the whole model on one process; [`DistributedSimulation::solve`] refuses
+//! them with [`ShellError::NotDistributed`]) and models with symmetry planes, linked
+//! translations or effects that do not implement
+//! [`crate::model::Effect::accumulate_owned`] (refused with [`ShellError::NotDistributed`]).
 
+use std::cell::Cell;
 use std::ops::Range;
 
 use mpi::collective::SystemOperation;
@@ -41,6 +58,8 @@ use nalgebra::Vector3;
 
 use super::decomposition::Decomposition;
 use super::energy::ENERGY_CHECK_INTERVAL;
+use super::observer::{Event, Flow};
+use super::quasistatic::{self, LoadPathPoint, QuasiStaticParams, Relaxable, StaticSolver};
 use super::simulation::{CRITICAL_STEP_MARGIN, Simulation};
 use crate::error::{Result, ShellError};
 use crate::model::StepContext;
@@ -168,7 +187,12 @@ pub struct DistributedSimulation {
     halo: MpiHalo,
     /// whether the whole model has prescribed motions (each rank holds only its own)
     prescribed: bool,
+    /// bytes received by the ordered sums since the start
+    reduced: Cell<u64>,
 }
+
+/// The tag of the partial sums handed from rank to rank ([`Relaxable::ordered_sum`]).
+const SUM_TAG: i32 = 13;
 
 impl DistributedSimulation {
     /// Distribute `sim` over the ranks of `comm`: cut its particle order into
@@ -240,6 +264,7 @@ impl DistributedSimulation {
             rank,
             halo,
             prescribed,
+            reduced: Cell::new(0),
         };
         run.ensure_forces()?;
         Ok(run)
@@ -270,6 +295,12 @@ impl DistributedSimulation {
     /// Bytes received by this rank in halo exchanges since the start \[B\].
     pub fn bytes_received(&self) -> u64 {
         self.halo.bytes
+    }
+    /// Bytes received by this rank in the ordered sums of the quasi-static solve since the
+    /// start \[B\] (a partial sum from the rank before and the total from the last rank:
+    /// 8 B per value each).
+    pub fn reduction_bytes(&self) -> u64 {
+        self.reduced.get()
     }
     /// Halo exchanges made since the start (three per force evaluation with the hourglass
     /// control, two without).
@@ -388,6 +419,80 @@ impl DistributedSimulation {
             }
         }
         Some((u, d))
+    }
+
+    /// Relative residual of static equilibrium of the whole model
+    /// ([`Simulation::residual`]; collective, the serial value to the last bit).
+    ///
+    /// # Errors
+    ///
+    /// As [`Self::step`]'s force evaluation ([`ShellError::NotDistributed`]).
+    pub fn residual(&mut self) -> Result<f64> {
+        quasistatic::residual_of(self)
+    }
+
+    /// Solve for static equilibrium at each load factor of `levels` in turn by dynamic
+    /// relaxation: the serial [`crate::solve::solve`] with [`StaticSolver::Relaxation`]
+    /// (every [`crate::solve::Relaxation`] scheme, FIRE the default, the predictor and the
+    /// round-off floor included), each step the distributed [`Self::step`] and each sum
+    /// the serial one to the last bit (module docs): the load path and the state are those
+    /// of the serial solve on any number of ranks (collective). `observer` is called on
+    /// every rank after each converged level with the same [`Event::Level`]; the solve
+    /// stops after the level if any rank's observer returns `Break`; an observer error
+    /// must be raised on every rank alike (a rank that stops alone leaves the others
+    /// waiting).
+    ///
+    /// ```no_run
+    /// # fn main() -> shellsph::Result<()> {
+    /// use std::ops::ControlFlow;
+    /// use shellsph::prelude::*;
+    /// use shellsph::solve::DistributedSimulation;
+    /// let universe = mpi::initialize().expect("MPI initialised once");
+    /// let cloud = shellsph::model::rectangle(1.0, 1.0, 39, 39)?;
+    /// let cloud = cloud.renumbered(&shellsph::model::morton_order(&cloud.positions))?;
+    /// let sim = SimulationBuilder::new()
+    ///     .particles(cloud)
+    ///     .thickness(0.01)
+    ///     .material(SaintVenantKirchhoff::new(1.0e6, 0.3, 1.0)?)
+    ///     .constraint(Constraint::clamped("edge_x0"))
+    ///     .load(Load::DeadPressure {
+    ///         pressure: -1.0,
+    ///         particles: Particles::All,
+    ///         time_function: TimeFunction::Constant,
+    ///     })
+    ///     .build()?;
+    /// let mut run = DistributedSimulation::new(sim, universe.world())?;
+    /// let path = run.solve(&[0.005, 0.01], &QuasiStaticParams::new(), |_, _| {
+    ///     Ok(ControlFlow::Continue(()))
+    /// })?;
+    /// if let Some((u, _)) = run.gather_state() {
+    ///     println!("{} steps, u[0] = {:?}", path[1].steps, u[0]);
+    /// }
+    /// # Ok(()) }
+    /// ```
+    ///
+    /// # Errors
+    ///
+    /// As [`crate::solve::solve`], on every rank alike; [`ShellError::NotDistributed`]
+    /// for [`StaticSolver::Newton`] and [`StaticSolver::ArcLength`] (they assemble and
+    /// factorise the tangent of the whole model on one process: solve serially, or relax).
+    pub fn solve(
+        &mut self,
+        levels: &[f64],
+        params: &QuasiStaticParams,
+        mut observer: impl FnMut(&Self, &Event<'_>) -> Flow,
+    ) -> Result<Vec<LoadPathPoint>> {
+        quasistatic::check_inputs(levels, params)?;
+        if params.solver != StaticSolver::Relaxation {
+            return Err(ShellError::NotDistributed {
+                what: format!(
+                    "the `{}` static solver (it assembles and factorises the tangent of the whole \
+                     model on one process; use StaticSolver::Relaxation, or solve serially)",
+                    params.solver.name()
+                ),
+            });
+        }
+        quasistatic::relax(self, levels, params, &mut observer)
     }
 
     /// Take `n` steps (collective).
@@ -699,5 +804,60 @@ impl DistributedSimulation {
             tolerance,
             particle,
         })
+    }
+}
+
+impl Relaxable for DistributedSimulation {
+    type Error = ShellError;
+    fn sim(&self) -> &Simulation {
+        &self.sim
+    }
+    fn sim_mut(&mut self) -> &mut Simulation {
+        &mut self.sim
+    }
+    fn owned(&self) -> Range<usize> {
+        self.halo.owned.clone()
+    }
+    /// The serial sweep continued from rank to rank: the partial sums from rank `r - 1`
+    /// (rank 0: `init`), continued over the owned range, handed to rank `r + 1`; the last
+    /// rank broadcasts the totals.
+    fn ordered_sum<const K: usize>(
+        &self,
+        init: [f64; K],
+        fold: impl Fn(Range<usize>, [f64; K]) -> [f64; K],
+    ) -> [f64; K] {
+        let comm = &self.halo.comm;
+        let (rank, ranks) = (comm.rank(), comm.size());
+        let mut carry = init;
+        if rank > 0 {
+            comm.process_at_rank(rank - 1)
+                .receive_into_with_tag(&mut carry[..], SUM_TAG);
+        }
+        let mut total = fold(self.owned(), carry);
+        if rank + 1 < ranks {
+            comm.process_at_rank(rank + 1)
+                .send_with_tag(&total[..], SUM_TAG);
+        }
+        comm.process_at_rank(ranks - 1)
+            .broadcast_into(&mut total[..]);
+        let messages = u64::from(rank > 0) + u64::from(rank + 1 < ranks);
+        let bytes = messages * (K * std::mem::size_of::<f64>()) as u64;
+        self.reduced.set(self.reduced.get() + bytes);
+        total
+    }
+    fn global_max(&self, local: f64) -> f64 {
+        self.max(local)
+    }
+    fn any(&self, local: bool) -> bool {
+        self.max(if local { 1.0 } else { 0.0 }) > 0.0
+    }
+    fn current_forces(&mut self) -> Result<()> {
+        self.ensure_forces()
+    }
+    fn fresh_forces(&mut self) -> Result<()> {
+        self.evaluate_forces()
+    }
+    fn relax_step(&mut self) -> Result<()> {
+        self.step()
     }
 }

@@ -40,6 +40,8 @@
 //! a linear extrapolation of the two previous converged states (`predictor`) when that
 //! lowers the residual.
 
+use std::convert::Infallible;
+use std::ops::Range;
 use std::time::Instant;
 
 use nalgebra::{UnitQuaternion, Vector3};
@@ -422,6 +424,15 @@ pub fn solve(
     params: &QuasiStaticParams,
     mut observer: impl FnMut(&Simulation, &Event<'_>) -> Flow,
 ) -> Result<Vec<LoadPathPoint>> {
+    check_inputs(levels, params)?;
+    if params.solver != StaticSolver::Relaxation {
+        return super::newton::solve_path(sim, levels, params, &mut observer);
+    }
+    relax(sim, levels, params, &mut observer)
+}
+
+/// [`ShellError::InvalidParameter`] for bad parameters or a non-finite load factor.
+pub(crate) fn check_inputs(levels: &[f64], params: &QuasiStaticParams) -> Result<()> {
     params.validate()?;
     for &l in levels {
         if !l.is_finite() {
@@ -432,9 +443,361 @@ pub fn solve(
             });
         }
     }
-    if params.solver != StaticSolver::Relaxation {
-        return super::newton::solve_path(sim, levels, params, &mut observer);
+    Ok(())
+}
+
+/// What dynamic relaxation needs of a model: the serial [`Simulation`] (every particle,
+/// every sum one sweep in particle order), or one rank of a distributed run (the particles
+/// it owns, every sum the same sweep continued from rank to rank, so that it is the serial
+/// sum to the last bit). The relaxation ([`relax`]) and the quantities it reduces
+/// ([`kinetic_energy_of`], [`strain_energy_of`], [`residual_norms_of`],
+/// [`roundoff_residual_of`], [`max_frequency_of`]) are written once against this.
+pub(crate) trait Relaxable {
+    /// Errors of a force evaluation ([`Infallible`] for the serial model).
+    type Error: IntoShellError;
+    /// The model (on a rank: current for the owned particles and the `x`, `d` of the halo).
+    fn sim(&self) -> &Simulation;
+    /// The model, mutably.
+    fn sim_mut(&mut self) -> &mut Simulation;
+    /// The particles whose updates and sums are this process's.
+    fn owned(&self) -> Range<usize>;
+    /// `K` sums over every particle of the model, each a left fold in particle order
+    /// started from `init`: `fold(range, carry)` continues the folds `carry` over the
+    /// particles `range` (the serial model calls it once over everything).
+    fn ordered_sum<const K: usize>(
+        &self,
+        init: [f64; K],
+        fold: impl Fn(Range<usize>, [f64; K]) -> [f64; K],
+    ) -> [f64; K];
+    /// The largest of `local` over the processes (exact in any order).
+    fn global_max(&self, local: f64) -> f64;
+    /// Whether `local` holds on any process.
+    fn any(&self, local: bool) -> bool;
+    /// The forces at the current state, evaluated if they are stale.
+    fn current_forces(&mut self) -> std::result::Result<(), Self::Error>;
+    /// Evaluate the forces at the current state (the state was changed by hand).
+    fn fresh_forces(&mut self) -> std::result::Result<(), Self::Error>;
+    /// One explicit step ([`Simulation::step`]).
+    fn relax_step(&mut self) -> Result<()>;
+}
+
+impl Relaxable for Simulation {
+    type Error = Infallible;
+    fn sim(&self) -> &Simulation {
+        self
     }
+    fn sim_mut(&mut self) -> &mut Simulation {
+        self
+    }
+    fn owned(&self) -> Range<usize> {
+        0..self.len()
+    }
+    fn ordered_sum<const K: usize>(
+        &self,
+        init: [f64; K],
+        fold: impl Fn(Range<usize>, [f64; K]) -> [f64; K],
+    ) -> [f64; K] {
+        fold(0..self.len(), init)
+    }
+    fn global_max(&self, local: f64) -> f64 {
+        local
+    }
+    fn any(&self, local: bool) -> bool {
+        local
+    }
+    fn current_forces(&mut self) -> std::result::Result<(), Infallible> {
+        self.ensure_forces();
+        Ok(())
+    }
+    fn fresh_forces(&mut self) -> std::result::Result<(), Infallible> {
+        self.evaluate_forces();
+        Ok(())
+    }
+    fn relax_step(&mut self) -> Result<()> {
+        self.step()
+    }
+}
+
+/// A force evaluation's error as a [`ShellError`] (none for the serial model).
+pub(crate) trait IntoShellError {
+    /// The error as a [`ShellError`].
+    fn into_shell(self) -> ShellError;
+}
+
+impl IntoShellError for Infallible {
+    fn into_shell(self) -> ShellError {
+        match self {}
+    }
+}
+
+impl IntoShellError for ShellError {
+    fn into_shell(self) -> ShellError {
+        self
+    }
+}
+
+/// The start of a sum as `Iterator::sum` starts it (`-0.0`, so that `-0.0 + x == x`).
+const SUM0: f64 = -0.0;
+
+/// `carry + a₀ + a₁ + ...`, left to right: [`Iterator::sum`] continued from `carry`.
+fn add_from(carry: f64, terms: impl Iterator<Item = f64>) -> f64 {
+    terms.fold(carry, |a, b| a + b)
+}
+
+/// Kinetic energy `Σ ½ v·M v + ½ I ω²` \[J\] of the whole model.
+pub(crate) fn kinetic_energy_of<R: Relaxable>(r: &R) -> f64 {
+    let sim = r.sim();
+    let s = &sim.state;
+    let [k] = r.ordered_sum([SUM0], |range, [k]| {
+        [add_from(
+            k,
+            range.map(|i| {
+                0.5 * (s.v[i].dot(&sim.mass_times(i, s.v[i]))
+                    + s.omega[i].norm_squared() / sim.inv_inertia[i])
+            }),
+        )]
+    });
+    k
+}
+
+/// Strain energy `Σ V0 Ψ` \[J\] of the whole model at the current state.
+pub(crate) fn strain_energy_of<R: Relaxable>(r: &mut R) -> std::result::Result<f64, R::Error> {
+    r.current_forces()?;
+    let stress = &r.sim().work.stress;
+    let [e] = r.ordered_sum([SUM0], |range, [e]| {
+        [add_from(e, stress[range].iter().map(|s| s.energy))]
+    });
+    Ok(e)
+}
+
+/// The norms of [`Simulation::residual`] of the whole model: out-of-balance
+/// `sqrt(Σ|f|² + Σ|τ/h|²)` and load `sqrt(Σ|f_ext|² + Σ|τ_ext/h|²)` on the free DOFs \[N\].
+pub(crate) fn residual_norms_of<R: Relaxable>(
+    r: &mut R,
+) -> std::result::Result<(f64, f64), R::Error> {
+    r.current_forces()?;
+    let sim = r.sim();
+    let h = sim.geo.h;
+    let mut f = sim.work.force.clone();
+    let mut t = sim.work.torque.clone();
+    sim.constraints.project_forces(&mut f, &mut t, &sim.state.d);
+    let (mut fe, mut te) = (
+        vec![Vector3::zeros(); sim.len()],
+        vec![Vector3::zeros(); sim.len()],
+    );
+    for l in &sim.loads {
+        l.accumulate(sim.load_scale(l), &sim.state.d, &mut fe, &mut te);
+    }
+    if !sim.effects.is_empty() {
+        let m = sim.mirrored(&sim.state);
+        let ctx = sim.context_for(&sim.state, m.as_ref());
+        for e in &sim.effects {
+            e.external_load(&ctx, &mut fe, &mut te);
+        }
+    }
+    sim.constraints
+        .project_forces(&mut fe, &mut te, &sim.state.d);
+    let norm2 = |v: &[Vector3<f64>], range: Range<usize>, carry: f64| {
+        add_from(carry, v[range].iter().map(|v| v.norm_squared()))
+    };
+    let [f2, t2, fe2, te2] = r.ordered_sum([SUM0; 4], |range, [a, b, c, d]| {
+        [
+            norm2(&f, range.clone(), a),
+            norm2(&t, range.clone(), b),
+            norm2(&fe, range.clone(), c),
+            norm2(&te, range, d),
+        ]
+    });
+    let r2 = f2 + t2 / (h * h);
+    let e2 = fe2 + te2 / (h * h);
+    Ok((r2.sqrt(), e2.sqrt()))
+}
+
+/// The relative residual [`Simulation::residual`] of the whole model.
+pub(crate) fn residual_of<R: Relaxable>(r: &mut R) -> Result<f64> {
+    let (res, e) = residual_norms_of(r).map_err(IntoShellError::into_shell)?;
+    Ok(if e > 0.0 { res / e } else { res })
+}
+
+/// The round-off floor of the residual of the whole model
+/// ([`Simulation::roundoff_residual`]) \[N\].
+pub(crate) fn roundoff_residual_of<R: Relaxable>(r: &mut R) -> std::result::Result<f64, R::Error> {
+    r.current_forces()?;
+    let owned = r.owned();
+    let sim = r.sim_mut();
+    let n = sim.len();
+    let (f0, t0) = (sim.work.force.clone(), sim.work.torque.clone());
+    let (x0, q0, d0) = (
+        sim.state.x.clone(),
+        sim.state.rotation.clone(),
+        sim.state.d.clone(),
+    );
+    let sign = |i: usize, k: usize| {
+        let mut z = (i as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)
+            ^ (k as u64).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 31)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        if (z >> 40) & 1 == 0 { -1.0 } else { 1.0 }
+    };
+    let eps = f64::EPSILON;
+    for i in owned.clone() {
+        let x = &mut sim.state.x[i];
+        for k in 0..3 {
+            x[k] += x[k] * eps * sign(i, k);
+        }
+        let w = Vector3::new(sign(i, 3), sign(i, 4), sign(i, 5)) * eps;
+        let q = UnitQuaternion::from_scaled_axis(w) * q0[i];
+        sim.state.rotation[i] = q;
+        sim.state.d[i] = q * sim.geo.normal[i];
+    }
+    r.fresh_forces()?;
+    let sim = r.sim_mut();
+    let (mut df, mut dt) = (vec![Vector3::zeros(); n], vec![Vector3::zeros(); n]);
+    for i in owned {
+        df[i] = sim.work.force[i] - f0[i];
+        dt[i] = sim.work.torque[i] - t0[i];
+    }
+    sim.state.x = x0;
+    sim.state.rotation = q0;
+    sim.state.d = d0;
+    sim.work.ready = false;
+    sim.constraints
+        .project_forces(&mut df, &mut dt, &sim.state.d);
+    let h = sim.geo.h;
+    let [a, b] = r.ordered_sum([SUM0; 2], |range, [a, b]| {
+        [
+            add_from(a, df[range.clone()].iter().map(|v| v.norm_squared())),
+            add_from(b, dt[range].iter().map(|v| v.norm_squared())),
+        ]
+    });
+    Ok((a + b / (h * h)).sqrt())
+}
+
+/// [`Simulation::estimate_max_frequency`] of the whole model \[rad/s\].
+pub(crate) fn max_frequency_of<R: Relaxable>(r: &mut R, iterations: usize) -> Result<f64> {
+    if iterations == 0 {
+        return Err(ShellError::InvalidParameter {
+            name: "iterations",
+            value: 0.0,
+            reason: "must be >= 1",
+        });
+    }
+    r.current_forces().map_err(IntoShellError::into_shell)?;
+    let owned = r.owned();
+    let sim = r.sim();
+    let n = sim.len();
+    let (f0, t0) = (sim.work.force.clone(), sim.work.torque.clone());
+    let (x0, q0, d0) = (
+        sim.state.x.clone(),
+        sim.state.rotation.clone(),
+        sim.state.d.clone(),
+    );
+    // deterministic, well-mixed start vector (a hash of the index)
+    let hash = |i: usize, k: usize| {
+        let mut z = (i as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)
+            ^ (k as u64).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 30)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    };
+    let h = sim.geo.h;
+    let mut u: Vec<Vector3<f64>> = (0..n)
+        .map(|i| Vector3::new(hash(i, 0), hash(i, 1), hash(i, 2)))
+        .collect();
+    let mut w: Vec<Vector3<f64>> = (0..n)
+        .map(|i| Vector3::new(hash(i, 3), hash(i, 4), hash(i, 5)) / h)
+        .collect();
+    sim.project_free(&mut u, &mut w);
+    let mnorm = |r: &R, u: &[Vector3<f64>], w: &[Vector3<f64>]| -> f64 {
+        let s = r.sim();
+        let [m] = r.ordered_sum([SUM0], |range, [m]| {
+            [add_from(
+                m,
+                range.map(|i| {
+                    u[i].dot(&s.mass_times(i, u[i])) + w[i].norm_squared() / s.inv_inertia[i]
+                }),
+            )]
+        });
+        m.sqrt()
+    };
+    let mut omega2 = 0.0;
+    let mut result = Ok(());
+    for _ in 0..iterations {
+        let norm = mnorm(r, &u, &w);
+        if !(norm > 0.0 && norm.is_finite()) {
+            break;
+        }
+        u.iter_mut().for_each(|v| *v /= norm);
+        w.iter_mut().for_each(|v| *v /= norm);
+        // perturbation small against the smoothing length and against one radian
+        let umax = r.global_max(
+            owned
+                .clone()
+                .map(|i| u[i].norm().max(w[i].norm() * h))
+                .fold(0.0, f64::max),
+        );
+        let eps = 1e-7 * h / umax;
+        let sim = r.sim_mut();
+        for i in owned.clone() {
+            sim.state.x[i] = x0[i] + u[i] * eps;
+            let q = UnitQuaternion::from_scaled_axis(w[i] * eps) * q0[i];
+            sim.state.rotation[i] = q;
+            sim.state.d[i] = q * sim.geo.normal[i];
+        }
+        r.fresh_forces().map_err(IntoShellError::into_shell)?;
+        let sim = r.sim();
+        let (f1, t1) = (&sim.work.force, &sim.work.torque);
+        // b = M⁻¹ K u
+        let (mut bu, mut bw) = (vec![Vector3::zeros(); n], vec![Vector3::zeros(); n]);
+        for i in owned.clone() {
+            bu[i] = -sim.inv_mass_times(i, f1[i] - f0[i]) / eps;
+            bw[i] = -(t1[i] - t0[i]) * (sim.inv_inertia[i] / eps);
+        }
+        let finite = |v: &Vector3<f64>| v.iter().all(|c| c.is_finite());
+        let bad = owned.clone().any(|i| !finite(&bu[i]) || !finite(&bw[i]));
+        if r.any(bad) {
+            let s = &r.sim().state;
+            result = Err(ShellError::Diverged {
+                step: s.step,
+                time: s.time,
+                particle: 0,
+            });
+            break;
+        }
+        let sim = r.sim_mut();
+        sim.state.d.clone_from(&d0);
+        sim.project_free(&mut bu, &mut bw);
+        // Rayleigh quotient uᵀ M b / uᵀ M u with |u|_M = 1
+        let s = r.sim();
+        let [o2] = r.ordered_sum([SUM0], |range, [o]| {
+            [add_from(
+                o,
+                range.map(|i| {
+                    u[i].dot(&s.mass_times(i, bu[i])) + w[i].dot(&bw[i]) / s.inv_inertia[i]
+                }),
+            )]
+        });
+        omega2 = o2;
+        u = bu;
+        w = bw;
+    }
+    let sim = r.sim_mut();
+    sim.state.x = x0;
+    sim.state.rotation = q0;
+    sim.state.d = d0;
+    sim.work.ready = false;
+    result?;
+    Ok(omega2.max(0.0).sqrt())
+}
+
+/// Dynamic relaxation through `levels` ([`solve`] with [`StaticSolver::Relaxation`],
+/// inputs checked): the dynamic set-up is changed for the solve and restored whatever
+/// happens. The observer's `Break` holds if any process asks for it.
+pub(crate) fn relax<R: Relaxable>(
+    r: &mut R,
+    levels: &[f64],
+    params: &QuasiStaticParams,
+    observer: &mut impl FnMut(&R, &Event<'_>) -> Flow,
+) -> Result<Vec<LoadPathPoint>> {
+    let sim = r.sim_mut();
     let saved_alpha = sim.params.rotary_inertia_scaling;
     let saved_dt = sim.dt;
     let saved_damping = sim.params.damping;
@@ -462,7 +825,8 @@ pub fn solve(
     sim.tangential_mass = beta;
     // relaxation removes kinetic energy by hand: no energy-balance check meanwhile
     let saved_checking = std::mem::replace(&mut sim.energy.checking, false);
-    let result = solve_levels(sim, levels, params, &mut observer);
+    let result = solve_levels(r, levels, params, observer);
+    let sim = r.sim_mut();
     sim.energy.checking = saved_checking;
     // restore the dynamic set-up whatever happened
     if params.balance_rotary_inertia {
@@ -505,17 +869,18 @@ impl Snapshot {
 
 /// Move the simulation to the linear extrapolation to `lambda` of the last two snapshots
 /// if that lowers the residual; returns whether it did.
-fn predict(sim: &mut Simulation, history: &[Snapshot], lambda: f64) -> bool {
+fn predict<R: Relaxable>(r: &mut R, history: &[Snapshot], lambda: f64) -> Result<bool> {
     let [a, b] = match history {
         [.., a, b] => [a, b],
-        _ => return false,
+        _ => return Ok(false),
     };
     let span = b.load_factor - a.load_factor;
     if span == 0.0 {
-        return false;
+        return Ok(false);
     }
     let s = (lambda - b.load_factor) / span;
-    let r_current = sim.residual();
+    let r_current = residual_of(r)?;
+    let sim = r.sim_mut();
     let current = Snapshot::of(sim, b.load_factor);
     for i in 0..sim.len() {
         sim.state.x[i] = b.x[i] + (b.x[i] - a.x[i]) * s;
@@ -526,34 +891,39 @@ fn predict(sim: &mut Simulation, history: &[Snapshot], lambda: f64) -> bool {
     }
     sim.stop_motion();
     sim.work.ready = false;
-    let r_pred = sim.residual();
+    let r_pred = residual_of(r)?;
     if r_pred.is_finite() && r_pred < r_current {
-        true
+        Ok(true)
     } else {
-        current.restore(sim);
-        false
+        current.restore(r.sim_mut());
+        Ok(false)
     }
 }
 
-/// Whether the simulation is in its reference configuration.
-fn undeformed(sim: &Simulation) -> bool {
+/// Whether the whole model is in its reference configuration.
+fn undeformed<R: Relaxable>(r: &R) -> bool {
+    let (sim, owned) = (r.sim(), r.owned());
     let s = &sim.state;
-    (0..sim.len()).all(|i| s.x[i] == sim.geo.position[i] && s.d[i] == sim.geo.normal[i])
+    let here = owned
+        .clone()
+        .all(|i| s.x[i] == sim.geo.position[i] && s.d[i] == sim.geo.normal[i]);
+    !r.any(!here)
 }
 
-fn solve_levels(
-    sim: &mut Simulation,
+fn solve_levels<R: Relaxable>(
+    r: &mut R,
     levels: &[f64],
     params: &QuasiStaticParams,
-    observer: &mut impl FnMut(&Simulation, &Event<'_>) -> Flow,
+    observer: &mut impl FnMut(&R, &Event<'_>) -> Flow,
 ) -> Result<Vec<LoadPathPoint>> {
     let mut path = Vec::with_capacity(levels.len());
+    let sim = r.sim();
     // the a-priori estimate knows the rotary inertia in force, not the tangential mass:
     // its membrane bound grows by sqrt(β)
     let estimate = sim.critical_time_step() * sim.tangential_mass.sqrt();
     let plain = matches!(params.relaxation, Relaxation::Viscous { .. });
     let dt_crit = if params.measured_critical_step && !plain {
-        let w = sim.estimate_max_frequency(60)?;
+        let w = max_frequency_of(r, 60)?;
         if w > 0.0 {
             (2.0 / w).min(1.5 * estimate)
         } else {
@@ -562,12 +932,14 @@ fn solve_levels(
     } else {
         estimate
     };
+    let sim = r.sim();
     let dt0 = sim.params.time_step_safety * estimate;
     let dt_max = params.max_time_step_factor * dt_crit;
     let mut history: Vec<Snapshot> = Vec::new();
-    if params.predictor && undeformed(sim) && levels.first().is_some_and(|&l| l != 0.0) {
-        history.push(Snapshot::of(sim, 0.0));
+    if params.predictor && undeformed(r) && levels.first().is_some_and(|&l| l != 0.0) {
+        history.push(Snapshot::of(r.sim(), 0.0));
     }
+    let sim = r.sim();
     let mut adaptive = AdaptiveDamping::default();
     // largest strain energy of the converged levels so far [J], never below the energy of
     // a strain at round-off, `ε² E Σ t V0` (a zero-load level in the reference state has
@@ -581,11 +953,15 @@ fn solve_levels(
     let mut path_energy: f64 = roundoff;
     for &lambda in levels {
         let start = Instant::now();
+        let sim = r.sim_mut();
         sim.set_load_factor(Some(lambda));
         sim.stop_motion();
         // the strain energy the level starts from: what unloading has to get rid of
-        let start_energy = sim.strain_energy().abs();
-        let predicted = params.predictor && predict(sim, &history, lambda);
+        let start_energy = strain_energy_of(r)
+            .map_err(IntoShellError::into_shell)?
+            .abs();
+        let predicted = params.predictor && predict(r, &history, lambda)?;
+        let sim = r.sim_mut();
         sim.dt = match params.relaxation {
             Relaxation::Viscous { .. } => dt0,
             Relaxation::AdaptiveViscous => dt_max,
@@ -596,49 +972,50 @@ fn solve_levels(
             _ => 0.0,
         };
         if params.relaxation == Relaxation::AdaptiveViscous {
-            adaptive.start(sim);
+            adaptive.start(r)?;
         }
         let mut fire = Fire::new(params.fire, dt0.min(dt_max), dt_max);
         let mut ke_prev = 0.0;
         let mut steps = 0u64;
         let mut floor: Option<f64> = None;
         loop {
-            sim.step()?;
+            r.relax_step()?;
             steps += 1;
             match params.relaxation {
                 Relaxation::Viscous { .. } => {}
-                Relaxation::AdaptiveViscous => adaptive.update(sim),
+                Relaxation::AdaptiveViscous => adaptive.update(r),
                 Relaxation::Kinetic => {
-                    let ke = sim.kinetic_energy();
+                    let ke = kinetic_energy_of(r);
                     if ke < ke_prev {
-                        sim.stop_motion();
+                        r.sim_mut().stop_motion();
                         ke_prev = 0.0;
                     } else {
                         ke_prev = ke;
                     }
                 }
-                Relaxation::Fire => fire.update(sim),
+                Relaxation::Fire => fire.update(r),
             }
             if steps.is_multiple_of(params.check_interval) {
-                let (r_abs, load) = sim.residual_norms();
-                let r = if load > 0.0 { r_abs / load } else { r_abs };
-                if !r.is_finite() {
+                let (r_abs, load) = residual_norms_of(r).map_err(IntoShellError::into_shell)?;
+                let res = if load > 0.0 { r_abs / load } else { r_abs };
+                if !res.is_finite() {
+                    let s = &r.sim().state;
                     return Err(ShellError::Diverged {
-                        step: sim.state.step,
-                        time: sim.state.time,
+                        step: s.step,
+                        time: s.time,
                         particle: 0,
                     });
                 }
                 // the round-off floor, measured again every 20 checks while it matters
-                if r >= params.tolerance
+                if res >= params.tolerance
                     && (floor.is_none()
                         || steps.is_multiple_of(ROUNDOFF_CHECKS * params.check_interval))
                 {
-                    floor = Some(sim.roundoff_residual());
+                    floor = Some(roundoff_residual_of(r).map_err(IntoShellError::into_shell)?);
                 }
-                if r < params.tolerance || floor.is_some_and(|f| r_abs <= f) {
-                    let ke = sim.kinetic_energy();
-                    let se = sim.strain_energy();
+                if res < params.tolerance || floor.is_some_and(|f| r_abs <= f) {
+                    let ke = kinetic_energy_of(r);
+                    let se = strain_energy_of(r).map_err(IntoShellError::into_shell)?;
                     let reference = se.abs().max(start_energy).max(path_energy);
                     if ke <= params.kinetic_tolerance * reference {
                         path_energy = path_energy.max(se.abs());
@@ -646,7 +1023,7 @@ fn solve_levels(
                             load_factor: lambda,
                             steps,
                             iterations: 0,
-                            residual: r,
+                            residual: res,
                             residual_history: Vec::new(),
                             kinetic_energy: ke,
                             strain_energy: se,
@@ -663,9 +1040,9 @@ fn solve_levels(
                             residual = p.residual,
                             "quasi-static level converged"
                         );
-                        let flow = observer(sim, &Event::Level(&p))?;
+                        let flow = observer(r, &Event::Level(&p))?;
                         path.push(p);
-                        if flow.is_break() {
+                        if r.any(flow.is_break()) {
                             return Ok(path);
                         }
                         break;
@@ -675,14 +1052,14 @@ fn solve_levels(
                     return Err(ShellError::NotConverged {
                         load_factor: lambda,
                         steps,
-                        residual: r,
+                        residual: res,
                         tolerance: params.tolerance,
                     });
                 }
             }
         }
         if params.predictor {
-            history.push(Snapshot::of(sim, lambda));
+            history.push(Snapshot::of(r.sim(), lambda));
             if history.len() > 2 {
                 history.remove(0);
             }
@@ -702,30 +1079,35 @@ struct AdaptiveDamping {
 }
 
 impl AdaptiveDamping {
-    fn start(&mut self, sim: &mut Simulation) {
-        let _ = sim.strain_energy(); // forces at the start of the level
+    fn start<R: Relaxable>(&mut self, r: &mut R) -> Result<()> {
+        r.current_forces().map_err(IntoShellError::into_shell)?; // forces at the start of the level
+        let sim = r.sim_mut();
         self.x0.clone_from(&sim.state.x);
         self.q0.clone_from(&sim.state.rotation);
         self.f0.clone_from(&sim.work.force);
         self.t0.clone_from(&sim.work.torque);
         sim.params.damping = 0.0;
+        Ok(())
     }
     /// `c = 2 sqrt(uᵀ(f₀ - f) / uᵀMu)`; unchanged while the quotient is not positive.
-    fn update(&mut self, sim: &mut Simulation) {
+    fn update<R: Relaxable>(&mut self, r: &mut R) {
+        let sim = r.sim();
         let s = &sim.state;
         let (f, t) = (&sim.work.force, &sim.work.torque);
-        let (mut num, mut den) = (0.0, 0.0);
-        for i in 0..sim.len() {
-            if sim.inv_mass[i] == 0.0 {
-                continue;
+        let [num, den] = r.ordered_sum([0.0, 0.0], |range, [mut num, mut den]| {
+            for i in range {
+                if sim.inv_mass[i] == 0.0 {
+                    continue;
+                }
+                let u = s.x[i] - self.x0[i];
+                let th = (s.rotation[i] * self.q0[i].inverse()).scaled_axis();
+                num += u.dot(&(self.f0[i] - f[i])) + th.dot(&(self.t0[i] - t[i]));
+                den += u.dot(&sim.mass_times(i, u)) + th.norm_squared() / sim.inv_inertia[i];
             }
-            let u = s.x[i] - self.x0[i];
-            let th = (s.rotation[i] * self.q0[i].inverse()).scaled_axis();
-            num += u.dot(&(self.f0[i] - f[i])) + th.dot(&(self.t0[i] - t[i]));
-            den += u.dot(&sim.mass_times(i, u)) + th.norm_squared() / sim.inv_inertia[i];
-        }
+            [num, den]
+        });
         if num > 0.0 && den > 0.0 {
-            sim.params.damping = 2.0 * (num / den).sqrt();
+            r.sim_mut().params.damping = 2.0 * (num / den).sqrt();
         }
     }
 }
@@ -753,33 +1135,44 @@ impl Fire {
     }
 
     /// Mass-weighted FIRE velocity update after a step.
-    fn update(&mut self, sim: &mut Simulation) {
+    ///
+    /// The power `P = f·v` and the norms `|ṽ|²`, `|f̃|²` are sums over the whole model
+    /// ([`Relaxable::ordered_sum`]: on every rank of a distributed run the serial sums to the
+    /// last bit, so every rank takes the serial decisions); the velocities are updated
+    /// over the particles of this process.
+    fn update<R: Relaxable>(&mut self, r: &mut R) {
         self.steps += 1;
-        let n = sim.len();
+        let owned = r.owned();
+        let sim = r.sim();
         let (f, t) = (&sim.work.force, &sim.work.torque);
         let s = &sim.state;
-        let mut power = 0.0;
-        let mut v2 = 0.0; // |ṽ|² = Σ m v² + I ω²
-        let mut f2 = 0.0; // |f̃|² = Σ f²/m + τ²/I
-        for i in 0..n {
-            if sim.inv_mass[i] == 0.0 {
-                continue;
+        // power, |ṽ|² = Σ m v² + I ω², |f̃|² = Σ f²/m + τ²/I
+        let [power, v2, f2] = r.ordered_sum([0.0; 3], |range, [mut power, mut v2, mut f2]| {
+            for i in range {
+                if sim.inv_mass[i] == 0.0 {
+                    continue;
+                }
+                power += f[i].dot(&s.v[i]) + t[i].dot(&s.omega[i]);
+                v2 += s.v[i].dot(&sim.mass_times(i, s.v[i]))
+                    + s.omega[i].norm_squared() / sim.inv_inertia[i];
+                f2 += f[i].dot(&sim.inv_mass_times(i, f[i]))
+                    + t[i].norm_squared() * sim.inv_inertia[i];
             }
-            power += f[i].dot(&s.v[i]) + t[i].dot(&s.omega[i]);
-            v2 += s.v[i].dot(&sim.mass_times(i, s.v[i]))
-                + s.omega[i].norm_squared() / sim.inv_inertia[i];
-            f2 += f[i].dot(&sim.inv_mass_times(i, f[i])) + t[i].norm_squared() * sim.inv_inertia[i];
-        }
+            [power, v2, f2]
+        });
+        let sim = r.sim_mut();
         if power > 0.0 {
             if f2 > 0.0 {
                 let a = self.alpha;
                 let scale = a * (v2 / f2).sqrt();
-                let pull: Vec<Vector3<f64>> = (0..n)
+                let (f, t) = (&sim.work.force, &sim.work.torque);
+                let pull: Vec<Vector3<f64>> = owned
+                    .clone()
                     .map(|i| sim.inv_mass_times(i, f[i]) * scale)
                     .collect();
                 let st = &mut sim.state;
-                for i in 0..n {
-                    st.v[i] = st.v[i] * (1.0 - a) + pull[i];
+                for (i, pull) in owned.zip(pull) {
+                    st.v[i] = st.v[i] * (1.0 - a) + pull;
                     let w = st.omega[i] * (1.0 - a) + t[i] * (scale * sim.inv_inertia[i]);
                     st.omega[i] = w - st.d[i] * st.d[i].dot(&w);
                 }
@@ -797,7 +1190,7 @@ impl Fire {
             if self.p.half_step_back {
                 let h = 0.5 * sim.dt;
                 let st = &mut sim.state;
-                for i in 0..n {
+                for i in owned {
                     st.x[i] -= st.v[i] * h;
                     let q = UnitQuaternion::from_scaled_axis(-st.omega[i] * h) * st.rotation[i];
                     st.rotation[i] = q;

@@ -300,13 +300,7 @@ impl Simulation {
     /// Kinetic energy `Σ ½ m v² + ½ I ω²` \[J\] (with the mass in force: during a
     /// quasi-static solve the tangential mass is scaled, `½ v·M v`).
     pub fn kinetic_energy(&self) -> f64 {
-        let s = &self.state;
-        (0..self.len())
-            .map(|i| {
-                0.5 * (s.v[i].dot(&self.mass_times(i, s.v[i]))
-                    + s.omega[i].norm_squared() / self.inv_inertia[i])
-            })
-            .sum()
+        super::quasistatic::kinetic_energy_of(self)
     }
     /// `M_i v` \[kg·(units of v)\]: the translational mass of particle `i` in force times `v`
     /// (`m v`, or `m (d dᵀ + β (I - d dᵀ)) v` with a tangential mass scale `β`).
@@ -331,8 +325,8 @@ impl Simulation {
     }
     /// Stored strain energy `Σ V0 Ψ` \[J\] of the last force evaluation.
     pub fn strain_energy(&mut self) -> f64 {
-        self.ensure_forces();
-        self.work.stress.iter().map(|s| s.energy).sum()
+        let Ok(e) = super::quasistatic::strain_energy_of(self);
+        e
     }
     /// Energy \[J\] stored by the effects (e.g. the hourglass penalty,
     /// [`crate::model::Effect::stored_energy`]) at the last force evaluation: compare it
@@ -484,7 +478,7 @@ impl Simulation {
         self.energy.initial = None;
     }
 
-    fn ensure_forces(&mut self) {
+    pub(super) fn ensure_forces(&mut self) {
         if !self.work.ready {
             self.evaluate_forces();
             self.external_power = self.load_power();
@@ -644,7 +638,7 @@ impl Simulation {
 
     /// Project a velocity-like field `(u, w)` onto the free DOFs: the linear part of the
     /// constraint map (prescribed motions removed).
-    fn project_free(&self, u: &mut [Vector3<f64>], w: &mut [Vector3<f64>]) {
+    pub(super) fn project_free(&self, u: &mut [Vector3<f64>], w: &mut [Vector3<f64>]) {
         let n = self.len();
         let (mut zu, mut zw) = (vec![Vector3::zeros(); n], vec![Vector3::zeros(); n]);
         let (t, d) = (self.state.time, &self.state.d);
@@ -674,100 +668,7 @@ impl Simulation {
     /// Errors: [`ShellError::InvalidParameter`] for `iterations == 0`, and
     /// [`ShellError::Diverged`] if a force evaluation turns non-finite.
     pub fn estimate_max_frequency(&mut self, iterations: usize) -> Result<f64> {
-        if iterations == 0 {
-            return Err(ShellError::InvalidParameter {
-                name: "iterations",
-                value: 0.0,
-                reason: "must be >= 1",
-            });
-        }
-        let n = self.len();
-        self.ensure_forces();
-        let (f0, t0) = (self.work.force.clone(), self.work.torque.clone());
-        let (x0, q0, d0) = (
-            self.state.x.clone(),
-            self.state.rotation.clone(),
-            self.state.d.clone(),
-        );
-        // deterministic, well-mixed start vector (a hash of the index)
-        let hash = |i: usize, k: usize| {
-            let mut z = (i as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)
-                ^ (k as u64).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-            z = (z ^ (z >> 30)).wrapping_mul(0x94D0_49BB_1331_11EB);
-            ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
-        let h = self.geo.h;
-        let mut u: Vec<Vector3<f64>> = (0..n)
-            .map(|i| Vector3::new(hash(i, 0), hash(i, 1), hash(i, 2)))
-            .collect();
-        let mut w: Vec<Vector3<f64>> = (0..n)
-            .map(|i| Vector3::new(hash(i, 3), hash(i, 4), hash(i, 5)) / h)
-            .collect();
-        self.project_free(&mut u, &mut w);
-        let mnorm = |s: &Self, u: &[Vector3<f64>], w: &[Vector3<f64>]| -> f64 {
-            (0..n)
-                .map(|i| u[i].dot(&s.mass_times(i, u[i])) + w[i].norm_squared() / s.inv_inertia[i])
-                .sum::<f64>()
-                .sqrt()
-        };
-        let mut omega2 = 0.0;
-        let mut result = Ok(());
-        for _ in 0..iterations {
-            let norm = mnorm(self, &u, &w);
-            if !(norm > 0.0 && norm.is_finite()) {
-                break;
-            }
-            u.iter_mut().for_each(|v| *v /= norm);
-            w.iter_mut().for_each(|v| *v /= norm);
-            // perturbation small against the smoothing length and against one radian
-            let umax = (0..n)
-                .map(|i| u[i].norm().max(w[i].norm() * h))
-                .fold(0.0, f64::max);
-            let eps = 1e-7 * h / umax;
-            for i in 0..n {
-                self.state.x[i] = x0[i] + u[i] * eps;
-                let q = UnitQuaternion::from_scaled_axis(w[i] * eps) * q0[i];
-                self.state.rotation[i] = q;
-                self.state.d[i] = q * self.geo.normal[i];
-            }
-            self.evaluate_forces();
-            let (f1, t1) = (&self.work.force, &self.work.torque);
-            // b = M⁻¹ K u
-            let mut bu: Vec<Vector3<f64>> = (0..n)
-                .map(|i| -self.inv_mass_times(i, f1[i] - f0[i]) / eps)
-                .collect();
-            let mut bw: Vec<Vector3<f64>> = (0..n)
-                .map(|i| -(t1[i] - t0[i]) * (self.inv_inertia[i] / eps))
-                .collect();
-            if !bu
-                .iter()
-                .chain(bw.iter())
-                .all(|v| v.iter().all(|c| c.is_finite()))
-            {
-                result = Err(ShellError::Diverged {
-                    step: self.state.step,
-                    time: self.state.time,
-                    particle: 0,
-                });
-                break;
-            }
-            self.state.d.clone_from(&d0);
-            self.project_free(&mut bu, &mut bw);
-            // Rayleigh quotient uᵀ M b / uᵀ M u with |u|_M = 1
-            omega2 = (0..n)
-                .map(|i| {
-                    u[i].dot(&self.mass_times(i, bu[i])) + w[i].dot(&bw[i]) / self.inv_inertia[i]
-                })
-                .sum::<f64>();
-            u = bu;
-            w = bw;
-        }
-        self.state.x = x0;
-        self.state.rotation = q0;
-        self.state.d = d0;
-        self.work.ready = false;
-        result?;
-        Ok(omega2.max(0.0).sqrt())
+        super::quasistatic::max_frequency_of(self, iterations)
     }
 
     /// `v += h f/m`, `ω += h τ/I` with damping decay, drilling removed, constraints applied
@@ -1188,33 +1089,8 @@ impl Simulation {
     /// The two norms of [`Self::residual`]: out-of-balance `sqrt(Σ|f|² + Σ|τ/h|²)` and load
     /// `sqrt(Σ|f_ext|² + Σ|τ_ext/h|²)` on the free DOFs \[N\].
     pub(crate) fn residual_norms(&mut self) -> (f64, f64) {
-        self.ensure_forces();
-        let h = self.geo.h;
-        let mut f = self.work.force.clone();
-        let mut t = self.work.torque.clone();
-        self.constraints
-            .project_forces(&mut f, &mut t, &self.state.d);
-        let r2: f64 = f.iter().map(|v| v.norm_squared()).sum::<f64>()
-            + t.iter().map(|v| v.norm_squared()).sum::<f64>() / (h * h);
-        let (mut fe, mut te) = (
-            vec![Vector3::zeros(); self.len()],
-            vec![Vector3::zeros(); self.len()],
-        );
-        for l in &self.loads {
-            l.accumulate(self.load_scale(l), &self.state.d, &mut fe, &mut te);
-        }
-        if !self.effects.is_empty() {
-            let m = self.mirrored(&self.state);
-            let ctx = self.context_for(&self.state, m.as_ref());
-            for e in &self.effects {
-                e.external_load(&ctx, &mut fe, &mut te);
-            }
-        }
-        self.constraints
-            .project_forces(&mut fe, &mut te, &self.state.d);
-        let e2: f64 = fe.iter().map(|v| v.norm_squared()).sum::<f64>()
-            + te.iter().map(|v| v.norm_squared()).sum::<f64>() / (h * h);
-        (r2.sqrt(), e2.sqrt())
+        let Ok(norms) = super::quasistatic::residual_norms_of(self);
+        norms
     }
 
     /// The out-of-balance force \[N\] (norm as in [`Self::residual`]) that rounding the
@@ -1226,44 +1102,8 @@ impl Simulation {
     /// small load has a residual floor far above a usual tolerance (measured: a cantilever
     /// at `t/L = 1e-3` loaded to `w = L/1000` stalls at a relative residual of 2e-5).
     pub(crate) fn roundoff_residual(&mut self) -> f64 {
-        self.ensure_forces();
-        let n = self.len();
-        let (f0, t0) = (self.work.force.clone(), self.work.torque.clone());
-        let (x0, q0, d0) = (
-            self.state.x.clone(),
-            self.state.rotation.clone(),
-            self.state.d.clone(),
-        );
-        let sign = |i: usize, k: usize| {
-            let mut z = (i as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)
-                ^ (k as u64).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-            z = (z ^ (z >> 31)).wrapping_mul(0x94D0_49BB_1331_11EB);
-            if (z >> 40) & 1 == 0 { -1.0 } else { 1.0 }
-        };
-        let eps = f64::EPSILON;
-        for (i, q0) in q0.iter().enumerate() {
-            let x = &mut self.state.x[i];
-            for k in 0..3 {
-                x[k] += x[k] * eps * sign(i, k);
-            }
-            let w = Vector3::new(sign(i, 3), sign(i, 4), sign(i, 5)) * eps;
-            let q = UnitQuaternion::from_scaled_axis(w) * q0;
-            self.state.rotation[i] = q;
-            self.state.d[i] = q * self.geo.normal[i];
-        }
-        self.evaluate_forces();
-        let mut df: Vec<Vector3<f64>> = (0..n).map(|i| self.work.force[i] - f0[i]).collect();
-        let mut dt: Vec<Vector3<f64>> = (0..n).map(|i| self.work.torque[i] - t0[i]).collect();
-        self.state.x = x0;
-        self.state.rotation = q0;
-        self.state.d = d0;
-        self.work.ready = false;
-        self.constraints
-            .project_forces(&mut df, &mut dt, &self.state.d);
-        let h = self.geo.h;
-        (df.iter().map(|v| v.norm_squared()).sum::<f64>()
-            + dt.iter().map(|v| v.norm_squared()).sum::<f64>() / (h * h))
-            .sqrt()
+        let Ok(floor) = super::quasistatic::roundoff_residual_of(self);
+        floor
     }
 }
 
