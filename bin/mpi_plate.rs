@@ -18,6 +18,8 @@
 //!                     `QuasiStaticParams`) through the load factors L1, L2, ...
 //!   --tolerance R     relative residual of the quasi-static solve (default 1e-5)
 //!   --newton          the quasi-static solve by Newton (not distributed: refused)
+//!   --budget S        step budget per level of the quasi-static solve; running out of it
+//!                     is reported (steps, residual, wall) instead of failing (timing runs)
 //! ```
 //!
 //! The plate: 1 × 1 m, t = 0.01 m, E = 1e6 Pa, ν = 0.3, ρ = 1, Morton-ordered particles,
@@ -46,6 +48,7 @@ struct Options {
     levels: Option<Vec<f64>>,
     tolerance: f64,
     newton: bool,
+    budget: Option<u64>,
 }
 
 fn options() -> std::result::Result<Options, String> {
@@ -62,6 +65,7 @@ fn options() -> std::result::Result<Options, String> {
         levels: None,
         tolerance: 1e-5,
         newton: false,
+        budget: None,
     };
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
@@ -97,6 +101,13 @@ fn options() -> std::result::Result<Options, String> {
                     .map_err(|e| format!("--tolerance: {e}"))?
             }
             "--newton" => o.newton = true,
+            "--budget" => {
+                o.budget = Some(
+                    value("--budget")?
+                        .parse()
+                        .map_err(|e| format!("--budget: {e}"))?,
+                )
+            }
             other => return Err(format!("unknown argument `{other}`")),
         }
     }
@@ -197,7 +208,37 @@ fn static_params(o: &Options) -> QuasiStaticParams {
     if o.newton {
         p.solver = shellsph::solve::StaticSolver::Newton;
     }
+    if let Some(b) = o.budget {
+        p.max_steps_per_level = b;
+    }
     p
+}
+
+/// The steps and the last residual of a solve; with a budget, running out of it is an
+/// outcome (the levels converged before it, its steps and residual), not an error.
+fn outcome(
+    o: &Options,
+    result: Result<Vec<LoadPathPoint>>,
+) -> std::result::Result<(Vec<LoadPathPoint>, u64, f64), String> {
+    match result {
+        Ok(path) => {
+            let steps = path.iter().map(|p| p.steps).sum();
+            let residual = path.last().map_or(f64::NAN, |p| p.residual);
+            Ok((path, steps, residual))
+        }
+        Err(ShellError::NotConverged {
+            load_factor,
+            steps,
+            residual,
+            ..
+        }) if o.budget.is_some() => {
+            println!(
+                "level {load_factor} ran out of its budget: {steps} steps, residual {residual:.3e}"
+            );
+            Ok((Vec::new(), steps, residual))
+        }
+        Err(e) => Err(e.to_string()),
+    }
 }
 
 fn print_levels(path: &[LoadPathPoint]) {
@@ -213,16 +254,15 @@ fn print_levels(path: &[LoadPathPoint]) {
 fn serial_static(o: &Options, levels: &[f64]) -> std::result::Result<(), String> {
     let mut sim = model(o).map_err(|e| e.to_string())?;
     let t = Instant::now();
-    let path = shellsph::solve::solve(&mut sim, levels, &static_params(o), |_, _| {
+    let result = shellsph::solve::solve(&mut sim, levels, &static_params(o), |_, _| {
         Ok(std::ops::ControlFlow::Continue(()))
-    })
-    .map_err(|e| e.to_string())?;
+    });
     let wall = t.elapsed().as_secs_f64();
+    let (path, steps, residual) = outcome(o, result)?;
     print_levels(&path);
     println!(
-        "serial particles {} static steps {} wall {wall:.3} s",
+        "serial particles {} static steps {steps} residual {residual:.3e} wall {wall:.3} s",
         sim.len(),
-        path.iter().map(|p| p.steps).sum::<u64>()
     );
     if let Some(out) = &o.out {
         let d = sim.directors().to_vec();
@@ -242,16 +282,13 @@ fn distributed_static(
     let (b0, r0, e0) = (run.bytes_received(), run.reduction_bytes(), run.exchanges());
     world.barrier();
     let t = Instant::now();
-    let path = run
-        .solve(levels, &static_params(o), |_, _| {
-            Ok(std::ops::ControlFlow::Continue(()))
-        })
-        .map_err(|e| e.to_string())?;
+    let result = run.solve(levels, &static_params(o), |_, _| {
+        Ok(std::ops::ControlFlow::Continue(()))
+    });
     world.barrier();
     let wall = t.elapsed().as_secs_f64();
-    let steps: u64 = path.iter().map(|p| p.steps).sum();
+    let (path, steps, residual) = outcome(o, result)?;
     let per = steps.max(1) as f64;
-    let residual = path.last().map_or(f64::NAN, |p| p.residual);
     let line = format!(
         "rank {} of {} owned {} static steps {steps} residual {residual:.3e} halo bytes received/step {:.0} in {:.2} exchanges reduction bytes received/step {:.0}",
         run.rank(),

@@ -1,7 +1,8 @@
 //! The distributed step (feature `mpi`) is bit-identical to the serial one: the plate of
 //! `bin/mpi_plate.rs` stepped serially and on 1, 2 and 4 MPI ranks (`mpirun`, 4
 //! oversubscribed on a small machine) gives the same displacements and directors to the
-//! last bit. Needs `mpirun` on the `PATH` (Debian: `openmpi-bin`).
+//! last bit, and so does the quasi-static relaxation. Needs `mpirun` on the `PATH`
+//! (Debian: `openmpi-bin`).
 
 use std::path::PathBuf;
 use std::process::Command;
@@ -158,4 +159,96 @@ fn models_that_are_not_distributed_are_refused() {
         // mpirun may end the other rank before it prints
         assert!(stderr.contains(expect), "{flag}: {stderr}");
     }
+}
+
+/// The `static steps N residual R` of the summary lines of a quasi-static run: the
+/// serial line, or one line per rank.
+fn static_summaries(log: &str) -> Vec<(u64, f64)> {
+    log.lines()
+        .filter(|l| l.starts_with("serial ") || l.starts_with("rank "))
+        .map(|l| {
+            let words: Vec<&str> = l.split(' ').collect();
+            let after = |key: &str| {
+                let k = words.iter().position(|w| *w == key).expect(key);
+                words[k + 1]
+            };
+            let steps = after("steps").parse().unwrap();
+            let residual = after("residual").parse().unwrap();
+            (steps, residual)
+        })
+        .collect()
+}
+
+/// The quasi-static relaxation (FIRE, the default) of a small plate on 2 and 4 ranks
+/// reaches the serial equilibrium to the last bit, in the serial number of steps, with
+/// every rank's final residual below the tolerance (the sums it decides on are the
+/// serial sums: src/solve/distributed.rs).
+#[test]
+fn quasi_static_relaxation_on_two_and_four_ranks_is_bit_identical_to_serial() {
+    let dir = out_dir();
+    let tolerance = 1e-4;
+    let common = [
+        "--side",
+        "8",
+        "--static",
+        "0.01",
+        "--tolerance",
+        &tolerance.to_string(),
+    ];
+    let serial = dir.join("static_serial.txt");
+    let mut cmd = Command::new(BIN);
+    cmd.arg("--serial")
+        .args(common)
+        .args(["--out", serial.to_str().unwrap()]);
+    let log = run(cmd);
+    let reference = state(&serial);
+    assert_eq!(reference.len(), 81);
+    let [(steps, residual)] = static_summaries(&log)[..] else {
+        panic!("no summary line: {log}");
+    };
+    assert!(steps > 0 && residual < tolerance, "{log}");
+    // the plate has deflected (up to ~1.5 cm; a test that cannot fail would compare zeros)
+    let deflected = reference
+        .iter()
+        .filter(|l| {
+            let w = l.split(' ').nth(2).unwrap();
+            f64::from_bits(u64::from_str_radix(w, 16).unwrap()).abs() > 1e-3
+        })
+        .count();
+    assert!(
+        deflected > reference.len() / 2,
+        "{deflected} particles deflected"
+    );
+    for np in [2, 4] {
+        let path = dir.join(format!("static_ranks{np}.txt"));
+        let args = [&common[..], &["--out", path.to_str().unwrap()]].concat();
+        let log = mpirun(np, &args);
+        let got = state(&path);
+        let differ = got.iter().zip(&reference).filter(|(a, b)| a != b).count();
+        assert!(
+            got.len() == reference.len() && differ == 0,
+            "{np} ranks: {differ} particles differ\n{log}"
+        );
+        let ranks = static_summaries(&log);
+        assert_eq!(ranks.len(), np, "{log}");
+        for (s, r) in ranks {
+            assert_eq!(s, steps, "{np} ranks: steps\n{log}");
+            assert!(r < tolerance, "{np} ranks: residual {r}\n{log}");
+        }
+    }
+}
+
+/// The implicit static solvers need the tangent of the whole model on one process: the
+/// distributed solve refuses them with `NotDistributed` on every rank.
+#[test]
+fn newton_is_refused_distributed() {
+    let out = mpirun_command(2, &["--side", "6", "--static", "0.01", "--newton"])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "Newton ran distributed");
+    assert!(
+        stderr.contains("not supported in a distributed run: the `newton` static solver"),
+        "{stderr}"
+    );
 }
