@@ -219,6 +219,7 @@ fn static_params(o: &Options) -> QuasiStaticParams {
 fn outcome(
     o: &Options,
     result: Result<Vec<LoadPathPoint>>,
+    report: bool,
 ) -> std::result::Result<(Vec<LoadPathPoint>, u64, f64), String> {
     match result {
         Ok(path) => {
@@ -232,9 +233,11 @@ fn outcome(
             residual,
             ..
         }) if o.budget.is_some() => {
-            println!(
-                "level {load_factor} ran out of its budget: {steps} steps, residual {residual:.3e}"
-            );
+            if report {
+                println!(
+                    "level {load_factor} ran out of its budget: {steps} steps, residual {residual:.3e}"
+                );
+            }
             Ok((Vec::new(), steps, residual))
         }
         Err(e) => Err(e.to_string()),
@@ -258,7 +261,7 @@ fn serial_static(o: &Options, levels: &[f64]) -> std::result::Result<(), String>
         Ok(std::ops::ControlFlow::Continue(()))
     });
     let wall = t.elapsed().as_secs_f64();
-    let (path, steps, residual) = outcome(o, result)?;
+    let (path, steps, residual) = outcome(o, result, true)?;
     print_levels(&path);
     println!(
         "serial particles {} static steps {steps} residual {residual:.3e} wall {wall:.3} s",
@@ -287,7 +290,7 @@ fn distributed_static(
     });
     world.barrier();
     let wall = t.elapsed().as_secs_f64();
-    let (path, steps, residual) = outcome(o, result)?;
+    let (path, steps, residual) = outcome(o, result, run.rank() == 0)?;
     let per = steps.max(1) as f64;
     let line = format!(
         "rank {} of {} owned {} static steps {steps} residual {residual:.3e} halo bytes received/step {:.0} in {:.2} exchanges reduction bytes received/step {:.0}",

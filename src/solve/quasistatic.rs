@@ -39,6 +39,12 @@
 //! iteration (`measured_critical_step`). Optionally each level after the first starts from
 //! a linear extrapolation of the two previous converged states (`predictor`) when that
 //! lowers the residual.
+//!
+//! The relaxation is written once against the model's owned particles and its sums
+//! (`Relaxable`): the serial [`Simulation`] owns every particle and sums in one sweep; a
+//! rank of a `DistributedSimulation` (feature `mpi`) owns its range and continues the
+//! sweep of the rank before, so that every sum, every decision and the result are the
+//! serial ones to the last bit (src/solve/distributed.rs).
 
 use std::convert::Infallible;
 use std::ops::Range;
