@@ -1,6 +1,7 @@
-//! A square plate stepped serially or distributed over MPI ranks (feature `mpi`): the
-//! check that a distributed run is bit-identical to the serial one (tests/mpi.rs) and the
-//! timing and halo measurements of docs/performance.md ("Distributed runs").
+//! A square plate stepped (or relaxed to equilibrium, `--static`) serially or distributed
+//! over MPI ranks (feature `mpi`): the check that a distributed run is bit-identical to the
+//! serial one (tests/mpi.rs) and the timing and halo measurements of docs/performance.md
+//! ("Distributed runs").
 //!
 //! ```text
 //! mpi_plate --serial [OPTIONS]                 # the serial Simulation, no MPI
