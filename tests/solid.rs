@@ -178,3 +178,59 @@ fn pulled_bar_relaxes_to_uniform_stretch() {
     let err = (tip / (eps * l) - 1.0).abs();
     assert!(err < 0.03, "tip {tip} against {}: {err}", eps * l);
 }
+
+/// The static Newton solver ([`shellsph::solve::SolidNewton`]) and dynamic relaxation
+/// find the same equilibrium of a clamped block under a tip load in the nonlinear range
+/// (tip deflection about 5 % of the length): the displacements agree to within the
+/// relaxation's tolerance, and Newton's residual is below its own.
+#[test]
+fn newton_agrees_with_relaxation_on_a_block() {
+    use shellsph::solve::{SolidNewton, SolidNewtonParams};
+    let make = || {
+        let cloud = solid_plate_with_counts(1.0, 0.2, 0.2, 10, 2, 3).unwrap();
+        let tip = cloud.sets["edge_x1"].clone();
+        SolidBuilder::new()
+            .particles(cloud)
+            .material(SaintVenantKirchhoff::new(1.0e6, 0.3, 1000.0).unwrap())
+            .constraint(Constraint::clamped("edge_x0"))
+            .load(Load::LineForce {
+                set: tip,
+                force_per_length: Vector3::new(0.0, 0.0, -100.0),
+                time_function: TimeFunction::Constant,
+            })
+            .build()
+            .unwrap()
+    };
+    let mut relaxed = make();
+    let params = RelaxParams {
+        tolerance: 1e-7,
+        ..RelaxParams::default()
+    };
+    relaxed.relax(1.0, &params).unwrap();
+    let mut solid = make();
+    let mut newton = SolidNewton::new(&solid).unwrap();
+    let np = SolidNewtonParams {
+        increments: 2,
+        ..SolidNewtonParams::default()
+    };
+    let report = newton.solve(&mut solid, 1.0, &np).unwrap();
+    println!("{report:?}");
+    assert!(report.residual < 1e-8 && solid.residual() < 1e-8);
+    assert_eq!(report.increments, 2);
+    let umax = relaxed
+        .displacements()
+        .iter()
+        .map(|u| u.norm())
+        .fold(0.0, f64::max);
+    assert!(umax > 0.04, "{umax}");
+    let diff = relaxed
+        .displacements()
+        .iter()
+        .zip(solid.displacements())
+        .map(|(a, b)| (a - b).norm())
+        .fold(0.0, f64::max);
+    assert!(
+        diff < 1e-4 * umax,
+        "max |u_newton - u_relax| = {diff:e}, max |u| = {umax:e}"
+    );
+}

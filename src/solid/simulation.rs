@@ -392,6 +392,88 @@ impl Solid {
         Ok(report)
     }
 
+    /// The total force `f = λ f_ext + f_int(u)` \[N\] on every particle at the given
+    /// displacements `u` \[m\] and load factor `λ = factor` \[-\] (every load's time
+    /// function replaced by `factor`), constrained components removed (as
+    /// [`Self::forces`]), into `f`; returns the stored energy `Σ V_i ψ_i + Π_hg` \[J\].
+    /// The state of the solid is not touched: this is the residual a static solver
+    /// drives to zero (`crate::solve::SolidNewton`).
+    ///
+    /// Errors: [`ShellError::LengthMismatch`] for `u` or `f` of the wrong length,
+    /// [`ShellError::NonFinite`] for a non-finite displacement or resulting force.
+    pub fn force_at(&self, u: &[Vector3<f64>], factor: f64, f: &mut [Vector3<f64>]) -> Result<f64> {
+        let n = self.len();
+        for (field, len) in [("displacements", u.len()), ("forces", f.len())] {
+            if len != n {
+                return Err(ShellError::LengthMismatch {
+                    field,
+                    found: len,
+                    expected: n,
+                });
+            }
+        }
+        if !factor.is_finite() {
+            return Err(ShellError::InvalidParameter {
+                name: "load factor",
+                value: factor,
+                reason: "must be finite",
+            });
+        }
+        let mut scratch = vec![Matrix3::zeros(); n];
+        let energy = internal_forces(
+            &self.pairs,
+            &self.cloud.positions,
+            &self.cloud.volumes,
+            self.lambda,
+            self.material.mu(),
+            u,
+            f,
+            &mut scratch,
+        );
+        for l in &self.loads {
+            for (i, fe) in &l.forces {
+                f[*i as usize] += fe * factor;
+            }
+        }
+        self.project(f);
+        if let Some(i) = f.iter().position(|x| !x.iter().all(|c| c.is_finite())) {
+            return Err(ShellError::NonFinite {
+                particle: i,
+                field: "force",
+            });
+        }
+        Ok(energy)
+    }
+
+    /// The external forces `λ f_ext` \[N\] at load factor `factor` \[-\], constrained
+    /// components kept: `|λ f_ext|` is the scale of [`Self::residual`].
+    pub fn external_forces(&self, factor: f64) -> Vec<Vector3<f64>> {
+        let mut ext = vec![Vector3::zeros(); self.len()];
+        for l in &self.loads {
+            for (i, fe) in &l.forces {
+                ext[*i as usize] += fe * factor;
+            }
+        }
+        ext
+    }
+
+    /// The neighbours `j` of particle `i` (sorted; the pairs `G_ij` of the force pass),
+    /// empty out of range. The internal force on `j` depends on the displacements of the
+    /// neighbours of its neighbours: the block pattern of the tangent is the square of
+    /// this graph.
+    pub fn neighbours(&self, i: usize) -> &[u32] {
+        if i >= self.len() {
+            return &[];
+        }
+        &self.pairs.index[self.pairs.offsets[i]..self.pairs.offsets[i + 1]]
+    }
+
+    /// The projector `P_i` onto the free translations of particle `i` (`u_i` may change
+    /// by `P_i Δu` only), `None` if the particle is free (`P_i = I`) or out of range.
+    pub fn free_projector(&self, i: usize) -> Option<Matrix3<f64>> {
+        self.free.get(i).copied().flatten()
+    }
+
     /// Number of particles.
     pub fn len(&self) -> usize {
         self.cloud.len()

@@ -15,6 +15,7 @@ mod observer;
 mod params;
 mod quasistatic;
 mod simulation;
+mod solid_static;
 mod state;
 
 pub use crate::parallel::Parallelism;
@@ -37,5 +38,6 @@ pub use quasistatic::{
     FireParams, LoadPathPoint, QuasiStaticParams, Relaxation, StaticSolver, solve,
 };
 pub use simulation::{CRITICAL_STEP_MARGIN, Simulation};
+pub use solid_static::{SolidNewton, SolidNewtonParams, SolidNewtonReport};
 pub use state::State;
 pub(crate) use state::Work;

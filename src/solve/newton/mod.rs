@@ -17,7 +17,7 @@
 
 mod arc_length;
 mod dofs;
-mod linear;
+pub(crate) mod linear;
 mod solver;
 mod tangent;
 
