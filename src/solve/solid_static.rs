@@ -8,13 +8,13 @@
 //! an orthonormal basis `b_{i,a}`; the constrained components are eliminated and keep
 //! their value). The residual is the total force `r(q) = λ f_ext + f_int(u(q))` on those
 //! DOFs ([`Solid::force_at`]); the tangent `K = -∂r/∂q` is obtained by finite differences
-//! of that force (forward, `K e_c ≈ -(r(q + ε e_c) - r(q))/ε`, or central), with a
+//! of that force (central, `K e_c ≈ -(r(q + ε e_c) - r(q - ε e_c))/(2ε)`, or forward), with a
 //! distance-2 colouring of the tangent's particle graph: the force on `j` depends on the
 //! displacements of the neighbours of its neighbours (`P(j)`, the square of the
 //! neighbour graph of [`Solid::neighbours`]); the particles of one colour have pairwise
 //! disjoint `P`, so all of them are perturbed at once along their `a`-th basis vector and
-//! every force entry sees at most one of them — three force evaluations per colour
-//! (six with central differences) give the whole tangent. `ε` is
+//! every force entry sees at most one of them — six force evaluations per colour
+//! (three with forward differences) give the whole tangent. `ε` is
 //! [`SolidNewtonParams::relative_step`] times the smallest particle spacing.
 //!
 //! The tangent is assembled on the block pattern `P` and solved by the implicit shell
@@ -54,8 +54,11 @@ pub struct SolidNewtonParams {
     pub line_search_halvings: usize,
     /// Finite-difference step `ε` over the smallest particle spacing \[-\] (default 1e-7).
     pub relative_step: f64,
-    /// Central differences (two force evaluations per column set) instead of forward
-    /// ones (default `false`).
+    /// Central differences (two force evaluations per column set, the default) instead
+    /// of forward ones. A forward difference errs by `O(ε/dp)` of the largest stiffness,
+    /// which on a thin body (condition number `(ω_max/ω_1)²`, about 4e9 on the strip of
+    /// BENCHMARKS 1.1 at 3 layers) swamps the bending stiffness: the tangent is then not
+    /// even positive definite. The central difference errs by `O((ε/dp)²)`.
     pub central: bool,
 }
 
@@ -68,7 +71,7 @@ impl Default for SolidNewtonParams {
             max_cutbacks: 8,
             line_search_halvings: 10,
             relative_step: 1e-7,
-            central: false,
+            central: true,
         }
     }
 }
@@ -114,6 +117,9 @@ pub struct SolidNewtonReport {
     pub cholesky: usize,
     /// GMRES iterations over all linear solves \[-\].
     pub gmres_iterations: usize,
+    /// Linear solves whose GMRES stopped above its 1e-10 tolerance (the best iterate
+    /// is used; ill-conditioned thin bodies) \[-\].
+    pub inexact_solves: usize,
     /// Force evaluations ([`Solid::force_at`]), tangent columns and line search included.
     pub force_evaluations: u64,
     /// Seconds spent building tangents (force evaluations of the differences).
@@ -565,6 +571,9 @@ impl SolidNewton {
             let solver = self.solver.as_mut().expect("dofs > 0");
             let k = solver.matrix(&values)?;
             report.factorisations += 1;
+            // GMRES to 1e-10 or, when that is below what the factor can reach in double
+            // precision (a relative residual of about 1e-16 × cond(K): 4e-7 on the
+            // 3-layer strip), its best iterate; the line search judges the step
             let solved = match solver.factor(&k) {
                 Ok(m) => {
                     if m.is_cholesky() {
@@ -577,20 +586,25 @@ impl SolidNewton {
                             true
                         }
                         None if m.is_cholesky() => {
-                            // the symmetric part misleads: LU of K itself
-                            dq = rhs;
+                            // the symmetric part may mislead: LU of K itself
+                            let mut lu_dq = rhs;
                             match solver.lu(&k) {
-                                Ok(lu) => match gmres(&lu, &k, &mut dq, 100) {
-                                    Some(it) => {
+                                Ok(lu) => {
+                                    if let Some(it) = gmres(&lu, &k, &mut lu_dq, 100) {
                                         report.gmres_iterations += it;
-                                        true
+                                    } else {
+                                        report.inexact_solves += 1;
                                     }
-                                    None => false,
-                                },
-                                Err(_) => false,
+                                    dq = lu_dq;
+                                }
+                                Err(_) => report.inexact_solves += 1,
                             }
+                            true
                         }
-                        None => false,
+                        None => {
+                            report.inexact_solves += 1;
+                            true
+                        }
                     }
                 }
                 Err(_) => false,
@@ -636,6 +650,17 @@ impl SolidNewton {
             report.history.push(res / scale);
             report.residual = res / scale;
             if !accepted {
+                if first && report.inexact_solves > 0 {
+                    // the first, inexact, solve gives no descent: a (nearly) singular
+                    // tangent
+                    return Err(ShellError::SingularTangent {
+                        mode: "a mode the constraints do not hold (the first tangent \
+                               solve gives no descent)"
+                            .into(),
+                        particles: Vec::new(),
+                        more: String::new(),
+                    });
+                }
                 return Ok(false);
             }
         }

@@ -1,88 +1,114 @@
-//! The shell against the 3-D continuum solid at equal accuracy (issue 12): the cantilever
-//! strip of BENCHMARKS.md 1.1 under a small tip load (`P = 0.04`, linear range) and its
-//! first frequency (1.6), each for the shell at several resolutions and for the solid
-//! ([`shellsph::solid`]) at several layer counts; error against the reference,
-//! particles, steps, time step, wall time, memory; the cost ratio at equal error,
-//! interpolated along the shell's convergence curve (log wall time against log |error|).
+//! The shell against the 3-D continuum solid at equal accuracy (issue 12). Static cases,
+//! both methods solved by Newton (the shell's [`shellsph::solve::StaticSolver::Newton`],
+//! the solid's [`shellsph::solve::SolidNewton`]): the cantilever strip of BENCHMARKS.md
+//! 1.1 under a small tip load (`P = 0.04`), Sze 3.1 at `Pmax = 4`, the SSSS plate
+//! (`t/a = 0.02`, uniform pressure); optionally the strip's first frequency (1.6,
+//! explicit, `--cases frequency`). Error against the reference, particles, Newton
+//! iterations / factorisations, wall time, peak memory, the explicit critical time
+//! steps; the cost ratio at equal error interpolated along each method's error–wall
+//! curve (log–log), and an SVG plot of error against wall time
+//! (docs/img/shell_vs_solid.svg).
 //!
 //! ```sh
-//! cargo run --release --example shell_vs_solid            # the report's runs
-//! cargo run --release --example shell_vs_solid -- --quick # coarser solid (3 layers, 70 x 7)
-//! cargo run --release --example shell_vs_solid -- --solid 3x100x10,4x100x10 # layers x nx x ny
-//! cargo run --release --example shell_vs_solid -- --write # also rewrite the section of docs/accuracy.md
+//! cargo run --release --example shell_vs_solid -- --write   # the report's runs, rewrites docs/accuracy.md's section
+//! cargo run --release --example shell_vs_solid -- --cases small --solid 3x100x10
+//! cargo run --release --example shell_vs_solid -- --cases frequency --quick
 //! ```
-//!
-//! Not measured here (stated in the written section): Sze 3.1 at Pmax and the SSSS
-//! plate for the solid.
 
 use std::time::Instant;
 
 use shellsph::error::Result;
-use shellsph::model::{Constraint, rectangle_with_spacing};
+use shellsph::model::{Constraint, rectangle, rectangle_with_spacing};
 use shellsph::shell::SaintVenantKirchhoff;
-use shellsph::solid::RelaxParams;
-use shellsph::solve::SimulationBuilder;
-use shellsph_validation::solid::{SolidRun, solid_strip_frequency, solid_strip_small_load};
-use shellsph_validation::strips::{cantilever_frequency, cantilever_small_load};
-use shellsph_validation::{CaseOptions, Measurement};
+use shellsph::solve::{SimulationBuilder, StaticSolver};
+use shellsph_validation::plates::ssss_uniform;
+use shellsph_validation::solid::{
+    SolidRun, SolidStaticRun, solid_ssss_plate, solid_strip_frequency, solid_strip_newton,
+};
+use shellsph_validation::strips::{cantilever_frequency, cantilever_small_load, sze_end_shear};
+use shellsph_validation::{CaseOptions, Measurement, process_memory};
 
 const BEGIN: &str = "<!-- shell-vs-solid:begin (written by `cargo run --release --example shell_vs_solid -- --write`) -->";
 const END: &str = "<!-- shell-vs-solid:end -->";
 
 /// One row of either method.
+#[derive(Clone)]
 struct Row {
     method: String,
     resolution: String,
     error: f64,
     particles: usize,
-    steps: u64,
+    /// Newton iterations / factorisations (static) or explicit steps (dynamic)
+    cost: String,
+    /// the explicit time step (critical × the builder's safety) [s]
     dt: f64,
     wall: f64,
-    memory: Option<usize>,
+    /// peak resident memory of the process so far [MB]
+    memory: Option<f64>,
 }
 
-/// The shell's explicit time step on the strip at refinement `r` (spacing 0.2/r) with
-/// density `rho`: the builder's `0.5 ×` critical step.
-fn shell_time_step(r: f64, rho: f64) -> Result<f64> {
-    let cloud = rectangle_with_spacing(10.0, 1.0, 0.2 / r)?;
+/// The shell's explicit time step (the builder's safety × critical step) on a
+/// rectangle `lx × ly` with spacing `dp`, thickness `t`, clamped along `edge_x0`.
+fn shell_time_step(lx: f64, ly: f64, dp: f64, t: f64, e: f64, nu: f64, rho: f64) -> Result<f64> {
+    let cloud = rectangle_with_spacing(lx, ly, dp)?;
     let root = cloud.indices("edge_x0")?.to_vec();
     let sim = SimulationBuilder::new()
         .particles(cloud)
-        .thickness(0.1)
-        .material(SaintVenantKirchhoff::new(1.2e6, 0.0, rho)?)
+        .thickness(t)
+        .material(SaintVenantKirchhoff::new(e, nu, rho)?)
         .constraint(Constraint::clamped(root))
         .build()?;
     Ok(sim.time_step())
 }
 
-fn shell_row(m: &Measurement, r: f64, dt: f64) -> Row {
+fn mem() -> Option<f64> {
+    process_memory("VmHWM:").map(|b| b / 1e6)
+}
+
+fn shell_row(m: &Measurement, resolution: String, dt: f64) -> Row {
     Row {
         method: "shell".into(),
-        resolution: format!("dp = {:.3} (r = {r})", 0.2 / r),
+        resolution,
         error: m.rel_error(),
         particles: m.particles,
-        steps: m.steps,
+        cost: format!("{} / {}", m.cost.iterations, m.cost.factorisations),
         dt,
         wall: m.wall_s,
-        memory: None,
+        memory: mem(),
     }
 }
 
-fn solid_row(s: &SolidRun, nx: usize, ny: usize) -> Row {
+fn solid_static_row(s: &SolidStaticRun) -> Row {
+    Row {
+        method: "solid".into(),
+        resolution: format!(
+            "{} layers, {} x {} ({} colours)",
+            s.layers, s.intervals.0, s.intervals.1, s.colours
+        ),
+        error: s.rel_error(),
+        particles: s.particles,
+        cost: format!("{} / {}", s.report.iterations, s.report.factorisations),
+        dt: 0.8 * s.critical_time_step,
+        wall: s.wall_s,
+        memory: s.peak_memory.map(|b| b / 1e6),
+    }
+}
+
+fn solid_dynamic_row(s: &SolidRun, nx: usize, ny: usize) -> Row {
     Row {
         method: "solid".into(),
         resolution: format!("{} layers, {nx} x {ny}", s.layers),
         error: s.rel_error(),
         particles: s.particles,
-        steps: s.steps,
+        cost: format!("{} steps", s.steps),
         dt: s.time_step,
         wall: s.wall_s,
-        memory: Some(s.memory_bytes),
+        memory: mem(),
     }
 }
 
-/// Wall time of the shell at `|error| = target` by log-log interpolation between the two
-/// rows whose errors bracket it; `None` outside the measured range.
+/// Wall time at `|error| = target` by log–log interpolation between the two rows whose
+/// errors bracket it; `None` outside the measured range.
 fn wall_at(rows: &[Row], target: f64) -> Option<f64> {
     let mut pts: Vec<(f64, f64)> = rows
         .iter()
@@ -99,49 +125,54 @@ fn wall_at(rows: &[Row], target: f64) -> Option<f64> {
 
 fn table<'a>(title: &str, rows: impl Iterator<Item = &'a Row>) -> String {
     let mut s = format!(
-        "\n**{title}**\n\n| method | resolution | error | particles | steps | Δt [s] | wall [s] | memory [MB] |\n|---|---|---|---|---|---|---|---|\n"
+        "\n**{title}**\n\n| method | resolution | error | particles | Newton it. / fact. (or steps) | explicit Δt [s] | wall [s] | peak RSS [MB] |\n|---|---|---|---|---|---|---|---|\n"
     );
     for r in rows {
         s += &format!(
-            "| {} | {} | {:+.2} % | {} | {} | {:.3e} | {:.2} | {} |\n",
+            "| {} | {} | {:+.3} % | {} | {} | {:.3e} | {:.2} | {} |\n",
             r.method,
             r.resolution,
             100.0 * r.error,
             r.particles,
-            r.steps,
+            r.cost,
             r.dt,
             r.wall,
-            r.memory
-                .map_or("–".into(), |m| format!("{:.1}", m as f64 / 1e6)),
+            r.memory.map_or("–".into(), |m| format!("{m:.0}")),
         );
     }
     s
 }
 
-/// For every solid row, the shell's wall time at the same |error| and the ratio.
+/// For every solid row, the shell's wall time at the same |error| and the ratio; the
+/// cheapest shell run that is at least as accurate when the error is outside the shell's
+/// curve.
 fn ratios(shell: &[Row], solid: &[Row]) -> String {
     let mut s = String::from(
         "\n| solid run | solid error | solid wall [s] | shell wall at that error [s] | cost ratio solid / shell |\n|---|---|---|---|---|\n",
     );
     for r in solid {
         let w = wall_at(shell, r.error.abs());
-        // a solid error above every shell error: the cheapest shell run is already more
-        // accurate, so the ratio at equal error is at least the ratio to that run
-        let best = shell
+        let better: Vec<&Row> = shell
             .iter()
             .filter(|s| s.error.abs() <= r.error.abs())
-            .map(|s| s.wall)
-            .fold(f64::INFINITY, f64::min);
+            .collect();
+        let best = better.iter().map(|s| s.wall).fold(f64::INFINITY, f64::min);
         let (at, ratio) = match w {
-            Some(w) => (format!("{w:.3}"), format!("{:.0}", r.wall / w)),
-            None if best.is_finite() && shell.iter().all(|s| s.error.abs() <= r.error.abs()) => (
-                format!("every shell run is more accurate; cheapest {best:.2}"),
-                format!("> {:.0}", r.wall / best),
+            Some(w) => (
+                format!("{w:.3} (interpolated)"),
+                format!("{:.0}", r.wall / w),
             ),
-            None => ("outside the shell's curve".into(), "–".into()),
+            None if best.is_finite() => (
+                format!("the cheapest shell run at least as accurate: {best:.2}"),
+                format!("≥ {:.0}", r.wall / best),
+            ),
+            None => (
+                "every shell run is less accurate".into(),
+                "– (the solid is more accurate)".into(),
+            ),
         };
         s += &format!(
-            "| {} | {:+.2} % | {:.2} | {at} | {ratio} |\n",
+            "| {} | {:+.3} % | {:.2} | {at} | {ratio} |\n",
             r.resolution,
             100.0 * r.error,
             r.wall,
@@ -150,121 +181,311 @@ fn ratios(shell: &[Row], solid: &[Row]) -> String {
     s
 }
 
-fn main() -> Result<()> {
-    let args: Vec<String> = std::env::args().collect();
-    let quick = args.iter().any(|a| a == "--quick");
-    let write = args.iter().any(|a| a == "--write");
-    let start = Instant::now();
-    let opts = CaseOptions::new();
-    let shell_levels: &[f64] = if quick { &[0.5, 1.0] } else { &[0.5, 1.0, 2.0] };
-    // (layers, nx, ny) of the solid, `--solid 3x100x10,4x100x10`: in-plane spacing at
-    // most 4.3 times the layer spacing (the neighbour search's support check)
-    let solid_levels: Vec<(usize, usize, usize)> = args
+/// A log–log plot of |error| against wall time, one polyline per (case, method).
+fn plot(curves: &[(String, Vec<Row>, Vec<Row>)]) -> String {
+    let (w, h, m) = (760.0, 520.0, 70.0);
+    let pts: Vec<(f64, f64)> = curves
         .iter()
-        .position(|a| a == "--solid")
-        .and_then(|k| args.get(k + 1))
-        .map(String::as_str)
-        .unwrap_or(if quick { "3x70x7" } else { "3x100x10" })
-        .split(',')
+        .flat_map(|(_, a, b)| a.iter().chain(b))
+        .filter(|r| r.error.is_finite() && r.error != 0.0 && r.wall > 0.0)
+        .map(|r| (r.wall.log10(), (100.0 * r.error.abs()).log10()))
+        .collect();
+    let fl = |v: f64| v.floor();
+    let ce = |v: f64| v.ceil();
+    let x0 = fl(pts.iter().map(|p| p.0).fold(f64::INFINITY, f64::min));
+    let x1 = ce(pts.iter().map(|p| p.0).fold(f64::NEG_INFINITY, f64::max)).max(x0 + 1.0);
+    let y0 = fl(pts.iter().map(|p| p.1).fold(f64::INFINITY, f64::min));
+    let y1 = ce(pts.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max)).max(y0 + 1.0);
+    let sx = |x: f64| m + (x - x0) / (x1 - x0) * (w - 2.0 * m);
+    let sy = |y: f64| h - m - (y - y0) / (y1 - y0) * (h - 2.0 * m);
+    let mut s = format!(
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
+    );
+    s += &format!(
+        "<rect x=\"{m}\" y=\"{m}\" width=\"{}\" height=\"{}\" fill=\"none\" stroke=\"black\"/>\n",
+        w - 2.0 * m,
+        h - 2.0 * m
+    );
+    for d in (x0 as i32)..=(x1 as i32) {
+        let x = sx(d as f64);
+        s += &format!(
+            "<line x1=\"{x}\" y1=\"{m}\" x2=\"{x}\" y2=\"{}\" stroke=\"#ddd\"/><text x=\"{x}\" y=\"{}\" text-anchor=\"middle\">1e{d}</text>\n",
+            h - m,
+            h - m + 16.0
+        );
+    }
+    for d in (y0 as i32)..=(y1 as i32) {
+        let y = sy(d as f64);
+        s += &format!(
+            "<line x1=\"{m}\" y1=\"{y}\" x2=\"{}\" y2=\"{y}\" stroke=\"#ddd\"/><text x=\"{}\" y=\"{}\" text-anchor=\"end\">1e{d} %</text>\n",
+            w - m,
+            m - 6.0,
+            y + 4.0
+        );
+    }
+    s += &format!(
+        "<text x=\"{}\" y=\"{}\" text-anchor=\"middle\">wall time [s]</text>\n",
+        w / 2.0,
+        h - 20.0
+    );
+    s += &format!(
+        "<text x=\"16\" y=\"{}\" transform=\"rotate(-90 16 {})\" text-anchor=\"middle\">|error| [%]</text>\n",
+        h / 2.0,
+        h / 2.0
+    );
+    let colours = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd"];
+    for (k, (name, shell, solid)) in curves.iter().enumerate() {
+        let c = colours[k % colours.len()];
+        for (rows, dash, marker) in [(shell, "", "circle"), (solid, "6,4", "rect")] {
+            let p: Vec<(f64, f64)> = rows
+                .iter()
+                .filter(|r| r.error.is_finite() && r.error != 0.0 && r.wall > 0.0)
+                .map(|r| (sx(r.wall.log10()), sy((100.0 * r.error.abs()).log10())))
+                .collect();
+            let line: Vec<String> = p.iter().map(|(x, y)| format!("{x:.1},{y:.1}")).collect();
+            s += &format!(
+                "<polyline points=\"{}\" fill=\"none\" stroke=\"{c}\" stroke-dasharray=\"{dash}\"/>\n",
+                line.join(" ")
+            );
+            for (x, y) in p {
+                s += &if marker == "circle" {
+                    format!("<circle cx=\"{x:.1}\" cy=\"{y:.1}\" r=\"4\" fill=\"{c}\"/>\n")
+                } else {
+                    format!(
+                        "<rect x=\"{:.1}\" y=\"{:.1}\" width=\"8\" height=\"8\" fill=\"none\" stroke=\"{c}\"/>\n",
+                        x - 4.0,
+                        y - 4.0
+                    )
+                };
+            }
+        }
+        s += &format!(
+            "<text x=\"{}\" y=\"{}\" fill=\"{c}\">{name}: shell ● solid □</text>\n",
+            m + 10.0,
+            m + 18.0 + 16.0 * k as f64
+        );
+    }
+    s + "</svg>\n"
+}
+
+fn parse_levels(v: &str) -> Vec<(usize, usize, usize)> {
+    v.split(',')
         .filter_map(|l| {
             let v: Vec<usize> = l.split('x').filter_map(|x| x.parse().ok()).collect();
             (v.len() == 3).then(|| (v[0], v[1], v[2]))
         })
-        .collect();
+        .collect()
+}
+
+fn main() -> Result<()> {
+    let args: Vec<String> = std::env::args().collect();
+    let quick = args.iter().any(|a| a == "--quick");
+    let write = args.iter().any(|a| a == "--write");
     let arg = |name: &str| {
         args.iter()
             .position(|a| a == name)
             .and_then(|k| args.get(k + 1))
             .cloned()
     };
-    // `--cases static,frequency`; the solid's relaxation `--tolerance`, `--max-steps`
-    let cases = arg("--cases").unwrap_or_else(|| "static,frequency".into());
-    let mut relax = RelaxParams::default();
-    if let Some(t) = arg("--tolerance").and_then(|v| v.parse().ok()) {
-        relax.tolerance = t;
-    }
-    if let Some(n) = arg("--max-steps").and_then(|v| v.parse().ok()) {
-        relax.max_steps = n;
-    }
+    let start = Instant::now();
+    let mut opts = CaseOptions::new();
+    opts.quasi_static.solver = StaticSolver::Newton;
+    let cases = arg("--cases").unwrap_or_else(|| "small,sze,ssss".into());
+    let has = |c: &str| cases.split(',').any(|x| x == c);
+    // (layers, nx, ny) of the solid strip: in-plane spacing at most 4.3 times the layer
+    // spacing (the neighbour search's support check)
+    let strip_levels = parse_levels(&arg("--solid").unwrap_or_else(|| "3x100x10,4x100x10".into()));
+    let sze_levels = parse_levels(&arg("--sze").unwrap_or_else(|| "3x100x10".into()));
+    let plate_levels: Vec<usize> = arg("--plate")
+        .unwrap_or_else(|| "20,34".into())
+        .split(',')
+        .filter_map(|v| v.parse().ok())
+        .collect();
+    let sze_increments: usize = arg("--sze-increments")
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(2);
     let mut out = String::new();
-    for (case, rho) in [("static", 1.0), ("frequency", 3.1314e-4)] {
-        if !cases.split(',').any(|c| c == case) {
-            continue;
-        }
-        let mut shell = Vec::new();
-        for &r in shell_levels {
-            let o = opts.refined(r);
-            let m = if case == "static" {
-                cantilever_small_load(&o)?
-            } else {
-                cantilever_frequency(&o)?
-            };
-            let row = shell_row(&m[0], r, shell_time_step(r, rho)?);
-            println!(
-                "shell {case} r={r}: error {:+.3e}, {} particles, {} steps, {:.2} s",
-                row.error, row.particles, row.steps, row.wall
+    let mut curves: Vec<(String, Vec<Row>, Vec<Row>)> = Vec::new();
+    let say = |r: &Row, what: &str| {
+        println!(
+            "{what} {} {}: error {:+.4e}, {} particles, {}, dt {:.3e}, {:.2} s, {:?} MB",
+            r.method, r.resolution, r.error, r.particles, r.cost, r.dt, r.wall, r.memory
+        )
+    };
+    let dt_note = |shell: &[Row], solid: &[Row]| {
+        let mut s = String::new();
+        if let (Some(a), Some(b)) = (shell.first(), solid.first()) {
+            s += &format!(
+                "\nExplicit time steps: shell {:.3e} s ({}) against solid {:.3e} s ({}), ratio {:.1}.\n",
+                a.dt,
+                a.resolution,
+                b.dt,
+                b.resolution,
+                a.dt / b.dt
             );
+        }
+        s
+    };
+    if has("small") {
+        let mut shell = Vec::new();
+        for r in [0.5, 1.0, 2.0] {
+            let m = cantilever_small_load(&opts.refined(r))?;
+            let dt = shell_time_step(10.0, 1.0, 0.2 / r, 0.1, 1.2e6, 0.0, 1.0)?;
+            let row = shell_row(&m[0], format!("dp = {:.3}", 0.2 / r), dt);
+            say(&row, "small");
             shell.push(row);
         }
         let mut solid = Vec::new();
-        for &(layers, nx, ny) in &solid_levels {
-            let s = if case == "static" {
-                solid_strip_small_load(layers, nx, ny, &relax)
-            } else {
-                solid_strip_frequency(layers, nx, ny)
-            };
-            match s {
-                Ok(s) => {
-                    println!(
-                        "solid {case} {layers} layers {nx}x{ny}: error {:+.3e}, {} particles, {} steps, dt {:.3e} (critical {:.3e}, estimate {:.3e}), {:.2} s, {:.1} MB",
-                        s.rel_error(),
-                        s.particles,
-                        s.steps,
-                        s.time_step,
-                        s.critical_time_step,
-                        s.estimated_critical_time_step,
-                        s.wall_s,
-                        s.memory_bytes as f64 / 1e6
-                    );
-                    solid.push(solid_row(&s, nx, ny));
+        for &(l, nx, ny) in &strip_levels {
+            match solid_strip_newton(l, nx, ny, false, 1) {
+                Ok(v) => {
+                    let row = solid_static_row(&v[0]);
+                    say(&row, "small");
+                    solid.push(row);
                 }
-                Err(e) => println!("solid {case} {layers} layers {nx}x{ny}: failed: {e}"),
+                Err(e) => println!("small solid {l}x{nx}x{ny}: failed: {e}"),
             }
         }
-        let title = if case == "static" {
-            "Cantilever strip (BENCHMARKS 1.1), small tip load P = 0.04: tip deflection against the Timoshenko beam"
-        } else {
-            "Cantilever strip (BENCHMARKS 1.6), first frequency against 10 Hz (free vibration from the first mode shape)"
-        };
-        out += &table(title, shell.iter().chain(&solid));
+        out += &table(
+            "Cantilever strip (BENCHMARKS 1.1), small tip load P = 0.04: tip deflection against the Timoshenko beam",
+            shell.iter().chain(&solid),
+        );
         out += &ratios(&shell, &solid);
-        for r in &solid {
-            for sh in &shell {
-                out += &format!(
-                    "\n- Δt shell {} / solid {}: {:.3e} / {:.3e} s = {:.1}; steps {} / {}",
-                    sh.resolution,
-                    r.resolution,
-                    sh.dt,
-                    r.dt,
-                    sh.dt / r.dt,
-                    sh.steps,
-                    r.steps
-                );
+        out += &dt_note(&shell, &solid);
+        curves.push(("strip P = 0.04".into(), shell, solid));
+    }
+    if has("sze") {
+        let mut shell = Vec::new();
+        for r in [0.5, 1.0] {
+            let m = sze_end_shear(&opts.refined(r))?;
+            let w: Vec<&Measurement> = m
+                .iter()
+                .filter(|m| m.quantity.starts_with("W_tip"))
+                .collect();
+            // the wall time of the whole path to Pmax
+            let wall: f64 = w.iter().map(|m| m.wall_s).sum();
+            let last = w.last().copied().cloned();
+            if let Some(mut last) = last {
+                last.wall_s = wall;
+                let it: u64 = w.iter().map(|m| m.cost.iterations).sum();
+                let fa: u64 = w.iter().map(|m| m.cost.factorisations).sum();
+                last.cost.iterations = it;
+                last.cost.factorisations = fa;
+                let dt = shell_time_step(10.0, 1.0, 0.2 / r, 0.1, 1.2e6, 0.0, 1.0)?;
+                let row = shell_row(&last, format!("dp = {:.3}", 0.2 / r), dt);
+                say(&row, "sze");
+                shell.push(row);
             }
         }
-        out += "\n";
+        let mut solid = Vec::new();
+        for &(l, nx, ny) in &sze_levels {
+            match solid_strip_newton(l, nx, ny, true, sze_increments) {
+                Ok(v) => {
+                    let w: Vec<&SolidStaticRun> =
+                        v.iter().filter(|r| r.case.contains("W_tip")).collect();
+                    for r in &v {
+                        println!(
+                            "sze solid {}: {:.4} against {:.4} ({:+.3} %)",
+                            r.case,
+                            r.measured,
+                            r.reference,
+                            100.0 * r.rel_error()
+                        );
+                    }
+                    if let Some(&last) = w.last() {
+                        let mut last = last.clone();
+                        last.wall_s = w.iter().map(|r| r.wall_s).sum();
+                        let row = solid_static_row(&last);
+                        say(&row, "sze");
+                        solid.push(row);
+                    }
+                }
+                Err(e) => println!("sze solid {l}x{nx}x{ny}: failed: {e}"),
+            }
+        }
+        out += &table(
+            &format!(
+                "Sze 3.1, end shear to Pmax = 4 (levels 0.25, 0.5, 1; solid {sze_increments} increments per level): W_tip at Pmax against ABAQUS S4R (6.698); wall and Newton counts of the whole path"
+            ),
+            shell.iter().chain(&solid),
+        );
+        out += &ratios(&shell, &solid);
+        out += &dt_note(&shell, &solid);
+        curves.push(("Sze 3.1 W at Pmax".into(), shell, solid));
+    }
+    if has("ssss") {
+        let mut shell = Vec::new();
+        for r in [0.5, 1.0] {
+            let m = ssss_uniform(&opts.refined(r))?;
+            let n = (40.0 * r) as usize;
+            let dt = shell_time_step(1.0, 1.0, 1.0 / n as f64, 0.02, 1.0e6, 0.3, 1.0)?;
+            let row = shell_row(&m[0], format!("{n} x {n}"), dt);
+            say(&row, "ssss");
+            shell.push(row);
+        }
+        let _ = rectangle; // the shell plate's generator (used through ssss_uniform)
+        let mut solid = Vec::new();
+        for &n in &plate_levels {
+            match solid_ssss_plate(3, n) {
+                Ok(v) => {
+                    let row = solid_static_row(&v[0]);
+                    say(&row, "ssss");
+                    solid.push(row);
+                }
+                Err(e) => println!("ssss solid 3 layers {n}x{n}: failed: {e}"),
+            }
+        }
+        out += &table(
+            "SSSS plate, t/a = 0.02, uniform pressure: w_centre D/(q a⁴) against Navier + Mindlin shear",
+            shell.iter().chain(&solid),
+        );
+        out += &ratios(&shell, &solid);
+        out += &dt_note(&shell, &solid);
+        curves.push(("SSSS plate".into(), shell, solid));
+    }
+    if has("frequency") {
+        let rho = 3.1314e-4;
+        let mut shell = Vec::new();
+        for r in if quick { vec![0.5] } else { vec![0.5, 1.0] } {
+            let m = cantilever_frequency(&CaseOptions::new().refined(r))?;
+            let dt = shell_time_step(10.0, 1.0, 0.2 / r, 0.1, 1.2e6, 0.0, rho)?;
+            let mut row = shell_row(&m[0], format!("dp = {:.3}", 0.2 / r), dt);
+            row.cost = format!("{} steps", m[0].steps);
+            say(&row, "frequency");
+            shell.push(row);
+        }
+        let mut solid = Vec::new();
+        let (l, nx, ny) = if quick { (3, 70, 7) } else { (3, 100, 10) };
+        match solid_strip_frequency(l, nx, ny) {
+            Ok(s) => {
+                let row = solid_dynamic_row(&s, nx, ny);
+                say(&row, "frequency");
+                solid.push(row);
+            }
+            Err(e) => println!("frequency solid: failed: {e}"),
+        }
+        out += &table(
+            "Cantilever strip (BENCHMARKS 1.6), first frequency against 10 Hz (explicit)",
+            shell.iter().chain(&solid),
+        );
+        out += &ratios(&shell, &solid);
+        out += &dt_note(&shell, &solid);
     }
     println!("{out}");
-    println!("total {:.1} s", start.elapsed().as_secs_f64());
+    let total = start.elapsed().as_secs_f64();
+    println!("total {total:.1} s");
     if write {
-        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../docs/accuracy.md");
-        let doc = std::fs::read_to_string(path).map_err(|e| shellsph::ShellError::Io {
+        let root = concat!(env!("CARGO_MANIFEST_DIR"), "/..");
+        let io = |path: &str, e: std::io::Error| shellsph::ShellError::Io {
             path: path.into(),
             message: e.to_string(),
-        })?;
+        };
+        let svg = format!("{root}/docs/img/shell_vs_solid.svg");
+        std::fs::write(&svg, plot(&curves)).map_err(|e| io(&svg, e))?;
+        let path = format!("{root}/docs/accuracy.md");
+        let doc = std::fs::read_to_string(&path).map_err(|e| io(&path, e))?;
         let section = format!(
-            "{BEGIN}\n## Shell against the 3-D continuum solid\n\nGenerated by `cargo run --release --example shell_vs_solid -- --write` ({:.0} s wall).\n{out}\n{END}",
-            start.elapsed().as_secs_f64()
+            "{BEGIN}\n## Shell against the 3-D continuum solid\n\nGenerated by `cargo run --release --example shell_vs_solid -- --write` ({total:.0} s wall; cases `{cases}`). Both methods static by Newton (the solid's `solve::SolidNewton`, tolerance 1e-8). Error against wall time: ![error against wall time](img/shell_vs_solid.svg)\n{out}\n{END}"
         );
         let new = match (doc.find(BEGIN), doc.find(END)) {
             (Some(a), Some(b)) if b > a => {
@@ -272,10 +493,7 @@ fn main() -> Result<()> {
             }
             _ => format!("{}\n\n{}\n", doc.trim_end(), section),
         };
-        std::fs::write(path, new).map_err(|e| shellsph::ShellError::Io {
-            path: path.into(),
-            message: e.to_string(),
-        })?;
+        std::fs::write(&path, new).map_err(|e| io(&path, e))?;
     }
     Ok(())
 }

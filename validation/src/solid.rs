@@ -9,8 +9,10 @@ use std::time::Instant;
 use nalgebra::Vector3;
 use shellsph::error::Result;
 use shellsph::model::{Constraint, Load, TimeFunction};
+use shellsph::model::{Dofs, Particles};
 use shellsph::shell::SaintVenantKirchhoff;
 use shellsph::solid::{RelaxParams, Solid, SolidBuilder, solid_plate_with_counts};
+use shellsph::solve::{SolidNewton, SolidNewtonParams, SolidNewtonReport};
 
 /// One solid run: the measured value next to its reference and what it cost.
 #[derive(Debug, Clone, PartialEq)]
@@ -204,4 +206,208 @@ pub fn solid_strip_frequency(layers: usize, nx: usize, ny: usize) -> Result<Soli
         wall_s: start.elapsed().as_secs_f64(),
         memory_bytes: s.memory_bytes(),
     })
+}
+
+/// A static solid run by Newton ([`SolidNewton`]): the measured value, its reference and
+/// the solver's cost.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SolidStaticRun {
+    /// Case and quantity, e.g. `"strip_small_load W_tip"`.
+    pub case: String,
+    /// Particle layers through the thickness.
+    pub layers: usize,
+    /// In-plane intervals `nx × ny`.
+    pub intervals: (usize, usize),
+    /// Measured value.
+    pub measured: f64,
+    /// Reference value.
+    pub reference: f64,
+    /// Particles.
+    pub particles: usize,
+    /// Free DOFs.
+    pub dofs: usize,
+    /// Colours of the tangent's distance-2 colouring.
+    pub colours: usize,
+    /// Nonzeros of the tangent.
+    pub nonzeros: usize,
+    /// The Newton solve's report (iterations, factorisations, force evaluations).
+    pub report: SolidNewtonReport,
+    /// Wall time of build, set-up and solve \[s\].
+    pub wall_s: f64,
+    /// The process's peak resident memory after the run \[B\] (`VmHWM`, `None` off Linux).
+    pub peak_memory: Option<f64>,
+    /// Measured critical time step of the solid \[s\] (what an explicit run would use).
+    pub critical_time_step: f64,
+}
+
+impl SolidStaticRun {
+    /// `(measured - reference) / |reference|`.
+    pub fn rel_error(&self) -> f64 {
+        (self.measured - self.reference) / self.reference.abs()
+    }
+}
+
+/// Newton on `solid` to each of `levels`, `increments` equal increments per level; for
+/// each level the `readout` values `(quantity, measured, reference)`.
+#[allow(clippy::type_complexity, clippy::too_many_arguments)]
+fn newton_levels(
+    case: &str,
+    solid: &mut Solid,
+    layers: usize,
+    intervals: (usize, usize),
+    levels: &[f64],
+    increments: usize,
+    start: Instant,
+    readout: &dyn Fn(&Solid, usize) -> Vec<(&'static str, f64, f64)>,
+) -> Result<Vec<SolidStaticRun>> {
+    let mut newton = SolidNewton::new(solid)?;
+    let params = SolidNewtonParams {
+        increments,
+        ..SolidNewtonParams::default()
+    };
+    let mut out = Vec::new();
+    let mut t0 = start;
+    for (k, &level) in levels.iter().enumerate() {
+        let report = newton.solve(solid, level, &params)?;
+        let wall = t0.elapsed().as_secs_f64();
+        t0 = Instant::now();
+        for (q, m, r) in readout(solid, k) {
+            out.push(SolidStaticRun {
+                case: format!("{case} {q}@{level}"),
+                layers,
+                intervals,
+                measured: m,
+                reference: r,
+                particles: solid.len(),
+                dofs: newton.dofs(),
+                colours: newton.colours(),
+                nonzeros: newton.tangent_nonzeros(),
+                report: report.clone(),
+                wall_s: wall,
+                peak_memory: crate::process_memory("VmHWM:"),
+                critical_time_step: solid.critical_time_step(),
+            });
+        }
+    }
+    Ok(out)
+}
+
+fn mean_u(s: &Solid, ids: &[usize]) -> Vector3<f64> {
+    ids.iter()
+        .map(|&i| s.displacements()[i])
+        .sum::<Vector3<f64>>()
+        / ids.len() as f64
+}
+
+/// BENCHMARKS 1.1 (L = 10, b = 1, t = 0.1, E = 1.2e6, ν = 0) in the solid with `layers`
+/// layers and `nx × ny` intervals, solved by Newton: the small tip load `P = 0.04`
+/// (tip column's mean `W` against the Timoshenko beam, one increment) when `sze` is
+/// false, else Sze 3.1, end shear `P` up to `Pmax = 4` in `increments` increments per
+/// level, `-U` and `W` of the tip column's mean at `P/Pmax = 0.25, 0.5, 1` against
+/// ABAQUS S4R (Sze et al. 2004, the shell's reference in `strips::sze_end_shear`).
+pub fn solid_strip_newton(
+    layers: usize,
+    nx: usize,
+    ny: usize,
+    sze: bool,
+    increments: usize,
+) -> Result<Vec<SolidStaticRun>> {
+    let start = Instant::now();
+    let (l, b, t, e) = (10.0, 1.0, 0.1, 1.2e6);
+    let p = if sze { 4.0 } else { 0.04 };
+    let (mut s, tip) = strip((l, b, t), (nx, ny, layers), e, 1.0, p)?;
+    if sze {
+        let reference = [(0.563, 3.015), (1.604, 4.933), (3.286, 6.698)];
+        newton_levels(
+            "sze_3_1",
+            &mut s,
+            layers,
+            (nx, ny),
+            &[0.25, 0.5, 1.0],
+            increments,
+            start,
+            &|s, k| {
+                let u = mean_u(s, &tip);
+                vec![
+                    ("-U_tip", -u.x, reference[k].0),
+                    ("W_tip", u.z, reference[k].1),
+                ]
+            },
+        )
+    } else {
+        let ei = e * b * t * t * t / 12.0;
+        let reference = p * l.powi(3) / (3.0 * ei) + p * l / (5.0 / 6.0 * 0.5 * e * b * t);
+        newton_levels(
+            "strip_small_load",
+            &mut s,
+            layers,
+            (nx, ny),
+            &[1.0],
+            1,
+            start,
+            &|s, _| vec![("W_tip", mean_u(s, &tip).z, reference)],
+        )
+    }
+}
+
+/// The SSSS plate of `plates::ssss_uniform` (a = 1, t/a = 0.02, E = 1e6, ν = 0.3,
+/// uniform pressure `q = 1e-4`) in the solid with `layers` layers and `n × n` intervals:
+/// every edge column's translation along z fixed (a simple support through the
+/// thickness), the in-plane rigid modes held at the centre and at the middle of `x = a`
+/// (by symmetry their reactions vanish); `w_centre D/(q a⁴)` of the centre column's mean
+/// against the Navier value plus the Mindlin shear term, the shell's reference.
+pub fn solid_ssss_plate(layers: usize, n: usize) -> Result<Vec<SolidStaticRun>> {
+    let start = Instant::now();
+    let (a, t, e, nu, q) = (1.0, 0.02, 1.0e6, 0.3, 1.0e-4);
+    let cloud = solid_plate_with_counts(a, a, t, n, n, layers)?;
+    let centre: Vec<usize> = cloud.sets["centre"].indices.clone();
+    let centre_mid = cloud.sets["centre_mid"].indices.clone();
+    let side = cloud.nearest(Vector3::new(a, a / 2.0, 0.0)).unwrap_or(0);
+    let mut builder = SolidBuilder::new()
+        .material(SaintVenantKirchhoff::new(e, nu, 1.0)?)
+        .load(Load::DeadPressure {
+            pressure: -q,
+            particles: Particles::All,
+            time_function: TimeFunction::Constant,
+        })
+        .constraint(Constraint::new(
+            centre_mid,
+            Dofs {
+                translation: [true, true, false],
+                rotation: [false; 3],
+            },
+        ))
+        .constraint(Constraint::new(
+            vec![side],
+            Dofs {
+                translation: [false, true, false],
+                rotation: [false; 3],
+            },
+        ));
+    for name in ["edge_x0", "edge_x1", "edge_y0", "edge_y1"] {
+        builder = builder.constraint(Constraint::new(
+            name,
+            Dofs {
+                translation: [false, false, true],
+                rotation: [false; 3],
+            },
+        ));
+    }
+    let mut s = builder.particles(cloud).build()?;
+    let shear = 0.073_671_3 * 2.0 * (1.0 + nu) * t * t / (12.0 * (1.0 - nu * nu) * 5.0 / 6.0);
+    let reference = 0.004_062_35 + shear;
+    let d = e * t.powi(3) / (12.0 * (1.0 - nu * nu));
+    newton_levels(
+        "plate_ssss_uniform",
+        &mut s,
+        layers,
+        (n, n),
+        &[1.0],
+        1,
+        start,
+        &|s, _| {
+            let w = -mean_u(s, &centre).z;
+            vec![("w D/(q a^4)", w * d / (q * a.powi(4)), reference)]
+        },
+    )
 }
