@@ -76,7 +76,11 @@ proptest! {
     #![proptest_config(ProptestConfig::with_cases(48))]
 
     /// Σ_j W(|x_j - x_i|) dp² = 1 on a fine lattice (any offset of the point), to the
-    /// lattice-quadrature error of a smooth kernel.
+    /// lattice-quadrature error of a smooth kernel: largest at the coarse end of the
+    /// range, 1.21e-3 for Wendland C2 at `h = 2 dp` on a lattice point (4.3e-4 for the
+    /// cubic spline, at `h = 2.53 dp`; computed on a 0.01 × 0.25 grid of `h/dp` and
+    /// offsets), so the bound is 1.5e-3 (it was 1e-3, which that corner of the range
+    /// breaks: a random case found it in CI).
     #[test]
     fn kernel_is_normalised_on_a_lattice(kernel in kernel_strategy(), hdp in 2.0f64..4.0, ox in 0.0f64..1.0, oy in 0.0f64..1.0) {
         let dp = 1.0;
@@ -89,7 +93,7 @@ proptest! {
                 s += kernel.w(r, h) * dp * dp;
             }
         }
-        prop_assert!((s - 1.0).abs() < 1e-3, "sum {}", s);
+        prop_assert!((s - 1.0).abs() < 1.5e-3, "sum {}", s);
     }
 
     /// Compact support, positivity, monotone decay.
