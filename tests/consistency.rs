@@ -137,8 +137,10 @@ proptest! {
     #![proptest_config(ProptestConfig::with_cases(12))]
 
     /// The corrected weights keep linear exactness (`Σ_j ξ_ij ⊗ w_ij = I`) and, with the
-    /// second-order correction, quadratic exactness, at every particle of a jittered
-    /// plate; and they pass the divergence condition at the interior.
+    /// second-order correction, quadratic exactness at every particle of a jittered
+    /// plate: the gradient at the particle, or for a boundary row at its sample point
+    /// (`Neighbours::sample_offset`, the boundary quadrature); and they pass the
+    /// divergence condition at the interior.
     #[test]
     fn corrected_weights_keep_the_reproducing_conditions(
         jitter in 0.05f64..0.35,
@@ -153,12 +155,16 @@ proptest! {
         let nb = &g.neighbours;
         let f = |x: &Vector3<f64>| a[0] * x.x + a[1] * x.y + a[2]
             + q[0] * x.x * x.x + q[1] * x.x * x.y + q[2] * x.y * x.y;
+        let shifted = (0..g.len()).filter(|&i| nb.sample_offset[i] != Vector2::zeros()).count();
+        prop_assert!(shifted > 0, "no boundary row sampled inward");
         for i in 0..g.len() {
-            let x = g.position[i];
+            let x0 = g.position[i];
+            let s = nb.sample_offset[i];
+            let x = x0 + g.e1[i] * s.x + g.e2[i] * s.y;
             let mut grad = Vector2::zeros();
             for p in nb.range(i) {
                 let j = nb.index[p] as usize;
-                grad += Vector2::new(nb.grad[p][0], nb.grad[p][1]) * (f(&g.position[j]) - f(&x));
+                grad += Vector2::new(nb.grad[p][0], nb.grad[p][1]) * (f(&g.position[j]) - f(&x0));
             }
             let exact = Vector3::new(a[0] + 2.0 * q[0] * x.x + q[1] * x.y, a[1] + q[1] * x.x + 2.0 * q[2] * x.y, 0.0);
             let want = Vector2::new(exact.dot(&g.e1[i]), exact.dot(&g.e2[i]));

@@ -51,6 +51,10 @@ fn geometry_with(
             gradient,
             constrained,
             consistency,
+            // the properties of the gradient corrections themselves, sampled at the
+            // particles; the boundary rows' shifted sample point is checked in
+            // tests/consistency.rs
+            boundary_quadrature: false,
             planes: &[],
         },
         &kernel,

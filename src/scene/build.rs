@@ -245,6 +245,9 @@ impl Scene {
         if let Some(v) = s.consistency {
             p.consistency = v;
         }
+        if let Some(v) = s.boundary_quadrature {
+            p.boundary_quadrature = v;
+        }
         if let Some(v) = s.max_condition {
             p.max_condition = v;
         }

@@ -209,6 +209,10 @@ pub struct SolverSpec {
     /// Integration-consistent gradient weights (the linear patch test on irregular layouts),
     /// default `true`; `false` keeps the weights of `gradient` unchanged.
     pub consistency: Option<bool>,
+    /// Boundary quadrature (free-edge rows sample the gradient `h/6` inward, the end
+    /// correction of the nodal quadrature), default `true`; `false` samples every row at
+    /// its particle.
+    pub boundary_quadrature: Option<bool>,
     /// Rotary-inertia scale `α ≥ 1`, default 1.
     pub rotary_inertia_scaling: Option<f64>,
     /// Time step / critical estimate, default 0.5.

@@ -87,6 +87,9 @@ pub struct ReferenceInput<'a> {
     /// Whether the gradient weights are made integration-consistent
     /// ([`crate::sph::consistency`]; [`crate::solve::SolverParams::consistency`]).
     pub consistency: bool,
+    /// Whether boundary rows sample the gradient inward
+    /// ([`crate::solve::SolverParams::boundary_quadrature`]).
+    pub boundary_quadrature: bool,
     /// Symmetry planes of the model, realised by mirror particles
     /// ([`crate::sph::Ghosts`]); empty for none.
     pub planes: &'a [SymmetryPlane],
@@ -186,6 +189,7 @@ impl ReferenceGeometry {
             gradient: inp.gradient,
             constrained: inp.constrained,
             consistency: inp.consistency,
+            boundary_quadrature: inp.boundary_quadrature,
             duplicate_tolerance: 1e-9 * h_min,
             ghosts: &ghosts,
         };

@@ -245,6 +245,7 @@ impl SolidBuilder {
             gradient: GradientCorrection::Cspm,
             constrained: &[],
             consistency: false,
+            boundary_quadrature: false,
             duplicate_tolerance: 1e-9 * cloud.min_spacing,
             ghosts: &ghosts,
         };

@@ -252,6 +252,7 @@ impl SimulationBuilder {
                 gradient: self.params.gradient,
                 constrained: &constrained,
                 consistency: self.params.consistency,
+                boundary_quadrature: self.params.boundary_quadrature,
                 planes: &planes,
             },
             &kernel,

@@ -64,6 +64,18 @@ pub struct SolverParams {
     /// layout is point-symmetric (the generators, bit for bit). `false` keeps the weights of
     /// [`Self::gradient`] as they are.
     pub consistency: bool,
+    /// Boundary quadrature (docs/theory.md §2). `true` (the default): the second-order
+    /// weights of a particle on a free or cut edge (an angular gap in its neighbourhood)
+    /// give the gradient at `X_k + s_k`, `s_k = −V0_k e_k/(3|e_k|²)` \[m\] inward (`h/6`
+    /// on a straight edge of a regular grid, `e_k` the particle's share of the boundary
+    /// integral `∮ φ_k ν ds`), instead of at the particle. The strain energy is the nodal
+    /// sum `Σ_k V0_k ψ_k`, a trapezoidal rule whose edge rows overstate `∫ ψ dA` by
+    /// `(h²/12) ∮ ∂_ν ψ ds` (`2/n²` of the in-plane bending energy of a strip `n`
+    /// intervals wide); sampled there, the end error is gone to `O(h³)`. The weights `V0`
+    /// and every reproducing condition stay (linear exactness, the patch test);
+    /// constrained rows (CSPM under [`GradientCorrection::Adaptive`]) are not shifted.
+    /// Set-up only. `false` samples every row at its particle.
+    pub boundary_quadrature: bool,
     /// Mass-proportional damping coefficient `c` \[1/s\] on translations and rotations.
     /// Default 0 (off).
     pub damping: f64,
@@ -113,6 +125,7 @@ impl SolverParams {
             max_condition: crate::sph::DEFAULT_MAX_CONDITION,
             gradient: GradientCorrection::Adaptive,
             consistency: true,
+            boundary_quadrature: true,
             damping: 0.0,
             hourglass: crate::model::DEFAULT_HOURGLASS,
             shear_stabilisation: DEFAULT_SHEAR_STABILISATION,

@@ -189,6 +189,49 @@ fn divergence(
     }
 }
 
+/// Where each boundary row samples its strain (docs/theory.md §2, boundary quadrature):
+/// for a second-order particle `k` with an angular gap ([`BOUNDARY_GAP`]), the shift
+/// `s_k = −V0_k e_k / (3 |e_k|²)` \[m\] in `k`'s frame, `None` for every other particle.
+///
+/// `e_k = Q_kᵀ Σ_i V0_i Q_i w_ik − V0_k σ_k` is the nodal quadrature of `∫ ∇φ_k dA =
+/// ∮ φ_k ν ds`: at a boundary particle about `ds_k ν_k`, its share of the boundary times
+/// the outward normal. Its cell then reaches `V0_k / ds_k` inward, its centroid lies at
+/// `−V0_k e_k / (2 |e_k|²)`, and two thirds of that is where a sample removes the
+/// `O(h²)` end error of the nodal (trapezoidal) quadrature `Σ_k V0_k ψ_k`: with
+/// Euler–Maclaurin, `T − ∫ψ = (h²/12) [∂_ν ψ]` at each edge, and an edge row of weight
+/// `h/2` sampled `h/6` inward takes `(h/2)(h/6) ∂_ν ψ` off it. On a straight edge of the
+/// generators' grids `s = h/6` exactly; at a corner, where `e_k` is the sum of two
+/// edges' shares, it is half of the two edges' shifts.
+///
+/// A mirror neighbour `k = T(s)` (index `>= n`, `source(k) = s`) in row `i` stands for
+/// the image row `T(i)` holding `s`: its term goes to `e_s`, in the image frame (the
+/// frames are reflected with the particles), so that `e_s` is that of the full model.
+pub(crate) fn boundary_shifts(
+    r: &Rows<'_>,
+    grad: &[[f64; 2]],
+    source: impl Fn(usize) -> usize,
+) -> Vec<Option<Vector2<f64>>> {
+    let n = r.offsets.len() - 1;
+    let mut e = vec![Vector2::zeros(); n];
+    for i in 0..n {
+        let rg = r.offsets[i]..r.offsets[i + 1];
+        for (&k, g) in r.index[rg.clone()].iter().zip(&grad[rg]) {
+            let k = k as usize;
+            let w = Vector2::new(g[0], g[1]);
+            let target = if k < n { k } else { source(k) };
+            e[target] += transfer(r, k, i, &w) * r.areas[i];
+            e[i] -= w * r.areas[i];
+        }
+    }
+    (0..n)
+        .map(|k| {
+            let e2 = e[k].norm_squared();
+            (r.second_order[k] && e2 > 0.0 && has_gap(r, k))
+                .then(|| -e[k] * (r.areas[k] / (3.0 * e2)))
+        })
+        .collect()
+}
+
 /// Correct `grad` (`w_ij` per pair, in the row's frame) in place; see the module docs.
 ///
 /// A row whose reproducing conditions cannot be kept with a change (its moment matrix in

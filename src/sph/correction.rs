@@ -197,6 +197,24 @@ pub fn quadratic_weights_n<const D: usize, const Q: usize>(
     max_condition: f64,
     grad: &mut [[f64; D]],
 ) -> Result<()> {
+    quadratic_weights_at::<D, Q>(particle, pairs, h, max_condition, &SVector::zeros(), grad)
+}
+
+/// [`quadratic_weights_n`] whose weights give the gradient of every quadratic field at
+/// the point `X_i + s` instead of at the particle (`s` \[m\], in the same frame as the
+/// offsets `ξ_j`): the conditions become `Σ_j V0_j g_ij ⊗ p(ξ_j) = ∇p(s)`, i.e.
+/// `R_i = [I/h | ∇q(s)] − Σ_j γ_j p_jᵀ` with `∂(ξ_k ξ_l/h²)/∂ξ_a = (δ_ak s_l + δ_al s_k)/h²`.
+/// With `s = 0` it performs exactly the operations of [`quadratic_weights_n`]. The
+/// boundary rows of the shell sample their strain inward of the particle this way
+/// (docs/theory.md §2, boundary quadrature).
+pub fn quadratic_weights_at<const D: usize, const Q: usize>(
+    particle: usize,
+    pairs: &[(SVector<f64, D>, f64)],
+    h: f64,
+    max_condition: f64,
+    shift: &SVector<f64, D>,
+    grad: &mut [[f64; D]],
+) -> Result<()> {
     const { assert!(Q == D + D * (D + 1) / 2) };
     let basis = |xi: &SVector<f64, D>| {
         let mut p = SVector::<f64, Q>::zeros();
@@ -217,6 +235,16 @@ pub fn quadratic_weights_n<const D: usize, const Q: usize>(
     let mut r = SMatrix::<f64, D, Q>::zeros();
     for k in 0..D {
         r[(k, k)] = 1.0 / h;
+    }
+    if shift.iter().any(|&c| c != 0.0) {
+        let mut m = D;
+        for k in 0..D {
+            for l in k..D {
+                r[(k, m)] += shift[l] / (h * h);
+                r[(l, m)] += shift[k] / (h * h);
+                m += 1;
+            }
+        }
     }
     for ((xi, w), g) in pairs.iter().zip(grad.iter()) {
         let p = basis(xi);
@@ -263,9 +291,9 @@ mod tests {
 
     /// The quadratic weights reproduce the gradient of every quadratic field exactly on a
     /// one-sided (edge) neighbourhood, where first-order CSPM does not.
-    #[test]
-    fn quadratic_weights_are_exact_for_quadratics_at_an_edge() {
-        let h = 1.3;
+    /// The one-sided neighbourhood of a particle on the edge of a unit grid (offsets
+    /// `ξ` with `ξ2 ≤ 0` within `2h`) with Wendland-shaped weights.
+    fn edge_pairs(h: f64) -> Vec<(Vector2<f64>, f64)> {
         let mut pairs = Vec::new();
         for a in -3i32..=3 {
             for b in -3i32..=0 {
@@ -277,6 +305,13 @@ mod tests {
                 }
             }
         }
+        pairs
+    }
+
+    #[test]
+    fn quadratic_weights_are_exact_for_quadratics_at_an_edge() {
+        let h = 1.3;
+        let pairs = edge_pairs(h);
         // start from plain (uncorrected) kernel-gradient-like weights: the correction only
         // needs the result to be exact, whatever the starting weights
         let mut w: Vec<[f64; 2]> = pairs
@@ -294,6 +329,40 @@ mod tests {
                 s + Vector2::new(g[0], g[1]) * (f(xi) - f(&Vector2::zeros()))
             });
         assert!((grad - Vector2::new(2.0, -1.0)).norm() < 1e-12, "{grad}");
+    }
+
+    /// The shifted weights give the gradient of a quadratic at `X_i + s`, not at `X_i`
+    /// (and the unshifted gradient differs there, so the test sees the shift).
+    #[test]
+    fn shifted_quadratic_weights_give_the_gradient_at_the_shifted_point() {
+        let h = 1.3;
+        let pairs = edge_pairs(h);
+        let start: Vec<[f64; 2]> = pairs
+            .iter()
+            .map(|(xi, wj)| [-xi.x * wj, -xi.y * wj])
+            .collect();
+        let f = |x: &Vector2<f64>| {
+            0.3 + 2.0 * x.x - x.y + 0.7 * x.x * x.x - 1.1 * x.x * x.y + 0.4 * x.y * x.y
+        };
+        let exact = |x: &Vector2<f64>| {
+            Vector2::new(2.0 + 1.4 * x.x - 1.1 * x.y, -1.0 - 1.1 * x.x + 0.8 * x.y)
+        };
+        let s = Vector2::new(0.1, -0.17);
+        let mut w = start.clone();
+        quadratic_weights_at::<2, 5>(0, &pairs, h, 1e6, &s, &mut w).unwrap();
+        let grad = pairs
+            .iter()
+            .zip(&w)
+            .fold(Vector2::zeros(), |acc, ((xi, _), g)| {
+                acc + Vector2::new(g[0], g[1]) * (f(xi) - f(&Vector2::zeros()))
+            });
+        assert!((grad - exact(&s)).norm() < 1e-12, "{grad} vs {}", exact(&s));
+        assert!((exact(&s) - exact(&Vector2::zeros())).norm() > 0.1);
+        // zero shift: bit for bit the unshifted weights
+        let (mut a, mut b) = (start.clone(), start);
+        quadratic_weights_at::<2, 5>(0, &pairs, h, 1e6, &Vector2::zeros(), &mut a).unwrap();
+        quadratic_weights(0, &pairs, h, 1e6, &mut b).unwrap();
+        assert_eq!(a, b);
     }
 
     #[test]

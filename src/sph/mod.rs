@@ -13,7 +13,7 @@ pub use consistency::ConsistencyReport;
 pub use correction::GradientCorrection;
 pub(crate) use correction::{
     DEFAULT_MAX_CONDITION, correction_matrix, quadratic_max_condition, quadratic_weights,
-    quadratic_weights_n,
+    quadratic_weights_at, quadratic_weights_n,
 };
 pub use cut::{Cut, Cuts};
 pub use kernel::{CubicSpline, Dimension, Kernel, KernelKind, WendlandC2};

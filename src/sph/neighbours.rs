@@ -18,9 +18,10 @@ use nalgebra::{Matrix2, Vector2, Vector3};
 use crate::error::{Result, ShellError};
 use crate::sph::Ghosts;
 use crate::sph::Kernel;
-use crate::sph::consistency::{ConsistencyReport, Rows, make_consistent};
+use crate::sph::consistency::{ConsistencyReport, Rows, boundary_shifts, make_consistent};
 use crate::sph::{
     GradientCorrection, correction_matrix, quadratic_max_condition, quadratic_weights,
+    quadratic_weights_at,
 };
 
 /// Decides whether two particles interact. Called once per candidate pair during set-up,
@@ -76,6 +77,10 @@ pub struct SearchInput<'a> {
     /// Whether to make the weights integration-consistent at interior particles
     /// (`crate::sph::consistency`, docs/theory.md §2).
     pub consistency: bool,
+    /// Whether the second-order rows of boundary particles give the gradient inward of the
+    /// particle, where the nodal quadrature of the energy needs it
+    /// ([`crate::solve::SolverParams::boundary_quadrature`], docs/theory.md §2).
+    pub boundary_quadrature: bool,
     /// Distance \[m\] below which two particles count as duplicates.
     pub duplicate_tolerance: f64,
     /// The mirror particles of the symmetry planes (none: `Ghosts { real: n, .. }`).
@@ -141,6 +146,10 @@ pub struct Neighbours {
     pub grad_rev: Vec<[f64; 2]>,
     /// Per particle, the CSPM correction `B_i` (2 × 2).
     pub correction: Vec<Matrix2<f64>>,
+    /// Per particle, where its row gives the gradient, relative to the particle, in its
+    /// tangent frame \[m\]: zero except at the boundary rows of the boundary quadrature
+    /// (docs/theory.md §2), whose weights are exact for quadratic fields at that point.
+    pub sample_offset: Vec<Vector2<f64>>,
     /// The mirror particles: an index `j >= len()` in [`Self::index`] is a ghost
     /// ([`crate::sph::Ghosts::of`]).
     pub ghosts: Ghosts,
@@ -194,6 +203,7 @@ impl Neighbours {
         self.offsets.len() * 8
             + self.index.len() * (4 + 16 + 16)
             + self.correction.len() * std::mem::size_of::<Matrix2<f64>>()
+            + self.sample_offset.len() * std::mem::size_of::<Vector2<f64>>()
     }
 
     /// Run the search and the CSPM correction.
@@ -376,7 +386,8 @@ impl Neighbours {
             correction.push(b);
         }
         let mut consistency = None;
-        if input.consistency {
+        let mut sample_offset = vec![Vector2::zeros(); n];
+        if input.consistency || input.boundary_quadrature {
             let mut xi = Vec::with_capacity(index.len());
             let mut w = Vec::with_capacity(index.len());
             for i in 0..n {
@@ -398,7 +409,36 @@ impl Neighbours {
                 second_order: &second,
                 constrained: input.constrained,
             };
-            consistency = Some(make_consistent(&rows, &mut g)?);
+            if input.boundary_quadrature {
+                // boundary rows sample their gradient inward (docs/theory.md §2)
+                let shifts = boundary_shifts(&rows, &g, |k| ghosts.of(k).0);
+                let limit = quadratic_max_condition(input.max_condition);
+                for (i, s) in shifts.iter().enumerate() {
+                    let Some(s) = s else { continue };
+                    let rg = offsets[i]..offsets[i + 1];
+                    fit.clear();
+                    fit.extend(
+                        rg.clone()
+                            .map(|p| (xi[p], input.areas[index[p] as usize] * w[p])),
+                    );
+                    let mut row: Vec<[f64; 2]> = rg
+                        .clone()
+                        .map(|p| {
+                            let j = index[p] as usize;
+                            let gij = correction[i] * grad_w(i, j, distance[p]) * input.areas[j];
+                            [gij.x, gij.y]
+                        })
+                        .collect();
+                    // a row whose shifted fit fails keeps its unshifted weights
+                    if quadratic_weights_at::<2, 5>(i, &fit, h[i], limit, s, &mut row).is_ok() {
+                        g[rg].copy_from_slice(&row);
+                        sample_offset[i] = *s;
+                    }
+                }
+            }
+            if input.consistency {
+                consistency = Some(make_consistent(&rows, &mut g)?);
+            }
         }
         drop(distance);
         let mut out = Self {
@@ -407,6 +447,7 @@ impl Neighbours {
             grad: g,
             grad_rev: Vec::new(),
             correction,
+            sample_offset,
             ghosts: ghosts.clone(),
             consistency,
         };

@@ -15,7 +15,8 @@
 //! (`CaseOptions::nodal_readout`), `--shear-factor 1,4` (`CaseOptions::shear_factor_scale`,
 //! the diagnostic that separates the shear share of a deflection), `--newton` (Newton–Raphson
 //! instead of relaxation: the same equilibrium in seconds; not with `--mirror`). Besides the validation cases, `CASE` may name
-//! `clamped_plate_point_load` (`unseen::clamped_plate_point_load`).
+//! `clamped_plate_point_load` (`unseen::clamped_plate_point_load`) and
+//! `macneal_harder_curved_4` / `_6` (`unseen::curved_beam` with 4 / 6 intervals across).
 
 use shellsph::model::PointLoadDistribution;
 use shellsph::sph::GradientCorrection;
@@ -85,6 +86,18 @@ fn main() {
         name: "clamped_plate_point_load",
         description: "clamped square plate, central point load (unseen)",
         run: cases::unseen::clamped_plate_point_load,
+        kind: CaseKind::Static,
+    });
+    all.push(Case {
+        name: "macneal_harder_curved_4",
+        description: "MacNeal-Harder curved beam, 4 intervals across (unseen)",
+        run: |o| cases::unseen::curved_beam(o, 4),
+        kind: CaseKind::Static,
+    });
+    all.push(Case {
+        name: "macneal_harder_curved_6",
+        description: "MacNeal-Harder curved beam, 6 intervals across (unseen)",
+        run: |o| cases::unseen::curved_beam(o, 6),
         kind: CaseKind::Static,
     });
     for case in all.into_iter().filter(|c| c.name.contains(a[0].as_str())) {

@@ -72,6 +72,29 @@ fn macneal_harder_in_plane_shear_is_too_flexible_with_first_order_cspm() {
     assert!(m.rel_error() > 0.2, "{:+.2} %", 100.0 * m.rel_error());
 }
 
+/// A curved strip four intervals wide bent in its plane (the MacNeal–Harder curved beam,
+/// not in the suite's table): within 2 % at the defaults, because the free-edge rows
+/// sample their strain inward (boundary quadrature, docs/theory.md §2). Sampled at the
+/// particles, the trapezoidal edge areas overstate the in-plane bending energy by about
+/// `2/n²` and the strip is far too stiff, which the second half checks.
+#[test]
+fn curved_strip_four_across_in_plane_within_2_percent() {
+    let mut opts = CaseOptions::new();
+    opts.quasi_static.solver = StaticSolver::Newton;
+    let in_plane = |opts: &CaseOptions| {
+        let ms = shellsph_validation::unseen::curved_beam(opts, 4).unwrap();
+        ms.into_iter()
+            .find(|m| m.quantity.contains("in-plane"))
+            .unwrap()
+    };
+    let m = in_plane(&opts);
+    check(std::slice::from_ref(&m), 0.02);
+    opts.params.boundary_quadrature = false;
+    let m = in_plane(&opts);
+    println!("{} ({:+.2} %)", m.to_json(), 100.0 * m.rel_error());
+    assert!(m.rel_error() < -0.05, "{:+.2} %", 100.0 * m.rel_error());
+}
+
 /// Sze 3.7 at 4,557 particles (48 arc intervals) along a 5-level load path.
 #[test]
 fn sze_3_7_within_5_percent() {
