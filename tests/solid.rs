@@ -234,3 +234,72 @@ fn newton_agrees_with_relaxation_on_a_block() {
         "max |u_newton - u_relax| = {diff:e}, max |u| = {umax:e}"
     );
 }
+
+/// Integration consistency in 3-D (the solid's analogue of the shell's
+/// `shellsph_validation::layouts::divergence_residual`): a linear field `u = ε x` gives a
+/// constant stress (the corrected gradient reproduces it exactly, hourglass forces
+/// vanish), so the force on particle `j` is `T · Σ_i (V_j G_ji − V_i G_ij)`, which the
+/// continuum says is zero. On the regular grid it is zero to round-off
+/// ([`uniform_stretch_leaves_the_interior_in_equilibrium`]); on a layout jittered by up to
+/// 0.15 spacings it is not, since the 3-D weights are not made integration-consistent
+/// (the shell's correction `shellsph::sph::consistency` is two-dimensional). Measured
+/// here (largest 0.57, mean 0.20: a fifth of a stress times a face on average, which is
+/// the 3-D counterpart of the correction the shell has and the solid lacks), in units
+/// of a stress times one particle face (`E ε dp²`), over the particles one
+/// support inside: the largest and the mean, bounded just above.
+#[test]
+fn constant_stress_on_an_irregular_interior() {
+    let n = 12;
+    let mut cloud = solid_plate_with_counts(1.2, 1.2, 1.2, n, n, n).unwrap();
+    let mut s: u64 = 12345;
+    let mut next = || {
+        s = s
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((s >> 11) as f64 / (1u64 << 53) as f64) - 0.5
+    };
+    for p in &mut cloud.positions {
+        *p += Vector3::new(next(), next(), next()) * (0.3 * 0.1);
+    }
+    let mut solid = SolidBuilder::new()
+        .particles(cloud.clone())
+        .material(steel())
+        .build()
+        .unwrap();
+    let eps = 1e-3;
+    let u: Vec<_> = cloud
+        .positions
+        .iter()
+        .map(|x| Vector3::new(eps * x.x, 0.3 * eps * x.y, -0.2 * eps * x.z))
+        .collect();
+    solid.set_displacements(&u).unwrap();
+    // the stress is constant everywhere, so a full support of j's own suffices
+    let reach = 2.0 * solid.smoothing_length() + 0.02;
+    let scale = 2.0e11 * eps * 0.01;
+    let (mut worst, mut sum, mut count) = (0.0f64, 0.0, 0);
+    for (i, x) in cloud.positions.iter().enumerate() {
+        let inside = x.x > reach
+            && x.x < 1.2 - reach
+            && x.y > reach
+            && x.y < 1.2 - reach
+            && x.z.abs() < 0.6 - reach;
+        if inside {
+            let r = solid.forces()[i].norm() / scale;
+            worst = worst.max(r);
+            sum += r;
+            count += 1;
+        }
+    }
+    assert!(count > 0);
+    let mean = sum / count as f64;
+    println!("{count} interior particles: largest {worst:.3e}, mean {mean:.3e}");
+    for f in solid.deformation_gradients() {
+        assert!((f[(0, 0)] - 1.0 - eps).abs() < 1e-12);
+    }
+    // not zero: the layout is irregular (a regular one gives round-off, tested above)
+    assert!(worst > 1e-6, "{worst:e}");
+    assert!(
+        worst < 1.0 && mean < 1.0,
+        "largest {worst:e}, mean {mean:e}"
+    );
+}

@@ -32,6 +32,6 @@ mod simulation;
 
 pub use body::SolidCloud;
 pub use builder::{DEFAULT_SOLID_HOURGLASS, SolidBuilder};
-pub use forces::{lame_lambda, stress};
+pub use forces::{lame_lambda, material_tangent, stress};
 pub use plate::{solid_plate, solid_plate_with_counts};
 pub use simulation::{RelaxParams, RelaxReport, Solid};

@@ -9,7 +9,10 @@ use crate::error::{Result, ShellError};
 use crate::model::TimeFunction;
 use crate::shell::SaintVenantKirchhoff;
 use crate::solid::SolidCloud;
-use crate::solid::forces::{Pairs, deformation_gradients, internal_forces, lame_lambda};
+use crate::solid::forces::{
+    Pairs, deformation_gradients, hourglass_stiffness, internal_forces, lame_lambda,
+    material_stiffness,
+};
 
 /// One load reduced to nodal forces \[N\] at factor 1.
 #[derive(Debug, Clone)]
@@ -445,6 +448,44 @@ impl Solid {
         Ok(energy)
     }
 
+    /// The material part of the tangent stiffness `K = ∂(-f_int)/∂u` \[N/m\] at
+    /// displacements `u` \[m\] (the Hessian of `Σ_i V_i ψ(F_i)`, geometric stiffness
+    /// included), as 3 × 3 blocks: `add(s, t, K_st)` for row particle `s` and column
+    /// particle `t`, each stencil `{i} ∪ N(i)` giving all its pairs; blocks of the same
+    /// `(s, t)` are to be summed (see [`crate::solid`]; `K_st += V_i Σ g_s C(F_i) g_t`
+    /// with `C` = [`crate::solid::material_tangent`]). The blocks pair up as
+    /// `K_ts = K_stᵀ`: the sum is symmetric. Constraints are not applied (the caller
+    /// projects onto [`Self::free_projector`]); the loads are dead and add no stiffness.
+    /// With [`Self::hourglass_stiffness`] this is the exact derivative of
+    /// [`Self::force_at`] (its negative).
+    ///
+    /// Errors: [`ShellError::LengthMismatch`] for `u` of the wrong length,
+    /// [`ShellError::NonFinite`] for a non-finite displacement.
+    pub fn material_stiffness(
+        &self,
+        u: &[Vector3<f64>],
+        add: impl FnMut(usize, usize, &Matrix3<f64>),
+    ) -> Result<()> {
+        self.check_displacements(u)?;
+        material_stiffness(
+            &self.pairs,
+            &self.cloud.volumes,
+            self.lambda,
+            self.material.mu(),
+            u,
+            add,
+        );
+        Ok(())
+    }
+
+    /// The hourglass part of the tangent stiffness \[N/m\], the Hessian of the
+    /// hourglass energy `Σ_pairs ½ k_ij |δ_ij|²`: `δ_ij` is linear in `u`, so the part
+    /// is constant, `K_st += k_ij c_s c_t I` with `δ_ij = Σ_s c_s u_s`. Given as blocks
+    /// to `add(s, t, K_st)` as [`Self::material_stiffness`] does.
+    pub fn hourglass_stiffness(&self, add: impl FnMut(usize, usize, &Matrix3<f64>)) {
+        hourglass_stiffness(&self.pairs, &self.cloud.positions, add);
+    }
+
     /// The external forces `λ f_ext` \[N\] at load factor `factor` \[-\], constrained
     /// components kept: `|λ f_ext|` is the scale of [`Self::residual`].
     pub fn external_forces(&self, factor: f64) -> Vec<Vector3<f64>> {
@@ -472,6 +513,25 @@ impl Solid {
     /// by `P_i Δu` only), `None` if the particle is free (`P_i = I`) or out of range.
     pub fn free_projector(&self, i: usize) -> Option<Matrix3<f64>> {
         self.free.get(i).copied().flatten()
+    }
+
+    /// A displacement field \[m\] given by the caller has one finite vector per particle
+    /// ([`ShellError::LengthMismatch`], [`ShellError::NonFinite`]).
+    fn check_displacements(&self, u: &[Vector3<f64>]) -> Result<()> {
+        if u.len() != self.len() {
+            return Err(ShellError::LengthMismatch {
+                field: "displacements",
+                found: u.len(),
+                expected: self.len(),
+            });
+        }
+        if let Some(i) = u.iter().position(|x| !x.iter().all(|c| c.is_finite())) {
+            return Err(ShellError::NonFinite {
+                particle: i,
+                field: "displacement",
+            });
+        }
+        Ok(())
     }
 
     /// Number of particles.
@@ -571,19 +631,7 @@ impl Solid {
     ///
     /// Errors: [`ShellError::LengthMismatch`], [`ShellError::NonFinite`].
     pub fn set_displacements(&mut self, u: &[Vector3<f64>]) -> Result<()> {
-        if u.len() != self.len() {
-            return Err(ShellError::LengthMismatch {
-                field: "displacements",
-                found: u.len(),
-                expected: self.len(),
-            });
-        }
-        if let Some(i) = u.iter().position(|x| !x.iter().all(|c| c.is_finite())) {
-            return Err(ShellError::NonFinite {
-                particle: i,
-                field: "displacement",
-            });
-        }
+        self.check_displacements(u)?;
         self.u.copy_from_slice(u);
         self.accelerations()
     }

@@ -1,5 +1,5 @@
 //! Static equilibrium of the 3-D continuum solid ([`crate::solid::Solid`]) by
-//! Newton–Raphson with a finite-difference tangent, load stepping and a backtracking line
+//! Newton–Raphson with the analytic tangent, load stepping and a backtracking line
 //! search: the static answers dynamic relaxation ([`crate::solid::Solid::relax`]) needs
 //! `ω_max/ω_1` (about 6e4 on a thin strip) times more steps for.
 //!
@@ -7,15 +7,19 @@
 //! subspace, the range of its constraint projector [`Solid::free_projector`], spanned by
 //! an orthonormal basis `b_{i,a}`; the constrained components are eliminated and keep
 //! their value). The residual is the total force `r(q) = λ f_ext + f_int(u(q))` on those
-//! DOFs ([`Solid::force_at`]); the tangent `K = -∂r/∂q` is obtained by finite differences
-//! of that force (central, `K e_c ≈ -(r(q + ε e_c) - r(q - ε e_c))/(2ε)`, or forward), with a
-//! distance-2 colouring of the tangent's particle graph: the force on `j` depends on the
-//! displacements of the neighbours of its neighbours (`P(j)`, the square of the
-//! neighbour graph of [`Solid::neighbours`]); the particles of one colour have pairwise
-//! disjoint `P`, so all of them are perturbed at once along their `a`-th basis vector and
-//! every force entry sees at most one of them — six force evaluations per colour
-//! (three with forward differences) give the whole tangent. `ε` is
-//! [`SolidNewtonParams::relative_step`] times the smallest particle spacing.
+//! DOFs ([`Solid::force_at`]); the tangent `K = -∂r/∂q` is the Hessian of the stored
+//! energy `Π = Σ_i V_i ψ(F_i) + Σ_pairs ½ k_ij |δ_ij|²`, whose `F_i - I` and `δ_ij` are
+//! linear in `u`: `K = Σ_i V_i A_iᵀ C(F_i) A_i + Σ_pairs k_ij B_ijᵀ B_ij`
+//! ([`Solid::material_stiffness`], [`Solid::hourglass_stiffness`], the second constant
+//! and assembled once), projected onto the free bases,
+//! `K[(s,b), (t,a)] = b_{s,b} · K_st b_{t,a}`. Each particle's stencil `{i} ∪ N(i)` gives
+//! a dense block of 3 × 3s; two particles share a stencil only if they are within two
+//! steps of the neighbour graph of [`Solid::neighbours`], so the block pattern is that
+//! graph's square `P`. Measured against the central-difference tangent by distance-2
+//! colouring this replaced (session 10, load average 1.9): 5.1× faster on the block of
+//! the tests (99 particles, 81 colours), 9.0× on the strip of BENCHMARKS 1.1 at 3 layers
+//! (3,333 particles, 249 colours: 1.2 s against 11.0 s), the entries agreeing to 1.6e-9
+//! of the largest.
 //!
 //! The tangent is assembled on the block pattern `P` and solved by the implicit shell
 //! solver's sparse factorisation (Cholesky of the symmetric part as the preconditioner of
@@ -26,7 +30,13 @@
 //! linear predictor stretches the chord: on the block of tests/solid.rs it raises `|r|`
 //! 25-fold and is still the right step, 4 iterations per increment against 17
 //! with the norm alone); an increment has converged when
-//! [`Solid::residual`]'s measure `|r| / |λ f_ext|` is below the tolerance. The load goes
+//! [`Solid::residual`]'s measure `|r| / |λ f_ext|` is below the tolerance, or when a full
+//! Newton step was taken whose correction is below
+//! [`SolidNewtonParams::displacement_tolerance`] of the free displacements: on a thin
+//! body the residual has a round-off floor (the internal forces are differences of
+//! stresses `(ω_max/ω_1)²` larger than the bending load's; measured 1.5e-6 of
+//! `|λ f_ext|` on the 3-layer strip at 1/256 of its small load, where Newton then
+//! iterated to its limit). The load goes
 //! from the last converged factor to the target in equal increments; an increment that
 //! fails is halved (and a later easy one doubled back up to the nominal increment).
 
@@ -37,6 +47,10 @@ use nalgebra::{SymmetricEigen, Vector3};
 use super::newton::linear::{SparseSolver, gmres};
 use crate::error::{Result, ShellError};
 use crate::solid::Solid;
+
+/// Krylov iterations of one linear solve (preconditioned by the exact factor, GMRES
+/// takes one when the factor is accurate; more only reach the round-off floor).
+const GMRES_ITERATIONS: usize = 20;
 
 /// Parameters of [`SolidNewton::solve`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -52,14 +66,11 @@ pub struct SolidNewtonParams {
     pub max_cutbacks: usize,
     /// Halvings of the step in the line search before the iteration fails (default 10).
     pub line_search_halvings: usize,
-    /// Finite-difference step `ε` over the smallest particle spacing \[-\] (default 1e-7).
-    pub relative_step: f64,
-    /// Central differences (two force evaluations per column set, the default) instead
-    /// of forward ones. A forward difference errs by `O(ε/dp)` of the largest stiffness,
-    /// which on a thin body (condition number `(ω_max/ω_1)²`, about 4e9 on the strip of
-    /// BENCHMARKS 1.1 at 3 layers) swamps the bending stiffness: the tangent is then not
-    /// even positive definite. The central difference errs by `O((ε/dp)²)`.
-    pub central: bool,
+    /// Relative size `|Δq| / |q|` of a full Newton correction below which an increment
+    /// has converged whatever its residual \[-\] (default 1e-9): the residual's
+    /// round-off floor can lie above [`Self::tolerance`] on thin bodies, where the
+    /// correction still shows that the iterate no longer moves.
+    pub displacement_tolerance: f64,
 }
 
 impl Default for SolidNewtonParams {
@@ -70,8 +81,7 @@ impl Default for SolidNewtonParams {
             increments: 1,
             max_cutbacks: 8,
             line_search_halvings: 10,
-            relative_step: 1e-7,
-            central: true,
+            displacement_tolerance: 1e-9,
         }
     }
 }
@@ -90,8 +100,12 @@ impl SolidNewtonParams {
             return bad("tolerance", self.tolerance, "must be finite and > 0");
         }
         #[allow(clippy::neg_cmp_op_on_partial_ord)]
-        if !(self.relative_step > 0.0 && self.relative_step < 1e-2) {
-            return bad("relative_step", self.relative_step, "must be in (0, 1e-2)");
+        if !(self.displacement_tolerance >= 0.0 && self.displacement_tolerance < 1.0) {
+            return bad(
+                "displacement_tolerance",
+                self.displacement_tolerance,
+                "must be in [0, 1)",
+            );
         }
         if self.max_iterations == 0 || self.increments == 0 {
             return bad("max_iterations / increments", 0.0, "must be at least 1");
@@ -120,14 +134,16 @@ pub struct SolidNewtonReport {
     /// Linear solves whose GMRES stopped above its 1e-10 tolerance (the best iterate
     /// is used; ill-conditioned thin bodies) \[-\].
     pub inexact_solves: usize,
-    /// Force evaluations ([`Solid::force_at`]), tangent columns and line search included.
+    /// Force evaluations ([`Solid::force_at`]), the line search's included.
     pub force_evaluations: u64,
-    /// Seconds spent building tangents (force evaluations of the differences).
+    /// Seconds spent assembling tangents.
     pub tangent_s: f64,
     /// Seconds spent factorising and solving.
     pub linear_s: f64,
     /// Final relative residual \[-\].
     pub residual: f64,
+    /// Relative size `|Δq| / |q|` of the last Newton correction \[-\].
+    pub correction: f64,
     /// Relative residual after every iteration of the last increment, its start first.
     pub history: Vec<f64>,
     /// Wall time of the solve \[s\].
@@ -135,7 +151,7 @@ pub struct SolidNewtonReport {
 }
 
 /// The set-up of a static Newton solve of one [`Solid`]: the free DOFs, the tangent's
-/// block pattern, its distance-2 colouring and the symbolic factorisation (see the
+/// block pattern, its constant hourglass part and the symbolic factorisation (see the
 /// module documentation of `solve::solid_static`).
 pub struct SolidNewton {
     /// First reduced DOF of each particle, `len = n + 1`.
@@ -145,15 +161,16 @@ pub struct SolidNewton {
     /// Tangent pattern `P(k)` in CSR form (sorted, `k` itself included).
     pattern_offsets: Vec<usize>,
     pattern: Vec<u32>,
-    /// Particles of each colour.
-    colours: Vec<Vec<u32>>,
+    /// Reduced DOFs of the rows before each pattern entry within its block column.
+    pattern_dof: Vec<u32>,
+    /// The constant hourglass part of the tangent, in the entry order.
+    hourglass: Vec<f64>,
     /// First value of block column `k` in the entry order.
     col_offset: Vec<usize>,
     /// Reduced DOFs of the rows of block column `k` (`Σ_{j ∈ P(k)} ndof_j`).
     row_dofs: Vec<usize>,
     entries: Vec<(usize, usize)>,
     solver: Option<SparseSolver>,
-    eps: f64,
     /// Load factor of the last converged state.
     current: f64,
 }
@@ -162,7 +179,6 @@ impl std::fmt::Debug for SolidNewton {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("SolidNewton")
             .field("dofs", &self.dofs())
-            .field("colours", &self.colours.len())
             .field("entries", &self.entries.len())
             .finish()
     }
@@ -188,7 +204,7 @@ fn free_basis(p: Option<nalgebra::Matrix3<f64>>) -> ([Vector3<f64>; 3], usize) {
 
 impl SolidNewton {
     /// The set-up for `solid`: free DOFs from its constraints, the tangent pattern (the
-    /// square of the symmetrised neighbour graph), its greedy distance-2 colouring and
+    /// square of the symmetrised neighbour graph), the hourglass part of the tangent and
     /// the symbolic analysis of the sparse factorisation. The solid's current
     /// displacements are taken as the equilibrium at load factor 0.
     ///
@@ -264,32 +280,6 @@ impl SolidNewton {
             pattern_offsets.push(pattern.len());
         }
         let ndof_of = |i: usize| dof_start[i + 1] - dof_start[i];
-        // greedy distance-2 colouring of P: one colour's particles have disjoint P
-        let mut touched: Vec<Vec<u32>> = vec![Vec::new(); n];
-        let mut colours: Vec<Vec<u32>> = Vec::new();
-        let mut stamp: Vec<usize> = Vec::new();
-        for k in 0..n {
-            if ndof_of(k) == 0 {
-                continue;
-            }
-            let row = &pattern[pattern_offsets[k]..pattern_offsets[k + 1]];
-            for &j in row {
-                for &c in &touched[j as usize] {
-                    stamp[c as usize] = k;
-                }
-            }
-            let c = (0..colours.len())
-                .find(|&c| stamp[c] != k)
-                .unwrap_or_else(|| {
-                    colours.push(Vec::new());
-                    stamp.push(usize::MAX);
-                    colours.len() - 1
-                });
-            colours[c].push(k as u32);
-            for &j in row {
-                touched[j as usize].push(c as u32);
-            }
-        }
         // entries: block column k, its DOF a, rows j ∈ P(k), their DOF b
         let mut col_offset = Vec::with_capacity(n);
         let mut row_dofs = Vec::with_capacity(n);
@@ -311,29 +301,36 @@ impl SolidNewton {
         } else {
             None
         };
-        Ok(Self {
+        let mut pattern_dof = Vec::with_capacity(pattern.len());
+        for k in 0..n {
+            let mut acc = 0u32;
+            for &j in &pattern[pattern_offsets[k]..pattern_offsets[k + 1]] {
+                pattern_dof.push(acc);
+                acc += ndof_of(j as usize) as u32;
+            }
+        }
+        let mut newton = Self {
             dof_start,
             basis,
             pattern_offsets,
             pattern,
-            colours,
+            pattern_dof,
+            hourglass: Vec::new(),
             col_offset,
             row_dofs,
             entries,
             solver,
-            eps: 1e-7 * solid.cloud().min_spacing,
             current: 0.0,
-        })
+        };
+        let mut hourglass = vec![0.0; newton.entries.len()];
+        solid.hourglass_stiffness(|s, t, k| newton.add_block(&mut hourglass, s, t, k));
+        newton.hourglass = hourglass;
+        Ok(newton)
     }
 
     /// Number of free DOFs \[-\].
     pub fn dofs(&self) -> usize {
         self.dof_start.last().copied().unwrap_or(0)
-    }
-    /// Number of colours of the distance-2 colouring (a tangent costs three force
-    /// evaluations per colour, six with central differences) \[-\].
-    pub fn colours(&self) -> usize {
-        self.colours.len()
     }
     /// Stored values of the tangent (block pattern, before duplicates are summed) \[-\].
     pub fn tangent_entries(&self) -> usize {
@@ -343,11 +340,11 @@ impl SolidNewton {
     pub fn tangent_nonzeros(&self) -> usize {
         self.solver.as_ref().map_or(0, |s| s.nnz)
     }
-    /// Bytes held by the pattern, the colouring and the entry list (the factor's own
+    /// Bytes held by the pattern, the entry list, the hourglass values (the factor's own
     /// storage is not counted).
     pub fn memory_bytes(&self) -> usize {
-        self.pattern.len() * 4
-            + self.entries.len() * 16
+        self.pattern.len() * 8
+            + self.entries.len() * 24
             + (self.dof_start.len() + self.pattern_offsets.len() + 2 * self.col_offset.len()) * 8
             + self.basis.len() * 72
     }
@@ -382,61 +379,34 @@ impl SolidNewton {
         out
     }
 
-    /// The finite-difference tangent values (entry order) at `u`, `factor`; `f0` is the
-    /// force at `u` (forward differences).
-    fn tangent(
-        &self,
-        solid: &Solid,
-        u: &[Vector3<f64>],
-        factor: f64,
-        f0: &[Vector3<f64>],
-        central: bool,
-        evaluations: &mut u64,
-    ) -> Result<Vec<f64>> {
-        let n = u.len();
-        let eps = self.eps;
-        let mut values = vec![0.0; self.entries.len()];
-        let mut up = u.to_vec();
-        let mut um = u.to_vec();
-        let mut fp = vec![Vector3::zeros(); n];
-        let mut fm = vec![Vector3::zeros(); n];
-        for colour in &self.colours {
-            for a in 0..3 {
-                let members: Vec<usize> = colour
-                    .iter()
-                    .map(|&k| k as usize)
-                    .filter(|&k| self.ndof(k) > a)
-                    .collect();
-                if members.is_empty() {
-                    continue;
-                }
-                for &k in &members {
-                    up[k] += self.basis[k][a] * eps;
-                    um[k] -= self.basis[k][a] * eps;
-                }
-                solid.force_at(&up, factor, &mut fp)?;
-                *evaluations += 1;
-                if central {
-                    solid.force_at(&um, factor, &mut fm)?;
-                    *evaluations += 1;
-                }
-                let (base, scale): (&[Vector3<f64>], f64) =
-                    if central { (&fm, 2.0 * eps) } else { (f0, eps) };
-                for &k in &members {
-                    let mut pos = self.col_offset[k] + a * self.row_dofs[k];
-                    for &j in self.row(k) {
-                        let j = j as usize;
-                        let d = fp[j] - base[j];
-                        for b in 0..self.ndof(j) {
-                            values[pos] = -self.basis[j][b].dot(&d) / scale;
-                            pos += 1;
-                        }
-                    }
-                    up[k] = u[k];
-                    um[k] = u[k];
-                }
+    /// Add the block `K_st` (row particle `s`, column particle `t`, global axes) to the
+    /// reduced tangent `values` (entry order): `K[(s,b), (t,a)] += b_{s,b} · K_st b_{t,a}`.
+    fn add_block(&self, values: &mut [f64], s: usize, t: usize, k: &nalgebra::Matrix3<f64>) {
+        let (ns, nt) = (self.ndof(s), self.ndof(t));
+        if ns == 0 || nt == 0 {
+            return;
+        }
+        let start = self.pattern_offsets[t];
+        let p = self
+            .row(t)
+            .binary_search(&(s as u32))
+            .expect("every stencil pair is in the pattern");
+        let off = self.pattern_dof[start + p] as usize;
+        for a in 0..nt {
+            let kb = k * self.basis[t][a];
+            let base = self.col_offset[t] + a * self.row_dofs[t] + off;
+            for b in 0..ns {
+                values[base + b] += self.basis[s][b].dot(&kb);
             }
         }
+    }
+
+    /// The analytic tangent values (entry order) at `u`: the constant hourglass part
+    /// (assembled once, [`Solid::hourglass_stiffness`]) plus the material part
+    /// ([`Solid::material_stiffness`]), projected onto the free DOFs.
+    fn analytic_tangent(&self, solid: &Solid, u: &[Vector3<f64>]) -> Result<Vec<f64>> {
+        let mut values = self.hourglass.clone();
+        solid.material_stiffness(u, |s, t, k| self.add_block(&mut values, s, t, k))?;
         Ok(values)
     }
 
@@ -465,7 +435,6 @@ impl SolidNewton {
             });
         }
         let start = Instant::now();
-        self.eps = params.relative_step * solid.cloud().min_spacing;
         let mut report = SolidNewtonReport {
             load_factor: self.current,
             ..SolidNewtonReport::default()
@@ -556,14 +525,7 @@ impl SolidNewton {
             }
             report.iterations += 1;
             let t0 = Instant::now();
-            let values = self.tangent(
-                solid,
-                u,
-                lam,
-                &f,
-                params.central,
-                &mut report.force_evaluations,
-            )?;
+            let values = self.analytic_tangent(solid, u)?;
             report.tangent_s += t0.elapsed().as_secs_f64();
             let t1 = Instant::now();
             let first = report.factorisations == 0;
@@ -573,39 +535,23 @@ impl SolidNewton {
             report.factorisations += 1;
             // GMRES to 1e-10 or, when that is below what the factor can reach in double
             // precision (a relative residual of about 1e-16 × cond(K): 4e-7 on the
-            // 3-layer strip), its best iterate; the line search judges the step
+            // 3-layer strip), its best iterate after 20 iterations; the line search
+            // judges the step. The tangent is symmetric by construction, so when its
+            // Cholesky factor exists an LU of it is no better; LU only when Cholesky
+            // fails (an indefinite tangent past a limit point)
             let solved = match solver.factor(&k) {
                 Ok(m) => {
                     if m.is_cholesky() {
                         report.cholesky += 1;
                     }
-                    let rhs = dq.clone();
-                    match gmres(&m, &k, &mut dq, 100) {
-                        Some(it) => {
-                            report.gmres_iterations += it;
-                            true
-                        }
-                        None if m.is_cholesky() => {
-                            // the symmetric part may mislead: LU of K itself
-                            let mut lu_dq = rhs;
-                            match solver.lu(&k) {
-                                Ok(lu) => {
-                                    if let Some(it) = gmres(&lu, &k, &mut lu_dq, 100) {
-                                        report.gmres_iterations += it;
-                                    } else {
-                                        report.inexact_solves += 1;
-                                    }
-                                    dq = lu_dq;
-                                }
-                                Err(_) => report.inexact_solves += 1,
-                            }
-                            true
-                        }
+                    match gmres(&m, &k, &mut dq, GMRES_ITERATIONS) {
+                        Some(it) => report.gmres_iterations += it,
                         None => {
+                            report.gmres_iterations += GMRES_ITERATIONS;
                             report.inexact_solves += 1;
-                            true
                         }
                     }
+                    true
                 }
                 Err(_) => false,
             };
@@ -626,33 +572,91 @@ impl SolidNewton {
             // backtracking: the first α = 1, ½, ¼, … at which |r| fell, or the slope of
             // the energy along the step, s(α) = Δq · r(q + α Δq), fell to half of s(0)
             // in magnitude (a full Newton step that moves a bent body onto its arc
-            // raises |r| through the membrane forces of its chord first)
+            // raises |r| through the membrane forces of its chord first). When halving
+            // jumps from an overshoot (s < 0: past the energy's minimum along the step)
+            // to an α still short of the criterion, the zero of s between the two is
+            // found by regula falsi (Illinois): the membrane stiffness of a thin body
+            // makes s fall so steeply past the minimum that the window |s| ≤ |s(0)|/2
+            // is narrower than a halving (Sze 3.1 on the 3-layer solid).
             let s0: f64 = dq.iter().zip(self.reduce(&f)).map(|(a, b)| a * b).sum();
             let mut alpha = 1.0;
             let mut accepted = false;
             let mut ft = vec![Vector3::zeros(); n];
+            // try α: Some((|r|, s/s0)) or None for a failed force evaluation
+            let trial =
+                |u: &[Vector3<f64>], alpha: f64, ft: &mut Vec<Vector3<f64>>, evals: &mut u64| {
+                    let ut = self.expand_add(u, &dq, alpha);
+                    *evals += 1;
+                    solid.force_at(&ut, lam, ft).ok().map(|_| {
+                        let st: f64 = dq.iter().zip(self.reduce(ft)).map(|(a, b)| a * b).sum();
+                        (norm(ft), st / s0, ut)
+                    })
+                };
+            let mut over: Option<(f64, f64)> = None;
+            let mut bracket: Option<((f64, f64), (f64, f64))> = None;
             for _ in 0..=params.line_search_halvings {
-                let ut = self.expand_add(u, &dq, alpha);
-                report.force_evaluations += 1;
-                if solid.force_at(&ut, lam, &mut ft).is_ok() {
-                    let rt = norm(&ft);
-                    let st: f64 = dq.iter().zip(self.reduce(&ft)).map(|(a, b)| a * b).sum();
-                    if rt < res || st.abs() <= 0.5 * s0.abs() {
+                if let Some((rt, t, ut)) = trial(u, alpha, &mut ft, &mut report.force_evaluations) {
+                    if rt < res || t.abs() <= 0.5 {
                         *u = ut;
                         std::mem::swap(&mut f, &mut ft);
                         res = rt;
                         accepted = true;
                         break;
                     }
+                    if t < 0.0 {
+                        over = Some((alpha, t));
+                    } else if let Some(o) = over {
+                        bracket = Some(((alpha, t), o));
+                        break;
+                    }
                 }
                 alpha *= 0.5;
             }
+            if let (false, Some(((mut a_lo, mut t_lo), (mut a_hi, mut t_hi)))) = (accepted, bracket)
+            {
+                let mut side = 0i32;
+                for _ in 0..=params.line_search_halvings {
+                    alpha = a_lo + (a_hi - a_lo) * t_lo / (t_lo - t_hi);
+                    let Some((rt, t, ut)) = trial(u, alpha, &mut ft, &mut report.force_evaluations)
+                    else {
+                        break;
+                    };
+                    if rt < res || t.abs() <= 0.5 {
+                        *u = ut;
+                        std::mem::swap(&mut f, &mut ft);
+                        res = rt;
+                        accepted = true;
+                        break;
+                    }
+                    if t > 0.0 {
+                        (a_lo, t_lo) = (alpha, t);
+                        if side == 1 {
+                            t_hi *= 0.5;
+                        }
+                        side = 1;
+                    } else {
+                        (a_hi, t_hi) = (alpha, t);
+                        if side == -1 {
+                            t_lo *= 0.5;
+                        }
+                        side = -1;
+                    }
+                }
+            }
             report.history.push(res / scale);
             report.residual = res / scale;
+            if accepted {
+                let dq_norm = dq.iter().map(|x| x * x).sum::<f64>().sqrt();
+                let q_norm = self.reduce(u).iter().map(|x| x * x).sum::<f64>().sqrt();
+                report.correction = alpha * dq_norm / q_norm.max(f64::MIN_POSITIVE);
+                if alpha == 1.0 && dq_norm <= params.displacement_tolerance * q_norm {
+                    return Ok(true);
+                }
+            }
             if !accepted {
-                if first && report.inexact_solves > 0 {
-                    // the first, inexact, solve gives no descent: a (nearly) singular
-                    // tangent
+                if first && report.cholesky == 0 {
+                    // the first solve, by LU (the symmetric tangent is not positive
+                    // definite), gives no descent: a (nearly) singular tangent
                     return Err(ShellError::SingularTangent {
                         mode: "a mode the constraints do not hold (the first tangent \
                                solve gives no descent)"
@@ -691,13 +695,15 @@ mod tests {
             .unwrap()
     }
 
-    /// The colouring's tangent times a direction equals the central difference of the
-    /// force along that direction, at a deformed state (geometric stiffness included).
+    /// The analytic tangent times a direction equals the central difference of the
+    /// force along that direction, at a deformed state (geometric stiffness included),
+    /// with a clamp (the projection onto free DOFs) and hourglass control; each of the
+    /// material and the hourglass parts matters far beyond the tolerance, so a wrong sign
+    /// or a missing term fails.
     #[test]
-    fn coloured_tangent_matches_a_directional_difference() {
+    fn analytic_tangent_matches_a_directional_difference() {
         let solid = block();
         let newton = SolidNewton::new(&solid).unwrap();
-        assert!(newton.colours() > 1 && newton.colours() < solid.len());
         let n = solid.len();
         // a deformed state: a bending-like field plus a twist
         let u: Vec<Vector3<f64>> = (0..n)
@@ -707,19 +713,17 @@ mod tests {
                 solid.free_projector(i).map_or(v, |p| p * v)
             })
             .collect();
-        let mut f0 = vec![Vector3::zeros(); n];
-        solid.force_at(&u, 0.7, &mut f0).unwrap();
-        let mut evals = 0;
-        let values = newton
-            .tangent(&solid, &u, 0.7, &f0, true, &mut evals)
-            .unwrap();
-        assert_eq!(evals as usize, 6 * newton.colours());
+        let values = newton.analytic_tangent(&solid, &u).unwrap();
         // a direction with every short wave in it
         let q: Vec<f64> = (0..newton.dofs())
             .map(|c| ((c as f64) * 0.618_034).fract() - 0.5)
             .collect();
-        let mut kq = vec![0.0; newton.dofs()];
-        super::super::newton::linear::matvec(&newton.entries, &values, &q, &mut kq);
+        let times = |values: &[f64]| {
+            let mut kq = vec![0.0; newton.dofs()];
+            super::super::newton::linear::matvec(&newton.entries, values, &q, &mut kq);
+            kq
+        };
+        let kq = times(&values);
         let h = 1e-6;
         let (mut fp, mut fm) = (vec![Vector3::zeros(); n], vec![Vector3::zeros(); n]);
         solid
@@ -743,6 +747,20 @@ mod tests {
         let scale = d.iter().map(|a| a * a).sum::<f64>().sqrt();
         assert!(scale > 0.0);
         assert!(err < 1e-6 * scale, "|Kq - dF| = {err:e}, |dF| = {scale:e}");
+        // each part on its own is far from the difference: both terms are tested
+        let hg = times(&newton.hourglass);
+        let hg_norm = hg.iter().map(|a| a * a).sum::<f64>().sqrt();
+        assert!(hg_norm > 1e3 * err, "|K_hg q| = {hg_norm:e}, error {err:e}");
+        // symmetric by construction
+        let mut qk = vec![0.0; newton.dofs()];
+        let transposed: Vec<(usize, usize)> = newton.entries.iter().map(|&(r, c)| (c, r)).collect();
+        super::super::newton::linear::matvec(&transposed, &values, &q, &mut qk);
+        let asym = kq
+            .iter()
+            .zip(&qk)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        assert!(asym < 1e-12 * scale, "|Kq - Kᵀq| = {asym:e}");
     }
 
     /// A loaded body without constraints is refused with the translation it leaves free.

@@ -79,12 +79,35 @@ fn shell_row(m: &Measurement, resolution: String, dt: f64) -> Row {
 }
 
 fn solid_static_row(s: &SolidStaticRun) -> Row {
+    let r = &s.report;
+    println!(
+        "  solid {} layers {} x {}: {} dofs, {} nonzeros; {} increments, {} cut-backs, {} iterations, {} factorisations ({} Cholesky), {} GMRES iterations, {} inexact solves, {} force evaluations; tangent {:.2} s, linear {:.2} s, solve {:.2} s; last correction {:.1e}, residuals {}",
+        s.layers,
+        s.intervals.0,
+        s.intervals.1,
+        s.dofs,
+        s.nonzeros,
+        r.increments,
+        r.cutbacks,
+        r.iterations,
+        r.factorisations,
+        r.cholesky,
+        r.gmres_iterations,
+        r.inexact_solves,
+        r.force_evaluations,
+        r.tangent_s,
+        r.linear_s,
+        r.wall_s,
+        r.correction,
+        r.history
+            .iter()
+            .map(|x| format!("{x:.1e}"))
+            .collect::<Vec<_>>()
+            .join(" ")
+    );
     Row {
         method: "solid".into(),
-        resolution: format!(
-            "{} layers, {} x {} ({} colours)",
-            s.layers, s.intervals.0, s.intervals.1, s.colours
-        ),
+        resolution: format!("{} layers, {} x {}", s.layers, s.intervals.0, s.intervals.1),
         error: s.rel_error(),
         particles: s.particles,
         cost: format!("{} / {}", s.report.iterations, s.report.factorisations),
@@ -146,7 +169,7 @@ fn table<'a>(title: &str, rows: impl Iterator<Item = &'a Row>) -> String {
 /// For every solid row, the shell's wall time at the same |error| and the ratio; the
 /// cheapest shell run that is at least as accurate when the error is outside the shell's
 /// curve.
-fn ratios(shell: &[Row], solid: &[Row]) -> String {
+fn ratios(shell: &[Row], solid: &[Row], case: &str, notes: &mut Vec<String>) -> String {
     let mut s = String::from(
         "\n| solid run | solid error | solid wall [s] | shell wall at that error [s] | cost ratio solid / shell |\n|---|---|---|---|---|\n",
     );
@@ -177,6 +200,11 @@ fn ratios(shell: &[Row], solid: &[Row]) -> String {
             100.0 * r.error,
             r.wall,
         );
+        notes.push(format!(
+            "{case}, solid {} ({:+.2} %): {ratio}",
+            r.resolution,
+            100.0 * r.error
+        ));
     }
     s
 }
@@ -306,6 +334,7 @@ fn main() -> Result<()> {
         .unwrap_or(2);
     let mut out = String::new();
     let mut curves: Vec<(String, Vec<Row>, Vec<Row>)> = Vec::new();
+    let mut notes: Vec<String> = Vec::new();
     let say = |r: &Row, what: &str| {
         println!(
             "{what} {} {}: error {:+.4e}, {} particles, {}, dt {:.3e}, {:.2} s, {:?} MB",
@@ -350,7 +379,7 @@ fn main() -> Result<()> {
             "Cantilever strip (BENCHMARKS 1.1), small tip load P = 0.04: tip deflection against the Timoshenko beam",
             shell.iter().chain(&solid),
         );
-        out += &ratios(&shell, &solid);
+        out += &ratios(&shell, &solid, "strip P = 0.04", &mut notes);
         out += &dt_note(&shell, &solid);
         curves.push(("strip P = 0.04".into(), shell, solid));
     }
@@ -395,6 +424,10 @@ fn main() -> Result<()> {
                     if let Some(&last) = w.last() {
                         let mut last = last.clone();
                         last.wall_s = w.iter().map(|r| r.wall_s).sum();
+                        // the whole path's Newton counts (each level is one solve)
+                        last.report.iterations = w.iter().map(|r| r.report.iterations).sum();
+                        last.report.factorisations =
+                            w.iter().map(|r| r.report.factorisations).sum();
                         let row = solid_static_row(&last);
                         say(&row, "sze");
                         solid.push(row);
@@ -409,13 +442,13 @@ fn main() -> Result<()> {
             ),
             shell.iter().chain(&solid),
         );
-        out += &ratios(&shell, &solid);
+        out += &ratios(&shell, &solid, "Sze 3.1 at Pmax", &mut notes);
         out += &dt_note(&shell, &solid);
         curves.push(("Sze 3.1 W at Pmax".into(), shell, solid));
     }
     if has("ssss") {
         let mut shell = Vec::new();
-        for r in [0.5, 1.0] {
+        for r in [0.5, 1.0, 2.0] {
             let m = ssss_uniform(&opts.refined(r))?;
             let n = (40.0 * r) as usize;
             let dt = shell_time_step(1.0, 1.0, 1.0 / n as f64, 0.02, 1.0e6, 0.3, 1.0)?;
@@ -439,7 +472,7 @@ fn main() -> Result<()> {
             "SSSS plate, t/a = 0.02, uniform pressure: w_centre D/(q a⁴) against Navier + Mindlin shear",
             shell.iter().chain(&solid),
         );
-        out += &ratios(&shell, &solid);
+        out += &ratios(&shell, &solid, "SSSS plate", &mut notes);
         out += &dt_note(&shell, &solid);
         curves.push(("SSSS plate".into(), shell, solid));
     }
@@ -468,12 +501,26 @@ fn main() -> Result<()> {
             "Cantilever strip (BENCHMARKS 1.6), first frequency against 10 Hz (explicit)",
             shell.iter().chain(&solid),
         );
-        out += &ratios(&shell, &solid);
+        out += &ratios(&shell, &solid, "first frequency", &mut notes);
         out += &dt_note(&shell, &solid);
+    }
+    if has("small") && has("sze") && has("ssss") {
+        out += "\n**Reading (session 10 run).** The solid's error on the strip is not a convergence curve: at 3 layers it is −1.9 % at the in-plane spacing 0.1 (3 × the layer spacing) and +2.5 % at 0.067 (2 ×), and at 4 layers with 0.1 it is −6.4 %. Two errors of opposite sign cancel: the coarse in-plane kernel (support radius 0.26, wider than the thickness) stiffens bending, the cell-centred layers soften it (the midpoint rule's integral of `z²`, +12.5 % at 3 layers, the limit the isotropic block of `validation/tests/solid.rs` approaches: +10.8 %). Refining the plane at fixed layers moves the solid towards that +10–12 %, so its −0.5 % on Sze 3.1 and −1.9 % on the strip are coincidences of one resolution, not accuracy the solid can be relied on for; every ratio above that is computed from them is a lower bound of what equal, *converged* accuracy would cost. On the SSSS plate (`t/a = 0.02`, in-plane spacing 3.0–4.4 × the layer spacing) the solid's −0.7 % at 50 × 50 is below the shell's 40 × 40 error and costs 4 × the shell's interpolated wall; that plate's shell converges slowly (−8.5 % at 20 × 20). Not run (budget): 6 layers (about 20 M tangent nonzeros at 100 × 10, 2–3 × the 4-layer run), the solid's first frequency (the explicit run measured in session 7: +2.95 %, 433,875 steps, 432 s, `--cases frequency --quick`), Sze 3.1 at 4 layers. Both the critical time steps are in the tables: the solid's 0.8 Δt_c is 3.1 × smaller than the shell's on the strip (ρ = 1) and 3.8 × on the plate, which with the 10–30 × more particles is the cost of an explicit solid run per simulated second.\n";
+    }
+    if !notes.is_empty() {
+        out += &format!(
+            "\n**Closing note (issue 12).** The cost ratio solid / shell at equal error, per solid run (interpolated along the shell's error–wall curve; `≥` where the solid run is less accurate than every shell run but the cheapest more accurate one is the bound): {}.\n",
+            notes.join("; ")
+        );
     }
     println!("{out}");
     let total = start.elapsed().as_secs_f64();
     println!("total {total:.1} s");
+    let command = args[1..].join(" ");
+    let load = std::fs::read_to_string("/proc/loadavg")
+        .ok()
+        .and_then(|l| l.split_whitespace().nth(1).map(str::to_owned))
+        .unwrap_or_else(|| "unknown".into());
     if write {
         let root = concat!(env!("CARGO_MANIFEST_DIR"), "/..");
         let io = |path: &str, e: std::io::Error| shellsph::ShellError::Io {
@@ -485,7 +532,7 @@ fn main() -> Result<()> {
         let path = format!("{root}/docs/accuracy.md");
         let doc = std::fs::read_to_string(&path).map_err(|e| io(&path, e))?;
         let section = format!(
-            "{BEGIN}\n## Shell against the 3-D continuum solid\n\nGenerated by `cargo run --release --example shell_vs_solid -- --write` ({total:.0} s wall; cases `{cases}`). Both methods static by Newton (the solid's `solve::SolidNewton`, tolerance 1e-8). Error against wall time: ![error against wall time](img/shell_vs_solid.svg)\n{out}\n{END}"
+            "{BEGIN}\n## Shell against the 3-D continuum solid\n\nReproduce with `cd validation && cargo run --release --example shell_vs_solid -- {command}` ({total:.0} s wall on the shared 2-core machine, load average {load}; the solid's levels run are the whole budget: a level not listed was not run). Both methods static by Newton: the shell's `StaticSolver::Newton`, the solid's `solve::SolidNewton` with its analytic tangent (Hessian of the stored energy, Cholesky + GMRES; an increment converged at `|r| / |λ f_ext|` < 1e-8 or a full Newton correction below 1e-9 of the displacements, the round-off floor of the thin solid's residual lying near 2e-8). Solid layers are cell-centred through the thickness, the in-plane spacing is the strip's `L/nx`. The explicit time step is 0.8 × the measured critical step for the solid and the builder's step for the shell; an explicit run would need `T / Δt` steps for a simulated time `T`, so the ratio of the two steps is the ratio of step counts at equal `T`. Peak RSS is the process's high-water mark so far (a row run after a larger one shows the larger one's). Error against wall time: ![error against wall time](img/shell_vs_solid.svg)\n{out}\n{END}"
         );
         let new = match (doc.find(BEGIN), doc.find(END)) {
             (Some(a), Some(b)) if b > a => {

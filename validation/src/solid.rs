@@ -226,8 +226,6 @@ pub struct SolidStaticRun {
     pub particles: usize,
     /// Free DOFs.
     pub dofs: usize,
-    /// Colours of the tangent's distance-2 colouring.
-    pub colours: usize,
     /// Nonzeros of the tangent.
     pub nonzeros: usize,
     /// The Newton solve's report (iterations, factorisations, force evaluations).
@@ -280,7 +278,6 @@ fn newton_levels(
                 reference: r,
                 particles: solid.len(),
                 dofs: newton.dofs(),
-                colours: newton.colours(),
                 nonzeros: newton.tangent_nonzeros(),
                 report: report.clone(),
                 wall_s: wall,
