@@ -625,6 +625,41 @@ pub(crate) fn residual_of<R: Relaxable>(r: &mut R) -> Result<f64> {
     Ok(if e > 0.0 { res / e } else { res })
 }
 
+/// The configuration (positions, rotations, directors) a probe perturbs and puts back:
+/// [`roundoff_residual_of`] and [`max_frequency_of`] evaluate forces at nearby states
+/// and must leave the model as they found it.
+struct Configuration {
+    x: Vec<Vector3<f64>>,
+    rotation: Vec<UnitQuaternion<f64>>,
+    d: Vec<Vector3<f64>>,
+}
+
+impl Configuration {
+    fn save(sim: &Simulation) -> Self {
+        Self {
+            x: sim.state.x.clone(),
+            rotation: sim.state.rotation.clone(),
+            d: sim.state.d.clone(),
+        }
+    }
+
+    /// Puts the configuration back; the forces held are then stale.
+    fn restore(self, sim: &mut Simulation) {
+        sim.state.x = self.x;
+        sim.state.rotation = self.rotation;
+        sim.state.d = self.d;
+        sim.work.ready = false;
+    }
+}
+
+/// A well-mixed 64-bit hash of a particle index `i` and a component `k` (the first two
+/// rounds of SplitMix64 with the first shift `shift`), for deterministic probe vectors.
+fn index_hash(i: usize, k: usize, shift: u32) -> u64 {
+    let z = (i as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)
+        ^ (k as u64).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    (z ^ (z >> shift)).wrapping_mul(0x94D0_49BB_1331_11EB)
+}
+
 /// The round-off floor of the residual of the whole model
 /// ([`Simulation::roundoff_residual`]) \[N\].
 pub(crate) fn roundoff_residual_of<R: Relaxable>(r: &mut R) -> std::result::Result<f64, R::Error> {
@@ -633,16 +668,13 @@ pub(crate) fn roundoff_residual_of<R: Relaxable>(r: &mut R) -> std::result::Resu
     let sim = r.sim_mut();
     let n = sim.len();
     let (f0, t0) = (sim.work.force.clone(), sim.work.torque.clone());
-    let (x0, q0, d0) = (
-        sim.state.x.clone(),
-        sim.state.rotation.clone(),
-        sim.state.d.clone(),
-    );
+    let saved = Configuration::save(sim);
     let sign = |i: usize, k: usize| {
-        let mut z = (i as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)
-            ^ (k as u64).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 31)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        if (z >> 40) & 1 == 0 { -1.0 } else { 1.0 }
+        if (index_hash(i, k, 31) >> 40) & 1 == 0 {
+            -1.0
+        } else {
+            1.0
+        }
     };
     let eps = f64::EPSILON;
     for i in owned.clone() {
@@ -651,7 +683,7 @@ pub(crate) fn roundoff_residual_of<R: Relaxable>(r: &mut R) -> std::result::Resu
             x[k] += x[k] * eps * sign(i, k);
         }
         let w = Vector3::new(sign(i, 3), sign(i, 4), sign(i, 5)) * eps;
-        let q = UnitQuaternion::from_scaled_axis(w) * q0[i];
+        let q = UnitQuaternion::from_scaled_axis(w) * saved.rotation[i];
         sim.state.rotation[i] = q;
         sim.state.d[i] = q * sim.geo.normal[i];
     }
@@ -662,10 +694,7 @@ pub(crate) fn roundoff_residual_of<R: Relaxable>(r: &mut R) -> std::result::Resu
         df[i] = sim.work.force[i] - f0[i];
         dt[i] = sim.work.torque[i] - t0[i];
     }
-    sim.state.x = x0;
-    sim.state.rotation = q0;
-    sim.state.d = d0;
-    sim.work.ready = false;
+    saved.restore(sim);
     sim.constraints
         .project_forces(&mut df, &mut dt, &sim.state.d);
     let h = sim.geo.h;
@@ -692,16 +721,10 @@ pub(crate) fn max_frequency_of<R: Relaxable>(r: &mut R, iterations: usize) -> Re
     let sim = r.sim();
     let n = sim.len();
     let (f0, t0) = (sim.work.force.clone(), sim.work.torque.clone());
-    let (x0, q0, d0) = (
-        sim.state.x.clone(),
-        sim.state.rotation.clone(),
-        sim.state.d.clone(),
-    );
+    let saved = Configuration::save(sim);
     // deterministic, well-mixed start vector (a hash of the index)
     let hash = |i: usize, k: usize| {
-        let mut z = (i as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)
-            ^ (k as u64).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 30)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        let z = index_hash(i, k, 30);
         ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64 - 0.5
     };
     let h = sim.geo.h;
@@ -743,8 +766,8 @@ pub(crate) fn max_frequency_of<R: Relaxable>(r: &mut R, iterations: usize) -> Re
         let eps = 1e-7 * h / umax;
         let sim = r.sim_mut();
         for i in owned.clone() {
-            sim.state.x[i] = x0[i] + u[i] * eps;
-            let q = UnitQuaternion::from_scaled_axis(w[i] * eps) * q0[i];
+            sim.state.x[i] = saved.x[i] + u[i] * eps;
+            let q = UnitQuaternion::from_scaled_axis(w[i] * eps) * saved.rotation[i];
             sim.state.rotation[i] = q;
             sim.state.d[i] = q * sim.geo.normal[i];
         }
@@ -769,7 +792,7 @@ pub(crate) fn max_frequency_of<R: Relaxable>(r: &mut R, iterations: usize) -> Re
             break;
         }
         let sim = r.sim_mut();
-        sim.state.d.clone_from(&d0);
+        sim.state.d.clone_from(&saved.d);
         sim.project_free(&mut bu, &mut bw);
         // Rayleigh quotient uᵀ M b / uᵀ M u with |u|_M = 1
         let s = r.sim();
@@ -785,11 +808,7 @@ pub(crate) fn max_frequency_of<R: Relaxable>(r: &mut R, iterations: usize) -> Re
         u = bu;
         w = bw;
     }
-    let sim = r.sim_mut();
-    sim.state.x = x0;
-    sim.state.rotation = q0;
-    sim.state.d = d0;
-    sim.work.ready = false;
+    saved.restore(r.sim_mut());
     result?;
     Ok(omega2.max(0.0).sqrt())
 }
