@@ -103,11 +103,20 @@ fn measurement(
     }
 }
 
+/// Load factor of the Scordelis–Lo roof's linear solve \[-\]. The roof is not linear at
+/// `λ = 0.1` (free-edge deflection 0.03 = 0.12 t): the finite-strain solve there reads 2.0
+/// points stiffer than at `λ = 10⁻³` at every refinement (−0.62 against +1.39 % at
+/// refinement 1; `λ = 10⁻²` +1.20 %), so at 0.1 the row measured geometric stiffening, not
+/// the linear response the reference is. At `10⁻³` the finite and the small-deformation
+/// kinematics ([`shellsph::shell::Kinematics::Linear`]) agree to 0.02 points.
+pub const ROOF_LOAD_FACTOR: f64 = 1e-3;
+
 /// 2.1 Scordelis–Lo roof, quarter model `x ∈ [0, L/2]`, `θ ∈ [0, 40°]` (R = 25, L = 50,
 /// t = 0.25, E = 4.32e8, ν = 0): rigid diaphragm at `x = 0` (`u_y = u_z = 0`), symmetry at
 /// `x = L/2` and on the crown line `θ = 0`, free edge `θ = 40°`; self-weight 90 per unit
-/// area along `−z`, solved at `λ = 0.1`. Vertical deflection at the mid-point of the free edge against 0.3024.
-/// Refinement 1: 32 arc × 46 axial intervals (1,551 particles).
+/// area along `−z`, solved at `λ =` [`ROOF_LOAD_FACTOR`]. Vertical deflection at the
+/// mid-point of the free edge (divided by `λ`) against 0.3024. Refinement 1: 32 arc × 46
+/// axial intervals (1,551 particles).
 pub fn scordelis_lo(opts: &CaseOptions) -> Result<Vec<Measurement>> {
     let n_arc = intervals(32, opts);
     let arc = 25.0 * 40f64.to_radians();
@@ -136,7 +145,7 @@ pub fn scordelis_lo(opts: &CaseOptions) -> Result<Vec<Measurement>> {
             })
             .particles(cloud);
         let mut sim = b.build()?;
-        let (w, p) = linear_solve(&mut sim, 0.1, opts, |s| {
+        let (w, p) = linear_solve(&mut sim, ROOF_LOAD_FACTOR, opts, |s| {
             -s.displacement(probe).map(|u| u.z).unwrap_or(f64::NAN)
         })?;
         Ok((w, sim.len(), p, stab(&sim)))

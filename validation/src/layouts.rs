@@ -595,7 +595,7 @@ impl LayoutCase {
         match (self.name, self.surface) {
             ("scordelis_lo", _) => {
                 probe = near(&cloud, self.surface.point(1.0, 1.0));
-                (dir, lambda) = (-Vector3::z(), 0.1);
+                (dir, lambda) = (-Vector3::z(), crate::curved::ROOF_LOAD_FACTOR);
                 b = b
                     .thickness(0.25)
                     .material(opts.material(4.32e8, 0.0, 1.0)?)

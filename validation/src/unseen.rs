@@ -25,7 +25,8 @@ use shellsph::solve::{SimulationBuilder, keep_going, solve};
 
 /// MacNeal–Harder curved beam with `across` intervals over the width (the polar grid of
 /// [`annulus`], along-ring spacing matched at the mid radius), in-plane and out-of-plane
-/// tip loads, solved at `λ = 0.1` (linear regime) and divided by it.
+/// tip loads, solved at `λ = 10⁻³` (linear regime: at `λ = 0.1` the in-plane row read 0.17
+/// points stiffer, geometric stiffening) and divided by it.
 pub fn curved_beam(opts: &CaseOptions, across: usize) -> Result<Vec<Measurement>> {
     let (r0, r1, width, t) = (4.12, 4.32, 0.2, 0.1);
     let rm = 0.5 * (r0 + r1);
@@ -51,7 +52,7 @@ pub fn curved_beam(opts: &CaseOptions, across: usize) -> Result<Vec<Measurement>
                 })
                 .particles(cloud);
             let mut sim = b.build()?;
-            let lambda = 0.1;
+            let lambda = 1e-3;
             let path = solve(&mut sim, &[lambda], &opts.quasi_static, keep_going)?;
             let w = sim.displacement(centre)?.dot(&dir) / lambda;
             Ok((w, sim.len(), path[0].cost, sim.stabilisation_fraction()))

@@ -31,8 +31,8 @@ fn check(ms: &[Measurement], tol: f64) {
 }
 
 #[test]
-fn scordelis_lo_within_3_percent() {
-    check(&curved::scordelis_lo(&CaseOptions::new()).unwrap(), 0.03);
+fn scordelis_lo_within_2_percent() {
+    check(&curved::scordelis_lo(&CaseOptions::new()).unwrap(), 0.02);
 }
 
 #[test]
