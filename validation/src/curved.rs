@@ -474,7 +474,7 @@ pub fn hinged_roof_snap_through(opts: &CaseOptions) -> Result<Vec<Measurement>> 
             tolerance: al.tolerance,
         });
     }
-    let (w, lam) = parabola_vertex(path[k - 1], path[k], path[k + 1]);
+    let (w, lam) = path_maximum(&path, k);
     let wall = start.elapsed().as_secs_f64();
     let source = "ABAQUS S4R (Sze, Liu & Lo 2004, hinged roof t = 12.7, first maximum)";
     let stab = sim.stabilisation_fraction();
@@ -504,19 +504,55 @@ pub fn hinged_roof_snap_through(opts: &CaseOptions) -> Result<Vec<Measurement>> 
     ])
 }
 
-/// The vertex `(x, y)` of the parabola `y(x)` through three points (the middle one if
-/// they are collinear).
-fn parabola_vertex(a: (f64, f64), b: (f64, f64), c: (f64, f64)) -> (f64, f64) {
-    let den = (a.0 - b.0) * (a.0 - c.0) * (b.0 - c.0);
-    let p = (c.0 * (b.1 - a.1) + b.0 * (a.1 - c.1) + a.0 * (c.1 - b.1)) / den;
-    let q = (c.0 * c.0 * (a.1 - b.1) + b.0 * b.0 * (c.1 - a.1) + a.0 * a.0 * (b.1 - c.1)) / den;
-    let r0 = (b.0 * c.0 * (b.0 - c.0) * a.1
-        + c.0 * a.0 * (c.0 - a.0) * b.1
-        + a.0 * b.0 * (a.0 - b.0) * c.1)
-        / den;
-    if !(p < 0.0 && p.is_finite()) {
-        return b;
+/// The maximum `(x, y)` of the polynomial interpolating the path samples `k − 2 … k + 2`
+/// (those that exist; at least `k − 1 … k + 1`), `y` the largest sample at `k`, searched
+/// between the samples `k − 1` and `k + 1`. The arc length grows along the path, so the
+/// three samples around the maximum of the hinged roof lie about 15 % of `W` apart at
+/// refinement 1, and a parabola through them put `W` at the limit 0.5 points low (against
+/// the same path sampled at a fixed arc length, 4× the steps); the quartic through five
+/// is within 0.1 point of it.
+fn path_maximum(path: &[(f64, f64)], k: usize) -> (f64, f64) {
+    let pts = &path[k.saturating_sub(2)..(k + 3).min(path.len())];
+    let eval = |x: f64| -> f64 {
+        pts.iter()
+            .enumerate()
+            .map(|(i, &(xi, yi))| {
+                pts.iter()
+                    .enumerate()
+                    .filter(|&(j, _)| j != i)
+                    .fold(yi, |acc, (_, &(xj, _))| acc * (x - xj) / (xi - xj))
+            })
+            .sum()
+    };
+    let (a, b) = (path[k - 1].0, path[k + 1].0);
+    let n = 20_000;
+    (0..=n)
+        .map(|i| {
+            let x = a + (b - a) * i as f64 / n as f64;
+            (x, eval(x))
+        })
+        .filter(|p| p.1.is_finite())
+        .fold(path[k], |best, p| if p.1 > best.1 { p } else { best })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::path_maximum;
+
+    /// Samples of a skewed peak `y = x e^{−x}` (maximum 1/e at 1) spaced as the hinged
+    /// roof's path is around its limit: the interpolated maximum is far closer than the
+    /// largest sample, in both coordinates.
+    #[test]
+    fn path_maximum_of_a_skewed_peak() {
+        let f = |x: f64| x * (-x).exp();
+        let path: Vec<(f64, f64)> = [0.2, 0.45, 0.75, 1.15, 1.5, 1.9]
+            .iter()
+            .map(|&x| (x, f(x)))
+            .collect();
+        let (x, y) = path_maximum(&path, 3);
+        let top = (-1f64).exp();
+        assert!((x - 1.0).abs() < 0.03, "{x}");
+        assert!((y - top).abs() < 1e-3 * top, "{y}");
+        assert!((y - top).abs() < 0.1 * (path[3].1 - top).abs());
     }
-    let x = -q / (2.0 * p);
-    (x, r0 + x * (q / 2.0))
 }

@@ -509,7 +509,12 @@ pub fn cases() -> [LayoutCase; 4] {
             quantity: "u_x at the outward load",
             reference: None,
             tolerance: 0.0,
-            intervals: 24,
+            // 36 meridian intervals (about 1,300 particles, the other three shells'
+            // count): at 24 (589 particles) the graded layout's coarse end has the
+            // spacing of 16 intervals, where the generator itself reads -11 % against
+            // 0.094, and the five layouts spread 8.5 %; at 36 / 48 they spread 1.2 /
+            // 0.95 % (Newton, the defaults)
+            intervals: 36,
             surface: Surface::Sphere {
                 r: 10.0,
                 phi0: 18f64.to_radians(),
