@@ -3,7 +3,7 @@
 //! the solid's [`shellsph::solve::SolidNewton`]): the cantilever strip of BENCHMARKS.md
 //! 1.1 under a small tip load (`P = 0.04`), Sze 3.1 at `Pmax = 4`, the SSSS plate
 //! (`t/a = 0.02`, uniform pressure); optionally the strip's first frequency (1.6,
-//! explicit, `--cases frequency`). Error against the reference, particles, Newton
+//! explicit, `--cases frequency`, solid levels `--frequency 3x70x7,3x100x10`). Error against the reference, particles, Newton
 //! iterations / factorisations, wall time, peak memory, the explicit critical time
 //! steps; the cost ratio at equal error interpolated along each method's error–wall
 //! curve (log–log), and an SVG plot of error against wall time
@@ -12,7 +12,7 @@
 //! ```sh
 //! cargo run --release --example shell_vs_solid -- --write   # the report's runs, rewrites docs/accuracy.md's section
 //! cargo run --release --example shell_vs_solid -- --cases small --solid 3x100x10
-//! cargo run --release --example shell_vs_solid -- --cases frequency --quick
+//! cargo run --release --example shell_vs_solid -- --cases frequency --quick   # shell r = 0.5, solid 3x70x7
 //! ```
 
 use std::time::Instant;
@@ -329,6 +329,12 @@ fn main() -> Result<()> {
         .split(',')
         .filter_map(|v| v.parse().ok())
         .collect();
+    // the solid strip of the frequency run (explicit: its cost is its step count, set by
+    // the layer spacing, times its particle count)
+    let frequency_levels = parse_levels(
+        &arg("--frequency")
+            .unwrap_or_else(|| if quick { "3x70x7" } else { "3x70x7,3x100x10" }.into()),
+    );
     let sze_increments: usize = arg("--sze-increments")
         .and_then(|v| v.parse().ok())
         .unwrap_or(2);
@@ -488,24 +494,47 @@ fn main() -> Result<()> {
             shell.push(row);
         }
         let mut solid = Vec::new();
-        let (l, nx, ny) = if quick { (3, 70, 7) } else { (3, 100, 10) };
-        match solid_strip_frequency(l, nx, ny) {
-            Ok(s) => {
-                let row = solid_dynamic_row(&s, nx, ny);
-                say(&row, "frequency");
-                solid.push(row);
+        for &(l, nx, ny) in &frequency_levels {
+            match solid_strip_frequency(l, nx, ny) {
+                Ok(s) => {
+                    let row = solid_dynamic_row(&s, nx, ny);
+                    say(&row, "frequency");
+                    solid.push(row);
+                }
+                Err(e) => println!("frequency solid {l}x{nx}x{ny}: failed: {e}"),
             }
-            Err(e) => println!("frequency solid: failed: {e}"),
         }
         out += &table(
-            "Cantilever strip (BENCHMARKS 1.6), first frequency against 10 Hz (explicit)",
+            "Cantilever strip (BENCHMARKS 1.6), first frequency against 10 Hz (explicit central differences, one period from the first mode's velocity)",
             shell.iter().chain(&solid),
         );
         out += &ratios(&shell, &solid, "first frequency", &mut notes);
         out += &dt_note(&shell, &solid);
+        if let (Some(a), Some(b)) = (shell.first(), solid.first()) {
+            let ps: Vec<f64> = solid
+                .iter()
+                .map(|r| r.particles as f64 / a.particles as f64)
+                .collect();
+            let (lo, hi) = ps
+                .iter()
+                .fold((f64::INFINITY, 0.0f64), |m, &p| (m.0.min(p), m.1.max(p)));
+            out += &format!(
+                "\nSo per simulated second the solid takes {:.1} × the shell's explicit steps (its critical step follows the layer spacing `t/layers`, the shell's the in-plane spacing and the rotary inertia), each over {lo:.0}–{hi:.0} × the particles of the shell's {}: the explicit cost ratio is that product, before any difference in accuracy.\n",
+                a.dt / b.dt,
+                a.resolution
+            );
+        }
+        curves.push(("first frequency".into(), shell, solid));
     }
     if has("small") && has("sze") && has("ssss") {
-        out += "\n**Reading (session 10 run).** The solid's error on the strip is not a convergence curve: at 3 layers it is −1.9 % at the in-plane spacing 0.1 (3 × the layer spacing) and +2.5 % at 0.067 (2 ×), and at 4 layers with 0.1 it is −6.4 %. Two errors of opposite sign cancel: the coarse in-plane kernel (support radius 0.26, wider than the thickness) stiffens bending, the cell-centred layers soften it (the midpoint rule's integral of `z²`, +12.5 % at 3 layers, the limit the isotropic block of `validation/tests/solid.rs` approaches: +10.8 %). Refining the plane at fixed layers moves the solid towards that +10–12 %, so its −0.5 % on Sze 3.1 and −1.9 % on the strip are coincidences of one resolution, not accuracy the solid can be relied on for; every ratio above that is computed from them is a lower bound of what equal, *converged* accuracy would cost. On the SSSS plate (`t/a = 0.02`, in-plane spacing 3.0–4.4 × the layer spacing) the solid's −0.7 % at 50 × 50 is below the shell's 40 × 40 error and costs 4 × the shell's interpolated wall; that plate's shell converges slowly (−8.5 % at 20 × 20). Not run (budget): 6 layers (about 20 M tangent nonzeros at 100 × 10, 2–3 × the 4-layer run), the solid's first frequency (the explicit run measured in session 7: +2.95 %, 433,875 steps, 432 s, `--cases frequency --quick`), Sze 3.1 at 4 layers. Both the critical time steps are in the tables: the solid's 0.8 Δt_c is 3.1 × smaller than the shell's on the strip (ρ = 1) and 3.8 × on the plate, which with the 10–30 × more particles is the cost of an explicit solid run per simulated second.\n";
+        out += &format!(
+            "\n**Reading.** The solid's error on the strip is not a convergence curve: at 3 layers it is −1.9 % at the in-plane spacing 0.1 (3 × the layer spacing) and +2.5 % at 0.067 (2 ×), and at 4 layers with 0.1 it is −6.4 %. Two errors of opposite sign cancel: the coarse in-plane kernel (support radius 0.26, wider than the thickness) stiffens bending, the cell-centred layers soften it (the midpoint rule's integral of `z²`, +12.5 % at 3 layers, the limit the isotropic block of `validation/tests/solid.rs` approaches: +10.8 %). Refining the plane at fixed layers moves the solid towards that +10–12 %, so its −0.5 % on Sze 3.1 and −1.9 % on the strip are coincidences of one resolution, not accuracy the solid can be relied on for; every ratio above that is computed from them is a lower bound of what equal, *converged* accuracy would cost. On the SSSS plate (`t/a = 0.02`, in-plane spacing 3.0–4.4 × the layer spacing) the solid's −0.7 % at 50 × 50 is below the shell's 40 × 40 error and costs 3–4 × the shell's interpolated wall (sessions 10 and 11); that plate's shell converges slowly (−8.5 % at 20 × 20). Where the solid reaches the shell's accuracy at all: on the SSSS plate at 3 layers, 50 × 50 (7,803 particles: −0.72 %, the shell's 40 × 40 reads −1.03 %); on the strip and Sze 3.1 not convergently at 3–4 layers (at fixed layers the limit is the +10–12 % above, and with the error falling as `1/layers²` about 18 layers would bring it to 0.3 %); for the first frequency not within the budget of the 100 × 10 run (+0.89 % in 2,234 s against the shell's +0.13 % at 104 particles in 15 s). Not run (budget): 6 layers (about 20 M tangent nonzeros at 100 × 10, 2–3 × the 4-layer run), {}Sze 3.1 at 4 layers. Both the critical time steps are in the tables: the solid's 0.8 Δt_c is 3.1 × smaller than the shell's on the strip (ρ = 1) and 3.8 × on the plate, which with the 10–30 × more particles is the cost of an explicit solid run per simulated second.\n",
+            if has("frequency") {
+                ""
+            } else {
+                "the solid's first frequency (`--cases frequency`; measured in session 7 at 3 layers, 70 × 7: +2.95 %, 433,875 steps, 432 s), "
+            }
+        );
     }
     if !notes.is_empty() {
         out += &format!(
