@@ -4,7 +4,7 @@
 use nalgebra::{Matrix3, Rotation3, Vector3};
 use proptest::prelude::*;
 use shellsph::prelude::*;
-use shellsph::solid::{RelaxParams, SolidBuilder, SolidCloud, solid_plate_with_counts};
+use shellsph::solid::{RelaxParams, Solid, SolidBuilder, SolidCloud, solid_plate_with_counts};
 
 fn steel() -> SaintVenantKirchhoff {
     SaintVenantKirchhoff::new(2.0e11, 0.3, 7800.0).unwrap()
@@ -78,34 +78,37 @@ proptest! {
     }
 }
 
-/// Patch test, uniform stretch: under a displacement `u = ε x` the stress is uniform and
-/// the internal force vanishes at every particle with a full neighbourhood.
-#[test]
-fn uniform_stretch_leaves_the_interior_in_equilibrium() {
-    let cloud = solid_plate_with_counts(1.2, 1.2, 1.2, 12, 12, 12).unwrap();
+/// A steel solid on `cloud` at the displacements `u(X)`.
+fn steel_under(cloud: &SolidCloud, u: impl Fn(&Vector3<f64>) -> Vector3<f64>) -> Solid {
     let mut solid = SolidBuilder::new()
         .particles(cloud.clone())
         .material(steel())
         .build()
         .unwrap();
-    let eps = 1e-3;
-    let u: Vec<_> = cloud
-        .positions
-        .iter()
-        .map(|x| Vector3::new(eps * x.x, 0.0, 0.0))
-        .collect();
+    let u: Vec<_> = cloud.positions.iter().map(u).collect();
     solid.set_displacements(&u).unwrap();
+    solid
+}
+
+/// Whether `x` lies at least `reach` inside the 1.2-cube of [`solid_plate_with_counts`]
+/// (`z` about the mid-plane).
+fn inside_cube(x: &Vector3<f64>, reach: f64) -> bool {
+    x.x > reach && x.x < 1.2 - reach && x.y > reach && x.y < 1.2 - reach && x.z.abs() < 0.6 - reach
+}
+
+/// Patch test, uniform stretch: under a displacement `u = ε x` the stress is uniform and
+/// the internal force vanishes at every particle with a full neighbourhood.
+#[test]
+fn uniform_stretch_leaves_the_interior_in_equilibrium() {
+    let cloud = solid_plate_with_counts(1.2, 1.2, 1.2, 12, 12, 12).unwrap();
+    let eps = 1e-3;
+    let solid = steel_under(&cloud, |x| Vector3::new(eps * x.x, 0.0, 0.0));
     // a particle whose neighbours all have full neighbourhoods: two supports inside
     let reach = 4.0 * solid.smoothing_length() + 1e-9;
     let scale = 2.0e11 * eps * 0.01; // a stress times a face of one particle
     let mut interior = 0;
     for (i, x) in cloud.positions.iter().enumerate() {
-        let inside = x.x > reach
-            && x.x < 1.2 - reach
-            && x.y > reach
-            && x.y < 1.2 - reach
-            && x.z.abs() < 0.6 - reach;
-        if inside {
+        if inside_cube(x, reach) {
             interior += 1;
             assert!(
                 solid.forces()[i].amax() < 1e-9 * scale,
@@ -261,29 +264,16 @@ fn constant_stress_on_an_irregular_interior() {
     for p in &mut cloud.positions {
         *p += Vector3::new(next(), next(), next()) * (0.3 * 0.1);
     }
-    let mut solid = SolidBuilder::new()
-        .particles(cloud.clone())
-        .material(steel())
-        .build()
-        .unwrap();
     let eps = 1e-3;
-    let u: Vec<_> = cloud
-        .positions
-        .iter()
-        .map(|x| Vector3::new(eps * x.x, 0.3 * eps * x.y, -0.2 * eps * x.z))
-        .collect();
-    solid.set_displacements(&u).unwrap();
+    let solid = steel_under(&cloud, |x| {
+        Vector3::new(eps * x.x, 0.3 * eps * x.y, -0.2 * eps * x.z)
+    });
     // the stress is constant everywhere, so a full support of j's own suffices
     let reach = 2.0 * solid.smoothing_length() + 0.02;
     let scale = 2.0e11 * eps * 0.01;
     let (mut worst, mut sum, mut count) = (0.0f64, 0.0, 0);
     for (i, x) in cloud.positions.iter().enumerate() {
-        let inside = x.x > reach
-            && x.x < 1.2 - reach
-            && x.y > reach
-            && x.y < 1.2 - reach
-            && x.z.abs() < 0.6 - reach;
-        if inside {
+        if inside_cube(x, reach) {
             let r = solid.forces()[i].norm() / scale;
             worst = worst.max(r);
             sum += r;

@@ -23,10 +23,33 @@ pub fn stress(mat: &SaintVenantKirchhoff, f: &Matrix3<f64>) -> (Matrix3<f64>, f6
 /// [`stress`] with the Lamé constants given.
 #[inline]
 pub(crate) fn stress_with(lambda: f64, mu: f64, f: &Matrix3<f64>) -> (Matrix3<f64>, f64) {
-    let e = 0.5 * (f.transpose() * f - Matrix3::identity());
+    let (e, s) = green_strain_and_stress(lambda, mu, f);
     let tr = e.trace();
-    let s = Matrix3::from_diagonal_element(lambda * tr) + 2.0 * mu * e;
     (f * s, 0.5 * lambda * tr * tr + mu * e.norm_squared())
+}
+
+/// The Green–Lagrange strain `E = (FᵀF - I)/2` \[-\] and the second Piola–Kirchhoff
+/// stress `S = λ tr(E) I + 2μ E` \[Pa\] at `F`, which the stress and both tangents use.
+#[inline]
+fn green_strain_and_stress(lambda: f64, mu: f64, f: &Matrix3<f64>) -> (Matrix3<f64>, Matrix3<f64>) {
+    let e = 0.5 * (f.transpose() * f - Matrix3::identity());
+    let s = Matrix3::from_diagonal_element(lambda * e.trace()) + 2.0 * mu * e;
+    (e, s)
+}
+
+/// The stencil `{i} ∪ N(i)` of particle `i` into `nodes`, and its gradient weights into
+/// `g`: `g_j = G_ij` for each neighbour, `g_i = -Σ_j G_ij` for `i` itself (first), so
+/// that `∂F_i/∂u_s = e ⊗ g_s` for every `s` of the stencil.
+fn stencil(pairs: &Pairs, i: usize, nodes: &mut Vec<usize>, g: &mut Vec<Vector3<f64>>) {
+    nodes.clear();
+    g.clear();
+    nodes.push(i);
+    g.push(Vector3::zeros());
+    for p in pairs.offsets[i]..pairs.offsets[i + 1] {
+        nodes.push(pairs.index[p] as usize);
+        g.push(pairs.grad[p]);
+        g[0] -= pairs.grad[p];
+    }
 }
 
 /// The material tangent `C = ∂P/∂F` of the 3-D Saint Venant–Kirchhoff law of [`stress`]
@@ -41,8 +64,7 @@ pub fn material_tangent(mat: &SaintVenantKirchhoff, f: &Matrix3<f64>) -> SMatrix
 
 /// [`material_tangent`] with the Lamé constants given.
 pub(crate) fn material_tangent_with(lambda: f64, mu: f64, f: &Matrix3<f64>) -> SMatrix<f64, 9, 9> {
-    let e = 0.5 * (f.transpose() * f - Matrix3::identity());
-    let s = Matrix3::from_diagonal_element(lambda * e.trace()) + 2.0 * mu * e;
+    let (_, s) = green_strain_and_stress(lambda, mu, f);
     let fft = f * f.transpose();
     let mut c = SMatrix::<f64, 9, 9>::zeros();
     for a in 0..3 {
@@ -110,22 +132,13 @@ pub(crate) fn material_stiffness(
     let mut fg: Vec<Vector3<f64>> = Vec::new();
     let mut sg: Vec<Vector3<f64>> = Vec::new();
     for i in 0..n {
-        let rg = pairs.offsets[i]..pairs.offsets[i + 1];
-        nodes.clear();
-        g.clear();
-        nodes.push(i);
-        g.push(Vector3::zeros());
+        stencil(pairs, i, &mut nodes, &mut g);
         let mut h = Matrix3::zeros();
-        for p in rg {
-            let j = pairs.index[p] as usize;
-            h += (u[j] - u[i]) * pairs.grad[p].transpose();
-            nodes.push(j);
-            g.push(pairs.grad[p]);
-            g[0] -= pairs.grad[p];
+        for p in pairs.offsets[i]..pairs.offsets[i + 1] {
+            h += (u[pairs.index[p] as usize] - u[i]) * pairs.grad[p].transpose();
         }
         let f = h + Matrix3::identity();
-        let e = 0.5 * (f.transpose() * f - Matrix3::identity());
-        let s = Matrix3::from_diagonal_element(lambda * e.trace()) + 2.0 * mu * e;
+        let (_, s) = green_strain_and_stress(lambda, mu, &f);
         let fft = f * f.transpose();
         let v = vol[i];
         fg.clear();
@@ -168,15 +181,7 @@ pub(crate) fn hourglass_stiffness(
         if rg.clone().all(|p| pairs.stiffness[p] == 0.0) {
             continue;
         }
-        nodes.clear();
-        g.clear();
-        nodes.push(i);
-        g.push(Vector3::zeros());
-        for p in rg.clone() {
-            nodes.push(pairs.index[p] as usize);
-            g.push(pairs.grad[p]);
-            g[0] -= pairs.grad[p];
-        }
+        stencil(pairs, i, &mut nodes, &mut g);
         let m = nodes.len();
         hk.clear();
         hk.resize(m * m, 0.0);
@@ -362,8 +367,7 @@ mod tests {
         let (lambda, mu) = (1.7e6, 0.9e6);
         let f = Matrix3::new(1.12, 0.07, -0.21, -0.15, 0.93, 0.11, 0.05, 0.32, 1.04);
         let c = material_tangent_with(lambda, mu, &f);
-        let e = 0.5 * (f.transpose() * f - Matrix3::identity());
-        let s = Matrix3::from_diagonal_element(lambda * e.trace()) + 2.0 * mu * e;
+        let (_, s) = green_strain_and_stress(lambda, mu, &f);
         let (gs, gt) = (Vector3::new(0.3, -1.2, 0.7), Vector3::new(-0.8, 0.4, 2.1));
         let k = material_block(
             lambda,

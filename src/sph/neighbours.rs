@@ -340,6 +340,18 @@ impl Neighbours {
             // ∇_i W(|X_i - X_j|, h_ij) = W'(r) (X_i - X_j)/r, projected on i's tangent plane
             -kernel.dw_dr(r, pair_h(i, j)) / r * tangential(i, j)
         };
+        // the CSPM weight `B_i ∇W V0_j` of pair `p` of row `i`, the start of every fit
+        let cspm_weight = |i: usize, b: &Matrix2<f64>, p: usize| {
+            let j = index[p] as usize;
+            let gij = b * grad_w(i, j, distance[p]) * input.areas[j];
+            [gij.x, gij.y]
+        };
+        // the offset and kernel weight `V0_j W_ij` of pair `p` of row `i` for the quadratic fit
+        let fit_pair = |i: usize, p: usize| {
+            let j = index[p] as usize;
+            let w = input.areas[j] * kernel.w(distance[p], pair_h(i, j));
+            (tangential(i, j), w)
+        };
         let mut fit: Vec<(Vector2<f64>, f64)> = Vec::new();
         let mut second = vec![false; n];
         for i in 0..n {
@@ -350,9 +362,7 @@ impl Neighbours {
             });
             let b = correction_matrix(i, pairs, input.max_condition)?;
             for p in rg.clone() {
-                let j = index[p] as usize;
-                let gij = b * grad_w(i, j, distance[p]) * input.areas[j];
-                g[p] = [gij.x, gij.y];
+                g[p] = cspm_weight(i, &b, p);
             }
             let second_order = match input.gradient {
                 GradientCorrection::Cspm => false,
@@ -367,11 +377,7 @@ impl Neighbours {
             };
             if second_order {
                 fit.clear();
-                fit.extend(rg.clone().map(|p| {
-                    let j = index[p] as usize;
-                    let w = input.areas[j] * kernel.w(distance[p], pair_h(i, j));
-                    (tangential(i, j), w)
-                }));
+                fit.extend(rg.clone().map(|p| fit_pair(i, p)));
                 let limit = quadratic_max_condition(input.max_condition);
                 match quadratic_weights(i, &fit, h[i], limit, &mut g[rg.clone()]) {
                     Ok(()) => second[i] = true,
@@ -417,17 +423,10 @@ impl Neighbours {
                     let Some(s) = s else { continue };
                     let rg = offsets[i]..offsets[i + 1];
                     fit.clear();
-                    fit.extend(
-                        rg.clone()
-                            .map(|p| (xi[p], input.areas[index[p] as usize] * w[p])),
-                    );
+                    fit.extend(rg.clone().map(|p| fit_pair(i, p)));
                     let mut row: Vec<[f64; 2]> = rg
                         .clone()
-                        .map(|p| {
-                            let j = index[p] as usize;
-                            let gij = correction[i] * grad_w(i, j, distance[p]) * input.areas[j];
-                            [gij.x, gij.y]
-                        })
+                        .map(|p| cspm_weight(i, &correction[i], p))
                         .collect();
                     // a row whose shifted fit fails keeps its unshifted weights
                     if quadratic_weights_at::<2, 5>(i, &fit, h[i], limit, s, &mut row).is_ok() {
