@@ -285,7 +285,8 @@ fn main() {
     }
     let _ = writeln!(section, "\n{END}");
     if filters.is_empty() && refinement == 1.0 && defaults {
-        let path = "docs/validation.md";
+        // the workspace's docs/, wherever the example is run from
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../docs/validation.md");
         let old = std::fs::read_to_string(path).unwrap_or_default();
         let new = match (old.find(BEGIN), old.find(END)) {
             (Some(a), Some(b)) if b > a => {
