@@ -126,20 +126,23 @@ proptest! {
 /// With two mirror planes the quarter plate's distributed load is the full plate's, in
 /// proportion to each particle's share of its area (1 inside, ½ on a plane, ¼ at the
 /// corner), for a quarter force at the centre.
-#[test]
-fn mirror_planes_fold_onto_the_full_model() {
+/// The 12 × 12 plate on `[0, 1]²` and the quarter `[0, 0.5]²` of it that `symmetry`
+/// completes; the quarter's interpolant at the centre `(0.5, 0.5)` gives each of its
+/// particles the full model's load share times its area share.
+fn assert_quarter_folds_onto_the_full_model(
+    symmetry: impl FnOnce(SimulationBuilder, &ParticleCloud) -> SimulationBuilder,
+) {
     let full = SimulationBuilder::new()
         .particles(rectangle(1.0, 1.0, 12, 12).unwrap())
         .thickness(0.01)
         .material(material())
         .build()
         .unwrap();
-    let quarter = SimulationBuilder::new()
-        .particles(rectangle(0.5, 0.5, 6, 6).unwrap())
+    let cloud = rectangle(0.5, 0.5, 6, 6).unwrap();
+    let quarter = symmetry(SimulationBuilder::new(), &cloud)
+        .particles(cloud)
         .thickness(0.01)
         .material(material())
-        .symmetry_plane(Vector3::new(0.5, 0.0, 0.0), Vector3::x())
-        .symmetry_plane(Vector3::new(0.0, 0.5, 0.0), Vector3::y())
         .build()
         .unwrap();
     let c = Vector3::new(0.5, 0.5, 0.0);
@@ -168,6 +171,58 @@ fn mirror_planes_fold_onto_the_full_model() {
     // the full model's load is symmetric and sums to F
     let sum: Vector3<f64> = ff.iter().sum();
     assert!((sum - f).norm() < 1e-12);
+}
+
+#[test]
+fn mirror_planes_fold_onto_the_full_model() {
+    assert_quarter_folds_onto_the_full_model(|b, _| {
+        b.symmetry_plane(Vector3::new(0.5, 0.0, 0.0), Vector3::x())
+            .symmetry_plane(Vector3::new(0.0, 0.5, 0.0), Vector3::y())
+    });
+}
+
+/// Symmetry edges given as boundary conditions (no mirror particles): the interpolant adds
+/// the particles' images across them, so the load at the corner is the full model's
+/// (positive weights spread over the full disk), not the one-sided fit of the quarter
+/// disk, whose weights go negative.
+#[test]
+fn symmetry_constraints_fold_onto_the_full_model() {
+    assert_quarter_folds_onto_the_full_model(|b, cloud| {
+        let on = |axis: usize| -> Vec<usize> {
+            (0..cloud.len())
+                .filter(|&i| (cloud.positions[i][axis] - 0.5).abs() < 1e-12)
+                .collect()
+        };
+        b.constraint(Constraint::symmetry(on(0), Vector3::x(), Vector3::z()))
+            .constraint(Constraint::symmetry(on(1), Vector3::y(), Vector3::z()))
+    });
+    // without the images (a constraint that is not a symmetry: the edges only held
+    // against the out-of-plane translation) the corner fit is one-sided
+    let cloud = rectangle(0.5, 0.5, 6, 6).unwrap();
+    let edge: Vec<usize> = (0..cloud.len())
+        .filter(|&i| cloud.positions[i].x > 0.5 - 1e-12 || cloud.positions[i].y > 0.5 - 1e-12)
+        .collect();
+    let sim = SimulationBuilder::new()
+        .particles(cloud)
+        .thickness(0.01)
+        .material(material())
+        .constraint(Constraint::new(
+            edge,
+            Dofs {
+                translation: [false, false, true],
+                rotation: [false; 3],
+            },
+        ))
+        .build()
+        .unwrap();
+    assert!(sim.reference().boundary_planes.is_empty());
+    let ip = interpolant(&sim, Vector3::new(0.5, 0.5, 0.0));
+    let min = ip
+        .translation
+        .iter()
+        .map(|w| w[(2, 2)])
+        .fold(f64::INFINITY, f64::min);
+    assert!(min < 0.0, "one-sided weights are all positive: {min}");
 }
 
 /// On a curved shell the resultant is exact, and so is the moment about `x_p` of a force

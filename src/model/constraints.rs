@@ -22,6 +22,7 @@ use crate::error::{Result, ShellError};
 use std::collections::BTreeMap;
 
 use crate::model::{ParticleSet, Particles, TimeFunction};
+use crate::sph::SymmetryPlane;
 
 /// Which DOFs a constraint fixes, along the axes of its frame.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -248,6 +249,84 @@ impl Constraint {
         self.prescribed = Some(motion);
         self
     }
+}
+
+/// Tolerance of [`boundary_symmetry_planes`] \[-\]: the directions of a symmetry
+/// constraint (plane normal, fixed rotation axis, shell normal) must be perpendicular to
+/// within this cosine, and its particles within this many smoothing lengths of one plane.
+pub const SYMMETRY_PLANE_TOLERANCE: f64 = 1e-6;
+
+/// The symmetry planes that the constraints impose as boundary conditions.
+///
+/// A constraint is one when it fixes exactly the translation along an axis `m` and the
+/// rotation about an axis `a` of its frame (no prescribed motion), the same `m` at every
+/// one of its particles, with `m ⟂ n_k` and `a ⟂ n_k` at each (the rotation held is the
+/// tilt of the director across the plane), and its particles lie in one plane with normal
+/// `m` (within [`SYMMETRY_PLANE_TOLERANCE`] `× h_k`): [`Constraint::symmetry`],
+/// [`Constraint::symmetry_per_particle`] and any constraint with the same effect. Those
+/// are the kinematic conditions of mirror symmetry about that plane, so the model is one
+/// side of a symmetric whole; the plane goes through the first particle. Planes that are
+/// also mirror planes of the model (`mirror`, with ghost particles) and repeated planes
+/// are listed once, or not at all for the mirrored ones.
+///
+/// `positions`, `normals` and `smoothing` are the reference positions \[m\], unit normals and
+/// smoothing lengths \[m\] of the real particles. Errors: an unknown set name
+/// ([`ShellError::NoSuchSet`]).
+pub fn boundary_symmetry_planes(
+    constraints: &[Constraint],
+    sets: &BTreeMap<String, ParticleSet>,
+    positions: &[Vector3<f64>],
+    normals: &[Vector3<f64>],
+    smoothing: &[f64],
+    mirror: &[SymmetryPlane],
+) -> Result<Vec<SymmetryPlane>> {
+    let tol = SYMMETRY_PLANE_TOLERANCE;
+    let n = positions.len();
+    let same = |a: &SymmetryPlane, b: &SymmetryPlane| {
+        let c = a.normal.dot(&b.normal);
+        (c.abs() - 1.0).abs() <= tol && a.distance(&b.point).abs() <= tol * smoothing[0]
+    };
+    let mut out: Vec<SymmetryPlane> = Vec::new();
+    for c in constraints {
+        let pattern = c.dofs.translation == [true, false, false]
+            && c.dofs.rotation == [false, true, false]
+            && c.prescribed.is_none();
+        if !pattern {
+            continue;
+        }
+        let ids = c.particles.resolve(n, sets)?;
+        let (Some(&first), true) = (ids.first(), ids.iter().all(|&k| k < n)) else {
+            continue;
+        };
+        let frame = |idx: usize| -> Option<Matrix3<f64>> {
+            match &c.frame {
+                ConstraintFrame::Global => Some(Matrix3::identity()),
+                ConstraintFrame::Fixed(f) => Some(*f),
+                ConstraintFrame::PerParticle(f) => f.get(idx).copied(),
+                ConstraintFrame::Cylindrical { .. } => None,
+            }
+        };
+        let Some(f0) = frame(0) else { continue };
+        let m = f0.column(0).normalize();
+        let Ok(plane) = SymmetryPlane::new(positions[first], m) else {
+            continue;
+        };
+        let symmetric = ids.iter().enumerate().all(|(idx, &k)| {
+            let Some(f) = frame(idx) else { return false };
+            let (mk, a) = (f.column(0).normalize(), f.column(1).normalize());
+            mk.dot(&m) >= 1.0 - tol
+                && mk.dot(&normals[k]).abs() <= tol
+                && a.dot(&normals[k]).abs() <= tol
+                && plane.distance(&positions[k]).abs() <= tol * smoothing[k]
+        });
+        if symmetric
+            && !mirror.iter().any(|p| same(p, &plane))
+            && !out.iter().any(|p| same(p, &plane))
+        {
+            out.push(plane);
+        }
+    }
+    Ok(out)
 }
 
 /// A linked DOF: the translations of a set of particles along `direction` are tied

@@ -14,15 +14,19 @@
 //! that is linear in the tangent coordinates at `x_p`, on one-sided (edge) and irregular
 //! neighbourhoods too. Its variation gives the nodal forces `f_j = N_j F` exactly
 //! (work-conjugate: `Σ_j f_j·u_j = F·u_h(x_p)`), with `Σ_j f_j = F`. A point moment `M`
-//! gives the torques `N_j M` (the rotations interpolated with the same weights).
+//! gives the torques `N_j M` (the rotations interpolated with the same weights). On a model
+//! cut at symmetry planes (mirror particles, or boundary conditions that the builder
+//! recognises) the sums run over the particles' images as well, folded back onto them.
 
 use std::collections::BTreeMap;
 
 use nalgebra::{Matrix3, Vector3};
 
 use crate::error::{Result, ShellError};
+use crate::model::SYMMETRY_PLANE_TOLERANCE;
 use crate::shell::ReferenceGeometry;
 use crate::sph::Kernel;
+use crate::sph::SymmetryPlane;
 
 /// How a point force or moment given on a particle ([`crate::model::Load::PointForce`],
 /// [`crate::model::Load::PointMoment`]) is reduced to nodal forces; a load given at a point
@@ -72,7 +76,11 @@ pub const MAX_NORMAL_OFFSET: f64 = 0.25;
 /// ([`crate::solve::SimulationBuilder::symmetry_plane`]) a mirror particle `g` of source `s`
 /// under the image `T` moves as `u_g = T u_s`, `ω_g = det(T) T ω_s`, so
 /// `W_s = N_s I + Σ_{g→s} N_g T_g`, `Θ_s = N_s I + Σ_{g→s} N_g det(T_g) T_g` (symmetric:
-/// `f_s = W_s F` is the load's force on `s`).
+/// `f_s = W_s F` is the load's force on `s`). Symmetry planes given as boundary conditions
+/// ([`crate::shell::ReferenceGeometry::boundary_planes`]) enter the same way: the images
+/// `T X_s + c` of the real particles across every such plane the support `2 h_p` crosses
+/// (and their compositions for perpendicular planes) are added to the fit with their
+/// sources' areas and folded back, so a cut model's weights are the full model's.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PointInterpolant {
     /// The point `x_p` \[m\].
@@ -91,6 +99,52 @@ pub struct PointInterpolant {
     /// Whether the weights reproduce linear fields (`false`: the Shepard fallback of
     /// [`INTERPOLANT_MAX_CONDITION`]).
     pub linear: bool,
+}
+
+/// One particle or image within the support of a point: its real source `s`, the image
+/// `T` (identity for the particle itself) with `det T`, its weight `w_j` and basis `p_j`.
+struct Contribution {
+    source: usize,
+    image: Matrix3<f64>,
+    det: f64,
+    weight: f64,
+    basis: Vector3<f64>,
+}
+
+/// The images `X ↦ T X + c` across the boundary symmetry planes whose distance from
+/// `point` is below `reach` (the support): each plane's reflection, and the compositions
+/// of pairwise perpendicular ones (the corner of a quarter model), as in
+/// [`crate::sph::Ghosts`]. A plane that is not perpendicular to one already taken adds
+/// only its own reflection.
+fn boundary_images(
+    planes: &[SymmetryPlane],
+    point: &Vector3<f64>,
+    reach: f64,
+) -> Vec<(Matrix3<f64>, Vector3<f64>, f64)> {
+    let near: Vec<&SymmetryPlane> = planes
+        .iter()
+        .filter(|p| p.distance(point).abs() < reach)
+        .collect();
+    let mut out: Vec<(Matrix3<f64>, Vector3<f64>, Vec<usize>)> = Vec::new();
+    for (k, plane) in near.iter().enumerate() {
+        let (r, c) = plane.reflection();
+        let mut next = vec![(r, c, vec![k])];
+        for (t, tc, used) in &out {
+            let perpendicular = used
+                .iter()
+                .all(|&u| near[u].normal.dot(&plane.normal).abs() <= SYMMETRY_PLANE_TOLERANCE);
+            if perpendicular {
+                let mut u = used.clone();
+                u.push(k);
+                next.push((r * t, r * tc + c, u));
+            }
+        }
+        out.extend(next);
+    }
+    // det T = (−1)^(planes composed)
+    out.into_iter()
+        .map(|(t, c, used)| (t, c, if used.len() % 2 == 0 { 1.0 } else { -1.0 }))
+        .collect()
 }
 
 impl PointInterpolant {
@@ -166,24 +220,46 @@ impl PointInterpolant {
         let (e1, e2) = (geo.e1[nearest], geo.e2[nearest]);
         let reach = kernel.support_radius(h);
         let total = geo.position.len();
-        // (global index, w_j, p_j)
-        let mut near: Vec<(usize, f64, Vector3<f64>)> = Vec::new();
+        // the particles, the mirror ghosts folded onto their sources, and the images across
+        // the boundary symmetry planes the support reaches
+        let ghosts = geo.ghosts();
+        let mut near: Vec<Contribution> = Vec::new();
         let mut m = Matrix3::zeros();
-        for j in 0..total {
-            let r = geo.position[j] - point;
+        let mut add = |s: usize, (t, det): (Matrix3<f64>, f64), x: Vector3<f64>, area: f64| {
+            let r = x - point;
             let d = r.norm();
             if d >= reach {
-                continue;
+                return;
             }
-            let w = geo.area[j] * kernel.w(d, h);
+            let w = area * kernel.w(d, h);
             if w <= 0.0 {
-                continue;
+                return;
             }
             let p = Vector3::new(1.0, e1.dot(&r) / h, e2.dot(&r) / h);
             m += p * p.transpose() * w;
-            near.push((j, w, p));
+            near.push(Contribution {
+                source: s,
+                image: t,
+                det,
+                weight: w,
+                basis: p,
+            });
+        };
+        for j in 0..total {
+            let (s, t) = if j < geo.len() {
+                (j, (Matrix3::identity(), 1.0))
+            } else {
+                let (s, im) = ghosts.of(j);
+                (s, (im.matrix, im.det))
+            };
+            add(s, t, geo.position[j], geo.area[j]);
         }
-        let sum: f64 = near.iter().map(|q| q.1).sum();
+        for (t, c, det) in boundary_images(&geo.boundary_planes, &point, reach) {
+            for j in 0..geo.len() {
+                add(j, (t, det), t * geo.position[j] + c, geo.area[j]);
+            }
+        }
+        let sum: f64 = near.iter().map(|q| q.weight).sum();
         if !(sum > 0.0 && sum.is_finite()) {
             return Err(ShellError::PointOffShell {
                 point: [point.x, point.y, point.z],
@@ -201,24 +277,17 @@ impl PointInterpolant {
             .then(|| m.cholesky().map(|ch| ch.solve(&Vector3::x())))
             .flatten();
         let linear = c.is_some();
-        let ghosts = geo.ghosts();
         let mut fold: BTreeMap<u32, (Matrix3<f64>, Matrix3<f64>)> = BTreeMap::new();
-        for &(j, w, p) in &near {
+        for q in &near {
             let nj = match &c {
-                Some(c) => w * c.dot(&p),
-                None => w / sum,
-            };
-            let (s, t, axial) = if j < geo.len() {
-                (j, Matrix3::identity(), Matrix3::identity())
-            } else {
-                let (s, im) = ghosts.of(j);
-                (s, im.matrix, im.matrix * im.det)
+                Some(c) => q.weight * c.dot(&q.basis),
+                None => q.weight / sum,
             };
             let e = fold
-                .entry(s as u32)
+                .entry(q.source as u32)
                 .or_insert((Matrix3::zeros(), Matrix3::zeros()));
-            e.0 += t * nj;
-            e.1 += axial * nj;
+            e.0 += q.image * nj;
+            e.1 += q.image * (q.det * nj);
         }
         let mut particles = Vec::with_capacity(fold.len());
         let mut translation = Vec::with_capacity(fold.len());

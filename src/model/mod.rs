@@ -12,7 +12,10 @@ mod selection;
 mod tangent;
 
 pub(crate) use constraints::ResolvedConstraints;
-pub use constraints::{Constraint, ConstraintFrame, Dofs, LinkedTranslation, PrescribedMotion};
+pub use constraints::{
+    Constraint, ConstraintFrame, Dofs, LinkedTranslation, PrescribedMotion,
+    SYMMETRY_PLANE_TOLERANCE, boundary_symmetry_planes,
+};
 pub use effects::{
     ArtificialViscosity, DEFAULT_HOURGLASS, Effect, EnergyKind, HourglassControl,
     KelvinVoigtDamping, SetupContext, StepContext,

@@ -62,6 +62,13 @@ pub struct ReferenceGeometry {
     pub smoothing: Vec<f64>,
     /// Whether every `K` is zero (a flat sheet): the bending gradient then skips `K`.
     pub flat: bool,
+    /// Symmetry planes imposed as boundary conditions on particles that lie in them
+    /// ([`crate::model::Constraint::symmetry`] and the like) rather than by mirror
+    /// particles. They change neither the neighbours nor the energy; the point-load
+    /// interpolant ([`crate::model::PointInterpolant`]) adds the images of the particles
+    /// across them, as the full model's interpolant sees them (docs/theory.md §7). Set by
+    /// the builder ([`crate::model::boundary_symmetry_planes`]); empty otherwise.
+    pub boundary_planes: Vec<SymmetryPlane>,
 }
 
 /// What [`ReferenceGeometry::new`] needs.
@@ -235,6 +242,7 @@ impl ReferenceGeometry {
             h: h_min,
             smoothing: smooth,
             flat,
+            boundary_planes: Vec::new(),
         })
     }
 

@@ -5,7 +5,7 @@ use std::collections::BTreeMap;
 use nalgebra::{UnitQuaternion, Vector3};
 
 use crate::error::{Result, ShellError};
-use crate::model::{Constraint, LinkedTranslation, ResolvedConstraints};
+use crate::model::{Constraint, LinkedTranslation, ResolvedConstraints, boundary_symmetry_planes};
 use crate::model::{Effect, HourglassControl, SetupContext};
 use crate::model::{Load, NodalLoad, PointInterpolant, PointLoadDistribution, TimeFunction};
 use crate::model::{ParticleCloud, ParticleSet, Particles, Spacing};
@@ -241,7 +241,7 @@ impl SimulationBuilder {
             .iter()
             .map(|(p, m)| SymmetryPlane::new(*p, *m))
             .collect::<Result<Vec<_>>>()?;
-        let geo = ReferenceGeometry::new(
+        let mut geo = ReferenceGeometry::new(
             &ReferenceInput {
                 positions: &cloud.positions,
                 normals: &cloud.normals,
@@ -269,6 +269,16 @@ impl SimulationBuilder {
                 constraints.push(Constraint::symmetry_per_particle(on, pl.normal, &normals));
             }
         }
+        // symmetry planes imposed as boundary conditions: the point loads' interpolants see
+        // the particles' images across them
+        geo.boundary_planes = boundary_symmetry_planes(
+            &constraints,
+            &cloud.sets,
+            &geo.position[..n],
+            &geo.normal[..n],
+            &geo.smoothing[..n],
+            &planes,
+        )?;
         let rho = material.density;
         let mass: Vec<f64> = (0..n)
             .map(|i| rho * geo.thickness[i] * geo.area[i])
