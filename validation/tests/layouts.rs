@@ -86,8 +86,12 @@ fn graded_layout_pairs_are_symmetric_and_linear_fields_exact() {
 
 /// Run `case` on every layout at `refinement`: (layout, particles, value).
 fn run_layouts(name: &str, refinement: f64) -> Vec<(Layout, usize, f64)> {
+    run_layouts_with(name, refinement, CaseOptions::new())
+}
+
+/// [`run_layouts`] with other case options.
+fn run_layouts_with(name: &str, refinement: f64, opts: CaseOptions) -> Vec<(Layout, usize, f64)> {
     let case = cases().into_iter().find(|c| c.name == name).unwrap();
-    let opts = CaseOptions::new();
     Layout::ALL
         .iter()
         .map(|&l| {
@@ -151,4 +155,21 @@ fn layouts_of_the_clamped_plate_at_a_cheap_resolution() {
         "graded {graded:e} vs generator {generator:e}"
     );
     assert!(spread(&r) < 0.05, "spread {:.4}", spread(&r));
+}
+
+/// The part of the goal of issue 14 that the defaults meet: the dome of examples/dome.rs
+/// (quarter hemisphere with an 18° hole, point loads at the equator on its symmetry
+/// edges; no published value) on all five layouts at about 1,300 particles agrees within
+/// 1.5 % (measured 1.21 %: graded 1:3 −0.77 %, stretched (latitude–longitude) −0.02 %,
+/// jittered +0.38 %, triangle mesh +0.44 % from the generator; docs/validation.md). Solved
+/// by Newton, the same equilibrium as relaxation (which needs up to 360k steps on the
+/// latitude–longitude grid).
+#[test]
+fn dome_layouts_agree_within_one_and_a_half_percent() {
+    let mut opts = CaseOptions::new();
+    opts.quasi_static.solver = shellsph::solve::StaticSolver::Newton;
+    let r = run_layouts_with("dome", 1.0, opts);
+    assert_eq!(r.len(), 5);
+    assert!(r.iter().all(|x| x.2.is_finite() && x.2 > 0.0), "{r:?}");
+    assert!(spread(&r) < 0.015, "dome: spread {:.4} ({r:?})", spread(&r));
 }
