@@ -599,6 +599,9 @@ impl Scene {
             ProbeQuantity::DistanceTo => {
                 return p.scale * (x - v3(p.point.unwrap_or_default())).norm();
             }
+            ProbeQuantity::PointDisplacement => sim
+                .point_load_displacement(i)
+                .unwrap_or(Vector3::repeat(f64::NAN)),
         };
         p.scale
             * match p.component.as_str() {

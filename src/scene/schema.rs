@@ -585,6 +585,12 @@ pub enum ProbeQuantity {
     Position,
     /// `|x - p|` \[m\] to the probe's `point` (component ignored).
     DistanceTo,
+    /// The displacement \[m\] conjugate to a point load at the probe's particle
+    /// ([`Simulation::point_load_displacement`](crate::solve::Simulation::point_load_displacement)):
+    /// under consistent point loads (the default) the interpolant `u_h(X_i) = Σ_s W_s u_s`
+    /// at its reference position, under nodal ones its own `x − X`. The quantity a
+    /// point-load benchmark compares (docs/theory.md §7); each read rebuilds the weights.
+    PointDisplacement,
 }
 
 /// A scalar read from one particle.
