@@ -23,10 +23,9 @@ use std::collections::BTreeMap;
 use nalgebra::{Matrix3, Vector3};
 
 use crate::error::{Result, ShellError};
-use crate::model::SYMMETRY_PLANE_TOLERANCE;
 use crate::shell::ReferenceGeometry;
 use crate::sph::Kernel;
-use crate::sph::SymmetryPlane;
+use crate::sph::{SymmetryPlane, plane_images};
 
 /// How a point force or moment given on a particle ([`crate::model::Load::PointForce`],
 /// [`crate::model::Load::PointMoment`]) is reduced to nodal forces; a load given at a point
@@ -109,42 +108,6 @@ struct Contribution {
     det: f64,
     weight: f64,
     basis: Vector3<f64>,
-}
-
-/// The images `X ↦ T X + c` across the boundary symmetry planes whose distance from
-/// `point` is below `reach` (the support): each plane's reflection, and the compositions
-/// of pairwise perpendicular ones (the corner of a quarter model), as in
-/// [`crate::sph::Ghosts`]. A plane that is not perpendicular to one already taken adds
-/// only its own reflection.
-fn boundary_images(
-    planes: &[SymmetryPlane],
-    point: &Vector3<f64>,
-    reach: f64,
-) -> Vec<(Matrix3<f64>, Vector3<f64>, f64)> {
-    let near: Vec<&SymmetryPlane> = planes
-        .iter()
-        .filter(|p| p.distance(point).abs() < reach)
-        .collect();
-    let mut out: Vec<(Matrix3<f64>, Vector3<f64>, Vec<usize>)> = Vec::new();
-    for (k, plane) in near.iter().enumerate() {
-        let (r, c) = plane.reflection();
-        let mut next = vec![(r, c, vec![k])];
-        for (t, tc, used) in &out {
-            let perpendicular = used
-                .iter()
-                .all(|&u| near[u].normal.dot(&plane.normal).abs() <= SYMMETRY_PLANE_TOLERANCE);
-            if perpendicular {
-                let mut u = used.clone();
-                u.push(k);
-                next.push((r * t, r * tc + c, u));
-            }
-        }
-        out.extend(next);
-    }
-    // det T = (−1)^(planes composed)
-    out.into_iter()
-        .map(|(t, c, used)| (t, c, if used.len() % 2 == 0 { 1.0 } else { -1.0 }))
-        .collect()
 }
 
 impl PointInterpolant {
@@ -254,9 +217,17 @@ impl PointInterpolant {
             };
             add(s, t, geo.position[j], geo.area[j]);
         }
-        for (t, c, det) in boundary_images(&geo.boundary_planes, &point, reach) {
+        // the boundary planes the support crosses, and their perpendicular compositions
+        let crossed: Vec<SymmetryPlane> = geo
+            .boundary_planes
+            .iter()
+            .filter(|p| p.distance(&point).abs() < reach)
+            .copied()
+            .collect();
+        for im in plane_images(&crossed) {
             for j in 0..geo.len() {
-                add(j, (t, det), t * geo.position[j] + c, geo.area[j]);
+                let x = im.matrix * geo.position[j] + im.shift;
+                add(j, (im.matrix, im.det), x, geo.area[j]);
             }
         }
         let sum: f64 = near.iter().map(|q| q.weight).sum();

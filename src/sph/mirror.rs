@@ -90,6 +90,39 @@ pub struct Image {
     pub planes: u32,
 }
 
+/// The image transforms of `planes` (at most 32): every non-empty subset of pairwise
+/// perpendicular planes (normals within 1e-9 of perpendicular), composed in index order,
+/// in the order of the subsets' bit masks — each plane's reflection first, then e.g. the
+/// corner image of two.
+pub fn plane_images(planes: &[SymmetryPlane]) -> Vec<Image> {
+    let mut images = Vec::new();
+    for mask in 1u32..(1 << planes.len()) {
+        let members: Vec<usize> = (0..planes.len()).filter(|k| mask & (1 << k) != 0).collect();
+        let perpendicular = members.iter().all(|&a| {
+            members
+                .iter()
+                .all(|&b| a == b || planes[a].normal.dot(&planes[b].normal).abs() < 1e-9)
+        });
+        if !perpendicular {
+            continue;
+        }
+        let (mut t, mut c) = (Matrix3::identity(), Vector3::zeros());
+        for &k in &members {
+            let (r, ck) = planes[k].reflection();
+            // X ↦ r (t X + c) + ck
+            t = r * t;
+            c = r * c + ck;
+        }
+        images.push(Image {
+            matrix: t,
+            shift: c,
+            det: if members.len() % 2 == 1 { -1.0 } else { 1.0 },
+            planes: mask,
+        });
+    }
+    images
+}
+
 /// The ghost particles of a set of symmetry planes: ghost `g` (global index `real + g`)
 /// is the image [`Self::image`]`[g]` of the real particle [`Self::source`]`[g]`.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -193,32 +226,7 @@ impl Ghosts {
                 }
             }
         }
-        // images: non-empty subsets of pairwise perpendicular planes
-        let mut images = Vec::new();
-        for mask in 1u32..(1 << planes.len()) {
-            let members: Vec<usize> = (0..planes.len()).filter(|k| mask & (1 << k) != 0).collect();
-            let perpendicular = members.iter().all(|&a| {
-                members
-                    .iter()
-                    .all(|&b| a == b || planes[a].normal.dot(&planes[b].normal).abs() < 1e-9)
-            });
-            if !perpendicular {
-                continue;
-            }
-            let (mut t, mut c) = (Matrix3::identity(), Vector3::zeros());
-            for &k in &members {
-                let (r, ck) = planes[k].reflection();
-                // X ↦ r (t X + c) + ck
-                t = r * t;
-                c = r * c + ck;
-            }
-            images.push(Image {
-                matrix: t,
-                shift: c,
-                det: if members.len() % 2 == 1 { -1.0 } else { 1.0 },
-                planes: mask,
-            });
-        }
+        let images = plane_images(planes);
         let mut source = Vec::new();
         let mut image = Vec::new();
         let mut lookup = vec![vec![u32::MAX; n]; images.len()];
