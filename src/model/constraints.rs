@@ -267,7 +267,8 @@ pub const SYMMETRY_PLANE_TOLERANCE: f64 = 1e-6;
 /// are the kinematic conditions of mirror symmetry about that plane, so the model is one
 /// side of a symmetric whole; the plane goes through the first particle. Planes that are
 /// also mirror planes of the model (`mirror`, with ghost particles) and repeated planes
-/// are listed once, or not at all for the mirrored ones.
+/// (parallel and within the tolerance × the largest `h` of each other) are listed once,
+/// or not at all for the mirrored ones.
 ///
 /// `positions`, `normals` and `smoothing` are the reference positions \[m\], unit normals and
 /// smoothing lengths \[m\] of the real particles. Errors: an unknown set name
@@ -282,9 +283,13 @@ pub fn boundary_symmetry_planes(
 ) -> Result<Vec<SymmetryPlane>> {
     let tol = SYMMETRY_PLANE_TOLERANCE;
     let n = positions.len();
+    // two planes are one when parallel and apart by less than the tolerance of the
+    // largest smoothing length (the model's own length scale, whatever particle a
+    // constraint happens to start with)
+    let h_max = smoothing.iter().copied().fold(0.0, f64::max);
     let same = |a: &SymmetryPlane, b: &SymmetryPlane| {
         let c = a.normal.dot(&b.normal);
-        (c.abs() - 1.0).abs() <= tol && a.distance(&b.point).abs() <= tol * smoothing[0]
+        (c.abs() - 1.0).abs() <= tol && a.distance(&b.point).abs() <= tol * h_max
     };
     let mut out: Vec<SymmetryPlane> = Vec::new();
     for c in constraints {
@@ -630,5 +635,80 @@ impl ResolvedConstraints {
                 *fi += dir * (total * w - fi.dot(dir));
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A 5 × 5 grid on `z = 0`, spacing 1, `h` 1.3 except at one particle (0.4), so that
+    /// a tolerance read off one particle's `h` would differ from the model's.
+    fn grid() -> (Vec<Vector3<f64>>, Vec<Vector3<f64>>, Vec<f64>) {
+        let mut x = Vec::new();
+        for j in 0..5 {
+            for i in 0..5 {
+                x.push(Vector3::new(i as f64, j as f64, 0.0));
+            }
+        }
+        let n = vec![Vector3::z(); x.len()];
+        let mut h = vec![1.3; x.len()];
+        h[0] = 0.4;
+        (x, n, h)
+    }
+
+    fn edge_x0() -> Vec<usize> {
+        (0..5).map(|j| 5 * j).collect()
+    }
+
+    #[test]
+    fn a_symmetry_constraint_is_a_plane_and_other_edges_are_not() {
+        let (x, n, h) = grid();
+        let sets = BTreeMap::new();
+        let sym = Constraint::symmetry(edge_x0(), Vector3::x(), Vector3::z());
+        let planes = boundary_symmetry_planes(&[sym.clone()], &sets, &x, &n, &h, &[]).unwrap();
+        assert_eq!(planes.len(), 1);
+        assert!((planes[0].normal.x.abs() - 1.0).abs() < 1e-12);
+        assert!(planes[0].distance(&Vector3::new(0.0, 3.0, 0.0)).abs() < 1e-12);
+        // the same plane twice (two constraints on parts of one edge), and the plane
+        // again shifted by less than the tolerance of the largest h: listed once
+        let mut shifted = x.clone();
+        for k in edge_x0().into_iter().skip(3) {
+            shifted[k].x += 0.5 * SYMMETRY_PLANE_TOLERANCE;
+        }
+        let halves = [
+            Constraint::symmetry(
+                Particles::indices(vec![0, 5, 10]),
+                Vector3::x(),
+                Vector3::z(),
+            ),
+            Constraint::symmetry(Particles::indices(vec![15, 20]), Vector3::x(), Vector3::z()),
+        ];
+        let planes = boundary_symmetry_planes(&halves, &sets, &shifted, &n, &h, &[]).unwrap();
+        assert_eq!(planes.len(), 1);
+        // a plane that is a mirror plane of the model is not listed again
+        let mirror = [SymmetryPlane::new(Vector3::zeros(), -Vector3::x()).unwrap()];
+        let planes = boundary_symmetry_planes(&[sym], &sets, &x, &n, &h, &mirror).unwrap();
+        assert!(planes.is_empty());
+        // clamped and simply supported edges, and a "symmetry" whose particles are not
+        // in one plane, are not symmetry planes
+        let clamped = Constraint::clamped(edge_x0());
+        let bent = Constraint::symmetry(
+            Particles::indices(vec![0, 6, 10]),
+            Vector3::x(),
+            Vector3::z(),
+        );
+        let tilted = Constraint::symmetry(edge_x0(), Vector3::new(1.0, 0.0, 1.0), Vector3::z());
+        let none =
+            boundary_symmetry_planes(&[clamped, bent, tilted], &sets, &x, &n, &h, &[]).unwrap();
+        assert!(none.is_empty(), "{none:?}");
+    }
+
+    #[test]
+    fn an_unknown_set_is_an_error() {
+        let (x, n, h) = grid();
+        let sym = Constraint::symmetry(Particles::set("nowhere"), Vector3::x(), Vector3::z());
+        let err = boundary_symmetry_planes(&[sym], &BTreeMap::new(), &x, &n, &h, &[]);
+        assert!(matches!(err, Err(ShellError::NoSuchSet { .. })), "{err:?}");
     }
 }
