@@ -384,14 +384,15 @@ impl Run {
     }
 }
 
-/// The runs of a sweep, coarsest level first (so that a budget failure is known before
-/// the finer levels of its series start).
-/// Where the report and its pictures go: `docs` (or, with `--check`, a folder under
-/// `target/`).
-static OUT_DIR: OnceLock<&'static str> = OnceLock::new();
+/// Where the report and its pictures go: the workspace's `docs` (or, with `--check`, a
+/// folder under its `target/`), wherever the example is run from.
+static OUT_DIR: OnceLock<String> = OnceLock::new();
 
-fn out_dir() -> &'static str {
-    OUT_DIR.get().copied().unwrap_or("docs")
+fn out_dir() -> String {
+    OUT_DIR
+        .get()
+        .cloned()
+        .unwrap_or_else(|| shellsph_validation::workspace_path("docs"))
 }
 
 /// The `--check` runs: the first case at its coarsest level of the sweep (refinement 0.4
@@ -421,6 +422,8 @@ fn check_plan() -> Vec<Run> {
     runs
 }
 
+/// The runs of a sweep, coarsest level first (so that a budget failure is known before
+/// the finer levels of its series start).
 fn plan(quick: bool) -> Vec<Run> {
     let mut runs = Vec::new();
     for (ci, case) in CASES.iter().enumerate() {
@@ -626,7 +629,9 @@ fn main() {
     let wall_clock = arg("--time").is_some_and(|t| t == "wall");
     let runs = if check { check_plan() } else { plan(quick) };
     if check {
-        let _ = OUT_DIR.set("target/accuracy_cost/check");
+        let _ = OUT_DIR.set(shellsph_validation::workspace_path(
+            "target/accuracy_cost/check",
+        ));
     }
     if args.iter().any(|a| a == "--plan") {
         for r in &runs {
@@ -670,9 +675,10 @@ fn main() {
         })
         .max(1);
     let exe = std::env::current_exe().expect("own executable");
-    std::fs::create_dir_all("target/accuracy_cost").expect("target/accuracy_cost");
+    let log_dir = shellsph_validation::workspace_path("target/accuracy_cost");
+    std::fs::create_dir_all(&log_dir).expect("target/accuracy_cost");
     let log_path = format!(
-        "target/accuracy_cost/runs-{}.jsonl",
+        "{log_dir}/runs-{}.jsonl",
         if check {
             "check"
         } else if quick {

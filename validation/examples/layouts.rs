@@ -286,8 +286,8 @@ fn main() {
     let _ = writeln!(section, "\n{END}");
     if filters.is_empty() && refinement == 1.0 && defaults {
         // the workspace's docs/, wherever the example is run from
-        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../docs/validation.md");
-        let old = std::fs::read_to_string(path).unwrap_or_default();
+        let path = shellsph_validation::workspace_path("docs/validation.md");
+        let old = std::fs::read_to_string(&path).unwrap_or_default();
         let new = match (old.find(BEGIN), old.find(END)) {
             (Some(a), Some(b)) if b > a => {
                 format!(
@@ -299,7 +299,7 @@ fn main() {
             }
             _ => format!("{}\n{}", old.trim_end(), section),
         };
-        if let Err(e) = std::fs::write(path, new) {
+        if let Err(e) = std::fs::write(&path, new) {
             eprintln!("could not write {path}: {e}");
             std::process::exit(1);
         }

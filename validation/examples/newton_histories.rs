@@ -31,7 +31,7 @@ fn main() -> std::result::Result<(), Box<dyn std::error::Error>> {
     if names.is_empty() {
         return Err("give scene names, e.g. cantilever_small_load sze_3_1_end_shear".into());
     }
-    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/..");
+    let root = shellsph_validation::workspace_path("");
     println!(
         "| scene | particles | levels | Newton iterations | factorisations | last relative residual | wall [s] |"
     );

@@ -551,7 +551,7 @@ fn main() -> Result<()> {
         .and_then(|l| l.split_whitespace().nth(1).map(str::to_owned))
         .unwrap_or_else(|| "unknown".into());
     if write {
-        let root = concat!(env!("CARGO_MANIFEST_DIR"), "/..");
+        let root = shellsph_validation::workspace_path("");
         let io = |path: &str, e: std::io::Error| shellsph::ShellError::Io {
             path: path.into(),
             message: e.to_string(),

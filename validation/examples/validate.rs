@@ -37,7 +37,9 @@ use shellsph::sph::GradientCorrection;
 use shellsph_validation::{self as cases, Case, CaseKind, CaseOptions, Measurement};
 
 /// docs/validation.md of the workspace, wherever the example is run from.
-const VALIDATION_MD: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../docs/validation.md");
+fn validation_md() -> String {
+    cases::workspace_path("docs/validation.md")
+}
 
 /// The refinement row (spacing ∝ 1/refinement).
 const ROW: [f64; 3] = [0.5, 0.75, 1.0];
@@ -194,16 +196,16 @@ fn main() {
     }
     if write_docs && relax && implicit.is_some() {
         let table = solver_table(&rows, &implicit_rows, &failures);
-        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../docs/quasistatic.md");
+        let path = cases::workspace_path("docs/quasistatic.md");
         let (begin, end) = ("<!-- solvers:begin -->", "<!-- solvers:end -->");
-        let old = std::fs::read_to_string(path).unwrap_or_default();
+        let old = std::fs::read_to_string(&path).unwrap_or_default();
         let md = match (old.find(begin), old.find(end)) {
             (Some(a), Some(b)) if b > a => {
                 format!("{}{begin}\n{table}{}", &old[..a], &old[b..])
             }
             _ => format!("{}\n\n{begin}\n{table}{end}\n", old.trim_end()),
         };
-        if let Err(e) = std::fs::write(path, md) {
+        if let Err(e) = std::fs::write(&path, md) {
             eprintln!("could not write {path}: {e}");
             std::process::exit(1);
         }
@@ -212,7 +214,8 @@ fn main() {
     if write_docs {
         let mut md = report(&rows, &failures, default);
         // keep the section that examples/layouts.rs writes between its markers
-        if let Ok(old) = std::fs::read_to_string(VALIDATION_MD) {
+        let path = validation_md();
+        if let Ok(old) = std::fs::read_to_string(&path) {
             let (begin, end) = ("<!-- layouts:begin", "<!-- layouts:end -->");
             if let (Some(a), Some(b)) = (old.find(begin), old.find(end))
                 && b > a
@@ -220,8 +223,8 @@ fn main() {
                 md = format!("{}\n\n{}\n", md.trim_end(), &old[a..b + end.len()]);
             }
         }
-        if let Err(e) = std::fs::write(VALIDATION_MD, md) {
-            eprintln!("could not write {VALIDATION_MD}: {e}");
+        if let Err(e) = std::fs::write(&path, md) {
+            eprintln!("could not write {path}: {e}");
             std::process::exit(1);
         }
         eprintln!("wrote docs/validation.md");
@@ -486,10 +489,9 @@ mod scenes {
     use shellsph::solve::keep_going;
 
     pub fn run_all() {
-        let mut files: Vec<_> =
-            std::fs::read_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/../scenes"))
-                .map(|d| d.filter_map(|e| e.ok().map(|e| e.path())).collect())
-                .unwrap_or_default();
+        let mut files: Vec<_> = std::fs::read_dir(shellsph_validation::workspace_path("scenes"))
+            .map(|d| d.filter_map(|e| e.ok().map(|e| e.path())).collect())
+            .unwrap_or_default();
         files.retain(|p| p.extension().is_some_and(|e| e == "toml"));
         files.sort();
         let mut s = String::new();
@@ -549,7 +551,7 @@ mod scenes {
             files.len()
         );
         if let Err(e) = std::fs::write(
-            concat!(env!("CARGO_MANIFEST_DIR"), "/../docs/validation_scenes.md"),
+            shellsph_validation::workspace_path("docs/validation_scenes.md"),
             s,
         ) {
             eprintln!("could not write docs/validation_scenes.md: {e}");

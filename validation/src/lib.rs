@@ -103,6 +103,20 @@ impl CaseOptions {
     }
 }
 
+/// A path inside the workspace root (the folder holding `docs/`, `scenes/` and
+/// `target/`), wherever the calling example is run from: the documents the examples
+/// write and the scene files they read belong to the workspace, not to the folder
+/// `cargo run` was started in. `relative` is joined with `/` (e.g. `"docs/validation.md"`);
+/// `""` gives the root itself.
+pub fn workspace_path(relative: &str) -> String {
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/..");
+    if relative.is_empty() {
+        root.to_owned()
+    } else {
+        format!("{root}/{relative}")
+    }
+}
+
 /// A memory figure of this process from Linux's `/proc/self/status` \[B\]: `key` is
 /// `"VmHWM:"` (the peak resident set so far) or `"VmRSS:"` (the current one); `None`
 /// elsewhere. For the cost examples: run one size per process so that the peak belongs
