@@ -666,7 +666,8 @@ mod tests {
         let (x, n, h) = grid();
         let sets = BTreeMap::new();
         let sym = Constraint::symmetry(edge_x0(), Vector3::x(), Vector3::z());
-        let planes = boundary_symmetry_planes(&[sym.clone()], &sets, &x, &n, &h, &[]).unwrap();
+        let planes =
+            boundary_symmetry_planes(std::slice::from_ref(&sym), &sets, &x, &n, &h, &[]).unwrap();
         assert_eq!(planes.len(), 1);
         assert!((planes[0].normal.x.abs() - 1.0).abs() < 1e-12);
         assert!(planes[0].distance(&Vector3::new(0.0, 3.0, 0.0)).abs() < 1e-12);
