@@ -123,23 +123,25 @@ proptest! {
     }
 }
 
-/// With two mirror planes the quarter plate's distributed load is the full plate's, in
-/// proportion to each particle's share of its area (1 inside, ½ on a plane, ¼ at the
-/// corner), for a quarter force at the centre.
 /// The 12 × 12 plate on `[0, 1]²` and the quarter `[0, 0.5]²` of it that `symmetry`
-/// completes; the quarter's interpolant at the centre `(0.5, 0.5)` gives each of its
-/// particles the full model's load share times its area share.
+/// completes, both with the point-load distribution `dist`; the quarter's interpolant at
+/// the centre `(0.5, 0.5)` gives each of its particles the full model's load share times
+/// its area share (1 inside, ½ on a plane, ¼ at the corner) for a quarter force.
 fn assert_quarter_folds_onto_the_full_model(
+    dist: PointLoadDistribution,
     symmetry: impl FnOnce(SimulationBuilder, &ParticleCloud) -> SimulationBuilder,
 ) {
+    let mut params = SolverParams::new();
+    params.point_loads = dist;
     let full = SimulationBuilder::new()
+        .params(params.clone())
         .particles(rectangle(1.0, 1.0, 12, 12).unwrap())
         .thickness(0.01)
         .material(material())
         .build()
         .unwrap();
     let cloud = rectangle(0.5, 0.5, 6, 6).unwrap();
-    let quarter = symmetry(SimulationBuilder::new(), &cloud)
+    let quarter = symmetry(SimulationBuilder::new().params(params), &cloud)
         .particles(cloud)
         .thickness(0.01)
         .material(material())
@@ -161,7 +163,7 @@ fn assert_quarter_folds_onto_the_full_model(
         let share = gq.area[s as usize] / gf.area[ipf.particles[j] as usize];
         assert!(
             (fq[k] - ff[j] * share).norm() < 1e-12,
-            "particle at {x}: {} vs {} × {share}",
+            "{dist:?}, particle at {x}: {} vs {} × {share}",
             fq[k],
             ff[j]
         );
@@ -173,12 +175,31 @@ fn assert_quarter_folds_onto_the_full_model(
     assert!((sum - f).norm() < 1e-12);
 }
 
+/// With two mirror planes the quarter plate's distributed load is the full plate's, for
+/// the single pass and for the smoothed (two-pass) distribution, whose inner interpolants
+/// see the mirror particles too.
 #[test]
 fn mirror_planes_fold_onto_the_full_model() {
-    assert_quarter_folds_onto_the_full_model(|b, _| {
-        b.symmetry_plane(Vector3::new(0.5, 0.0, 0.0), Vector3::x())
-            .symmetry_plane(Vector3::new(0.0, 0.5, 0.0), Vector3::y())
-    });
+    for dist in [
+        PointLoadDistribution::Consistent,
+        PointLoadDistribution::Smoothed,
+    ] {
+        assert_quarter_folds_onto_the_full_model(dist, |b, _| {
+            b.symmetry_plane(Vector3::new(0.5, 0.0, 0.0), Vector3::x())
+                .symmetry_plane(Vector3::new(0.0, 0.5, 0.0), Vector3::y())
+        });
+    }
+}
+
+/// The symmetry constraints of the quarter `[0, 0.5]²` at its edges `x = 0.5`, `y = 0.5`.
+fn symmetry_constraints(b: SimulationBuilder, cloud: &ParticleCloud) -> SimulationBuilder {
+    let on = |axis: usize| -> Vec<usize> {
+        (0..cloud.len())
+            .filter(|&i| (cloud.positions[i][axis] - 0.5).abs() < 1e-12)
+            .collect()
+    };
+    b.constraint(Constraint::symmetry(on(0), Vector3::x(), Vector3::z()))
+        .constraint(Constraint::symmetry(on(1), Vector3::y(), Vector3::z()))
 }
 
 /// Symmetry edges given as boundary conditions (no mirror particles): the interpolant adds
@@ -187,15 +208,10 @@ fn mirror_planes_fold_onto_the_full_model() {
 /// disk, whose weights go negative.
 #[test]
 fn symmetry_constraints_fold_onto_the_full_model() {
-    assert_quarter_folds_onto_the_full_model(|b, cloud| {
-        let on = |axis: usize| -> Vec<usize> {
-            (0..cloud.len())
-                .filter(|&i| (cloud.positions[i][axis] - 0.5).abs() < 1e-12)
-                .collect()
-        };
-        b.constraint(Constraint::symmetry(on(0), Vector3::x(), Vector3::z()))
-            .constraint(Constraint::symmetry(on(1), Vector3::y(), Vector3::z()))
-    });
+    assert_quarter_folds_onto_the_full_model(
+        PointLoadDistribution::Consistent,
+        symmetry_constraints,
+    );
     // without the images (a constraint that is not a symmetry: the edges only held
     // against the out-of-plane translation) the corner fit is one-sided
     let cloud = rectangle(0.5, 0.5, 6, 6).unwrap();
@@ -223,6 +239,33 @@ fn symmetry_constraints_fold_onto_the_full_model() {
         .map(|w| w[(2, 2)])
         .fold(f64::INFINITY, f64::min);
     assert!(min < 0.0, "one-sided weights are all positive: {min}");
+}
+
+/// The smoothed distribution (the default) keeps the single pass where its support reaches
+/// a symmetry plane given as a boundary condition, and composes two passes elsewhere,
+/// on the same model.
+#[test]
+fn smoothed_keeps_the_single_pass_at_boundary_symmetry_planes() {
+    assert_eq!(
+        SolverParams::new().point_loads,
+        PointLoadDistribution::Smoothed
+    );
+    let cloud = rectangle(0.5, 0.5, 6, 6).unwrap();
+    let quarter = symmetry_constraints(SimulationBuilder::new(), &cloud)
+        .particles(cloud)
+        .thickness(0.01)
+        .material(material())
+        .build()
+        .unwrap();
+    let (geo, kernel) = (quarter.reference(), &quarter.params().kernel);
+    let once = |p| PointInterpolant::at_point(geo, kernel, p).unwrap();
+    let at_plane = Vector3::new(0.5, 0.5, 0.0);
+    assert_eq!(interpolant(&quarter, at_plane), once(at_plane));
+    // away from the planes (farther than the support 2h from both) the two passes
+    let inside = Vector3::new(0.0, 0.0, 0.0);
+    let smoothed = interpolant(&quarter, inside);
+    assert_eq!(smoothed, once(inside).smoothed(geo, kernel).unwrap());
+    assert!(smoothed.particles.len() > once(inside).particles.len());
 }
 
 /// On a curved shell the resultant is exact, and so is the moment about `x_p` of a force
@@ -263,8 +306,8 @@ fn curved_shell_resultant_and_moment() {
     }
 }
 
-/// A point load's build-time distribution is what `Consistent` says, `Nodal` keeps it
-/// on the particle, and the probe reads the conjugate displacement.
+/// A point load's build-time distribution is what `Consistent` and `Smoothed` say, `Nodal`
+/// keeps it on the particle, and the probe reads the conjugate displacement.
 #[test]
 fn builder_distributions_and_probe() {
     let cloud = rectangle(1.0, 1.0, 10, 10).unwrap();
@@ -288,28 +331,37 @@ fn builder_distributions_and_probe() {
         solve(&mut sim, &[1.0], &QuasiStaticParams::new(), keep_going).unwrap();
         sim
     };
-    let (c, n) = (
+    let (c, m, n) = (
         run(PointLoadDistribution::Consistent),
+        run(PointLoadDistribution::Smoothed),
         run(PointLoadDistribution::Nodal),
     );
-    assert_eq!(
-        SolverParams::new().point_loads,
-        PointLoadDistribution::Consistent
-    );
-    // the spread load moves the neighbours more relative to the centre than a nodal one
+    // the spread loads move the centre less than a nodal one, the smoothed least
     let uz = |s: &Simulation, i: usize| s.displacement(i).unwrap().z;
-    assert!(uz(&c, centre) != uz(&n, centre));
-    // the probe is the interpolant of the nodal displacements
-    let x = c.reference().position[centre];
-    let ip = c.point_interpolant(x).unwrap();
-    let probe = Probe::PointDisplacement {
-        point: x,
-        component: 2,
-    };
-    probe.validate(&c).unwrap();
-    let expected = ip.interpolate(&c.displacements()).z;
-    assert!((probe.read(&c) - expected).abs() <= 1e-15 * expected.abs().max(1e-30));
-    assert_eq!(c.point_load_displacement(centre).unwrap().z, expected);
+    assert!(uz(&m, centre) > uz(&c, centre) && uz(&c, centre) > uz(&n, centre));
+    // the probe is the interpolant of the nodal displacements, under either distribution
+    for s in [&c, &m] {
+        let x = s.reference().position[centre];
+        let ip = s.point_interpolant(x).unwrap();
+        let probe = Probe::PointDisplacement {
+            point: x,
+            component: 2,
+        };
+        probe.validate(s).unwrap();
+        let expected = ip.interpolate(&s.displacements()).z;
+        assert!((probe.read(s) - expected).abs() <= 1e-15 * expected.abs().max(1e-30));
+        assert_eq!(s.point_load_displacement(centre).unwrap().z, expected);
+    }
+    // the centre of the 10 × 10 plate is farther than 4h from its edges: the smoothed
+    // interpolant there is the composition of two passes
+    let x = m.reference().position[centre];
+    let (geo, kernel) = (m.reference(), &m.params().kernel);
+    let once = PointInterpolant::at_point(geo, kernel, x).unwrap();
+    assert_eq!(
+        m.point_interpolant(x).unwrap(),
+        once.smoothed(geo, kernel).unwrap()
+    );
+    assert_eq!(c.point_interpolant(x).unwrap(), once);
     assert_eq!(
         n.point_load_displacement(centre).unwrap(),
         n.displacement(centre).unwrap()

@@ -17,6 +17,11 @@
 //! gives the torques `N_j M` (the rotations interpolated with the same weights). On a model
 //! cut at symmetry planes (mirror particles, or boundary conditions that the builder
 //! recognises) the sums run over the particles' images as well, folded back onto them.
+//!
+//! The default distribution applies the interpolant twice where the load's neighbourhood
+//! is full ([`PointInterpolant::smoothed`], [`PointLoadDistribution::Smoothed`]): the
+//! interpolant of the kernel-smoothed field, which the nodal gradient's blind odd–even
+//! patterns hardly reach.
 
 use std::collections::BTreeMap;
 
@@ -29,8 +34,9 @@ use crate::sph::{SymmetryPlane, plane_images};
 
 /// How a point force or moment given on a particle ([`crate::model::Load::PointForce`],
 /// [`crate::model::Load::PointMoment`]) is reduced to nodal forces; a load given at a point
-/// ([`crate::model::Load::PointForceAt`], [`crate::model::Load::PointMomentAt`]) always
-/// uses [`Self::Consistent`].
+/// ([`crate::model::Load::PointForceAt`], [`crate::model::Load::PointMomentAt`]) uses the
+/// same rule, with [`Self::Consistent`] in place of [`Self::Nodal`] (a point between
+/// particles has no particle of its own).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash)]
 #[cfg_attr(
     feature = "serde",
@@ -39,18 +45,84 @@ use crate::sph::{SymmetryPlane, plane_images};
 )]
 #[non_exhaustive]
 pub enum PointLoadDistribution {
-    /// The work-conjugate distribution of the kernel interpolant ([`PointInterpolant`]):
-    /// `f_j = N_j F` \[N\], `τ_j = N_j M` \[N·m\] over the particles within the kernel
-    /// support `2 h_p` of the load point, `Σ N_j = 1`, `Σ N_j ξ_j = 0`. The displacement
+    /// The work-conjugate distribution of the kernel interpolant ([`PointInterpolant`]),
+    /// one pass: `f_j = N_j F` \[N\], `τ_j = N_j M` \[N·m\] over the particles within the
+    /// kernel support `2 h_p` of the load point, `Σ N_j = 1`, `Σ N_j ξ_j = 0`. The displacement
     /// conjugate to the load is `u_h(x_p) = Σ N_j u_j`
     /// ([`crate::output::Probe::PointDisplacement`]).
-    #[default]
     Consistent,
+    /// The work-conjugate distribution of the interpolant of the kernel-smoothed field
+    /// ([`PointInterpolant::smoothed`], `N ∘ N`): `f_k = W̄_k F` over the particles within
+    /// `4 h_p`, conjugate displacement `ū_h(x_p) = Σ_k W̄_k u_k`. Like [`Self::Consistent`]
+    /// it is exact for linear fields; its transfer function is the square of the single
+    /// pass's, so it leaves a sixth as much of the load in the odd–even patterns to which
+    /// the nodal gradient is blind on a full neighbourhood (whole clamped plate at 32
+    /// intervals: +0.26 % against +5.25 % with one pass). Where the support `2 h_p` of the
+    /// point reaches a symmetry edge given as a boundary condition
+    /// ([`crate::shell::ReferenceGeometry::boundary_planes`]) the single pass is kept: the
+    /// rows there are one-sided and see their own displacement, and the second pass only
+    /// widened the load (pinched cylinder −7.3 % against −3.0 %; docs/theory.md §7).
+    #[default]
+    Smoothed,
     /// The whole force (moment) on the one particle: `f_p = F`. Its conjugate displacement
     /// is the particle's own `u_p`. On a particle whose neighbourhood is point-symmetric
     /// (`σ_p = Σ_j V0_j g_pj = 0`) its own gradient does not see it, and the load drives the
     /// odd–even mode that only the stabilisation resists (docs/theory.md §7, §10).
     Nodal,
+}
+
+impl PointLoadDistribution {
+    /// The interpolant this distribution loads through at real particle `particle`
+    /// (`None` for [`Self::Nodal`]: the particle alone).
+    ///
+    /// Errors: those of [`PointInterpolant::at_particle`] and [`PointInterpolant::smoothed`].
+    pub fn at_particle(
+        self,
+        geo: &ReferenceGeometry,
+        kernel: &dyn Kernel,
+        particle: usize,
+    ) -> Result<Option<PointInterpolant>> {
+        if self == Self::Nodal {
+            return Ok(None);
+        }
+        let ip = PointInterpolant::at_particle(geo, kernel, particle)?;
+        self.finish(ip, geo, kernel).map(Some)
+    }
+
+    /// The interpolant this distribution loads through at the point `point` \[m\]
+    /// ([`Self::Nodal`] reads as [`Self::Consistent`] there).
+    ///
+    /// Errors: those of [`PointInterpolant::at_point`] and [`PointInterpolant::smoothed`].
+    pub fn at_point(
+        self,
+        geo: &ReferenceGeometry,
+        kernel: &dyn Kernel,
+        point: Vector3<f64>,
+    ) -> Result<PointInterpolant> {
+        let ip = PointInterpolant::at_point(geo, kernel, point)?;
+        self.finish(ip, geo, kernel)
+    }
+
+    /// The single pass `ip` as this distribution uses it: [`Self::Smoothed`] composes it
+    /// with the smoothing pass unless its support reaches a symmetry plane given as a
+    /// boundary condition ([`ReferenceGeometry::boundary_planes`]), where the single pass
+    /// is kept (see [`Self::Smoothed`]).
+    fn finish(
+        self,
+        ip: PointInterpolant,
+        geo: &ReferenceGeometry,
+        kernel: &dyn Kernel,
+    ) -> Result<PointInterpolant> {
+        let reach = kernel.support_radius(ip.smoothing);
+        let at_boundary_plane = geo
+            .boundary_planes
+            .iter()
+            .any(|p| p.distance(&ip.point).abs() < reach);
+        match self {
+            Self::Smoothed if !at_boundary_plane => ip.smoothed(geo, kernel),
+            _ => Ok(ip),
+        }
+    }
 }
 
 /// Largest accepted condition number of the interpolant's moment matrix `M` \[-\] (with
@@ -96,7 +168,8 @@ pub struct PointInterpolant {
     /// `Θ_s` per listed particle \[-\] (rotations, axial vectors).
     pub rotation: Vec<Matrix3<f64>>,
     /// Whether the weights reproduce linear fields (`false`: the Shepard fallback of
-    /// [`INTERPOLANT_MAX_CONDITION`]).
+    /// [`INTERPOLANT_MAX_CONDITION`], here or, for [`Self::smoothed`], at one of the
+    /// support's particles).
     pub linear: bool,
 }
 
@@ -272,6 +345,58 @@ impl PointInterpolant {
             point,
             nearest,
             smoothing: h,
+            particles,
+            translation,
+            rotation,
+            linear,
+        })
+    }
+
+    /// The interpolant of the kernel-smoothed field, `N ∘ N`: `ū_h(x_p) = Σ_j W_j ū_j` with
+    /// every particle's smoothed value `ū_j = Σ_k W^(j)_k u_k` read by this interpolant's
+    /// rule at its own reference position `X_j` (images and folding as there), so
+    /// `W̄_k = Σ_j W_j W^(j)_k` and `Θ̄_k = Σ_j Θ_j Θ^(j)_k`. Both factors reproduce linear
+    /// fields, so the composition does too (`Σ_k W̄_k = I` without symmetry planes, the
+    /// first moment zero); it spreads over `4 h` and its transfer function is the square of
+    /// the single pass's, which on a grid leaves 2.6 % of the load in the line odd–even
+    /// modes (16 % with one pass; docs/theory.md §7, [`PointLoadDistribution::Smoothed`]).
+    /// Cost: one more interpolant per particle of the support.
+    ///
+    /// Errors: those of [`Self::at_particle`] for the support's particles.
+    pub fn smoothed(&self, geo: &ReferenceGeometry, kernel: &dyn Kernel) -> Result<Self> {
+        let mut fold: BTreeMap<u32, (Matrix3<f64>, Matrix3<f64>)> = BTreeMap::new();
+        let mut linear = self.linear;
+        for ((&j, wj), tj) in self
+            .particles
+            .iter()
+            .zip(&self.translation)
+            .zip(&self.rotation)
+        {
+            let inner = Self::at_particle(geo, kernel, j as usize)?;
+            linear &= inner.linear;
+            for ((&k, wk), tk) in inner
+                .particles
+                .iter()
+                .zip(&inner.translation)
+                .zip(&inner.rotation)
+            {
+                let e = fold
+                    .entry(k)
+                    .or_insert((Matrix3::zeros(), Matrix3::zeros()));
+                e.0 += wj * wk;
+                e.1 += tj * tk;
+            }
+        }
+        let (mut particles, mut translation, mut rotation) = (Vec::new(), Vec::new(), Vec::new());
+        for (k, (a, b)) in fold {
+            particles.push(k);
+            translation.push(a);
+            rotation.push(b);
+        }
+        Ok(Self {
+            point: self.point,
+            nearest: self.nearest,
+            smoothing: self.smoothing,
             particles,
             translation,
             rotation,

@@ -226,8 +226,9 @@ impl Scene {
         if let Some(d) = &s.point_loads {
             p.point_loads = match d.as_str() {
                 "consistent" => PointLoadDistribution::Consistent,
+                "smoothed" => PointLoadDistribution::Smoothed,
                 "nodal" => PointLoadDistribution::Nodal,
-                _ => return Err(word("point_loads (consistent | nodal)")),
+                _ => return Err(word("point_loads (smoothed | consistent | nodal)")),
             };
         }
         if let Some(v) = s.h_over_dp {

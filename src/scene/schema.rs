@@ -202,9 +202,11 @@ pub struct SolverSpec {
     /// Kernel-gradient correction: `"adaptive"` (default: second order away from the
     /// constraints, CSPM next to them), `"cspm"` or `"quadratic"` (second order everywhere).
     pub gradient: Option<String>,
-    /// Distribution of point forces and moments given on a particle: `"consistent"`
-    /// (default: `f_j = N_j F` with the first-order-consistent kernel weights at the
-    /// particle, docs/theory.md §7) or `"nodal"` (all on the particle).
+    /// Distribution of point forces and moments: `"smoothed"` (default: the
+    /// first-order-consistent kernel weights applied twice, `f_k = Σ_j N_j N^(j)_k F`, where
+    /// the load's support is a full neighbourhood; once at a symmetry edge given as a
+    /// boundary condition; docs/theory.md §7), `"consistent"` (once: `f_j = N_j F`) or
+    /// `"nodal"` (all on the particle; for a load given at a point, as `"consistent"`).
     pub point_loads: Option<String>,
     /// Integration-consistent gradient weights (the linear patch test on irregular layouts),
     /// default `true`; `false` keeps the weights of `gradient` unchanged.

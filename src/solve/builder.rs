@@ -7,7 +7,7 @@ use nalgebra::{UnitQuaternion, Vector3};
 use crate::error::{Result, ShellError};
 use crate::model::{Constraint, LinkedTranslation, ResolvedConstraints, boundary_symmetry_planes};
 use crate::model::{Effect, HourglassControl, SetupContext};
-use crate::model::{Load, NodalLoad, PointInterpolant, PointLoadDistribution, TimeFunction};
+use crate::model::{Load, NodalLoad, PointLoadDistribution, TimeFunction};
 use crate::model::{ParticleCloud, ParticleSet, Particles, Spacing};
 use crate::shell::{Integration, SaintVenantKirchhoff};
 use crate::shell::{ReferenceGeometry, ReferenceInput};
@@ -525,10 +525,9 @@ fn resolve_load(
         } => {
             check_vec(&force, "force")?;
             let pi = check_particle(particle, n)?;
-            match point_loads {
-                PointLoadDistribution::Nodal => mk(vec![pi], vec![force], vec![], time_function),
-                _ => {
-                    let ip = PointInterpolant::at_particle(geo, kernel, particle)?;
+            match point_loads.at_particle(geo, kernel, particle)? {
+                None => mk(vec![pi], vec![force], vec![], time_function),
+                Some(ip) => {
                     let f = ip.forces(&force);
                     mk(ip.particles, f, vec![], time_function)
                 }
@@ -541,15 +540,14 @@ fn resolve_load(
         } => {
             check_vec(&moment, "moment")?;
             let pi = check_particle(particle, n)?;
-            match point_loads {
-                PointLoadDistribution::Nodal => mk(
+            match point_loads.at_particle(geo, kernel, particle)? {
+                None => mk(
                     vec![pi],
                     vec![Vector3::zeros()],
                     vec![moment],
                     time_function,
                 ),
-                _ => {
-                    let ip = PointInterpolant::at_particle(geo, kernel, particle)?;
+                Some(ip) => {
                     let m = ip.torques(&moment);
                     let f = vec![Vector3::zeros(); m.len()];
                     mk(ip.particles, f, m, time_function)
@@ -562,7 +560,7 @@ fn resolve_load(
             time_function,
         } => {
             check_vec(&force, "force")?;
-            let ip = PointInterpolant::at_point(geo, kernel, point)?;
+            let ip = point_loads.at_point(geo, kernel, point)?;
             let f = ip.forces(&force);
             mk(ip.particles, f, vec![], time_function)
         }
@@ -572,7 +570,7 @@ fn resolve_load(
             time_function,
         } => {
             check_vec(&moment, "moment")?;
-            let ip = PointInterpolant::at_point(geo, kernel, point)?;
+            let ip = point_loads.at_point(geo, kernel, point)?;
             let m = ip.torques(&moment);
             let f = vec![Vector3::zeros(); m.len()];
             mk(ip.particles, f, m, time_function)

@@ -94,13 +94,17 @@ pub struct SolverParams {
     /// plain Reissner–Mindlin shear (a cantilever at `t/L = 1e-3` then reads 2.3 % too
     /// stiff; docs/stability.md, item 9).
     pub shear_stabilisation: f64,
-    /// How a point force or moment given on a particle is reduced to nodal loads. Default
-    /// [`PointLoadDistribution::Consistent`]: `f_j = N_j F`, `τ_j = N_j M` with the
-    /// first-order-consistent kernel weights `N_j` at the particle
-    /// ([`crate::model::PointInterpolant`]; `Σ N_j = 1`, `Σ N_j ξ_j = 0`), the
-    /// work-conjugate of the interpolated displacement `u_h = Σ N_j u_j`;
-    /// [`PointLoadDistribution::Nodal`] puts it all on the particle (docs/theory.md §7
-    /// gives the measurements that chose the default).
+    /// How a point force or moment is reduced to nodal loads. Default
+    /// [`PointLoadDistribution::Smoothed`]: the first-order-consistent kernel weights
+    /// `N_j` of [`crate::model::PointInterpolant`] (`Σ N_j = 1`, `Σ N_j ξ_j = 0`) applied
+    /// twice, `f_k = Σ_j N_j N^(j)_k F` (the interpolant of the kernel-smoothed field,
+    /// which leaves a sixth as much of the load in the odd–even patterns the nodal
+    /// gradient is blind to), once where the load's support reaches a symmetry edge
+    /// given as a boundary condition; [`PointLoadDistribution::Consistent`] the single
+    /// pass `f_j = N_j F` everywhere; [`PointLoadDistribution::Nodal`] puts it all on the
+    /// particle. Each is the work conjugate of the displacement it reads
+    /// ([`crate::solve::Simulation::point_load_displacement`]; docs/theory.md §7 gives the
+    /// measurements that chose the default).
     pub point_loads: PointLoadDistribution,
     /// How per-particle loops run. Default serial.
     pub parallelism: Parallelism,
@@ -129,7 +133,7 @@ impl SolverParams {
             damping: 0.0,
             hourglass: crate::model::DEFAULT_HOURGLASS,
             shear_stabilisation: DEFAULT_SHEAR_STABILISATION,
-            point_loads: PointLoadDistribution::Consistent,
+            point_loads: PointLoadDistribution::Smoothed,
             parallelism: Parallelism::Serial,
         }
     }

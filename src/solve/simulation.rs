@@ -8,8 +8,8 @@ use super::observer::{Event, Flow};
 use super::params::SolverParams;
 use super::state::{Mirrored, State, Work};
 use crate::error::{Result, ShellError};
+use crate::model::PointInterpolant;
 use crate::model::{Effect, EnergyKind, NodalLoad, ResolvedConstraints, StepContext};
-use crate::model::{PointInterpolant, PointLoadDistribution};
 use crate::shell::{
     GeneralisedStress, Integration, ReferenceGeometry, Resultants, SaintVenantKirchhoff,
     force_pass, particle_resultants, stress_pass,
@@ -225,10 +225,13 @@ impl Simulation {
     }
     /// The kernel interpolant at the point `point` \[m\] of the reference surface
     /// ([`PointInterpolant::at_point`], with this model's kernel, smoothing lengths and
-    /// symmetry planes): the weights of a consistent point load there and of its
+    /// symmetry planes) under the model's [`SolverParams::point_loads`]
+    /// ([`crate::model::PointLoadDistribution::at_point`]): the weights of a point load there and of its
     /// work-conjugate displacement ([`Self::interpolated_displacement`]).
     pub fn point_interpolant(&self, point: Vector3<f64>) -> Result<PointInterpolant> {
-        PointInterpolant::at_point(&self.geo, &self.params.kernel, point)
+        self.params
+            .point_loads
+            .at_point(&self.geo, &self.params.kernel, point)
     }
     /// The interpolated displacement `u_h(x_p) = Σ_s W_s (x_s − X_s)` \[m\] at the point of
     /// `interpolant`: under a consistent point load at `x_p`
@@ -245,18 +248,18 @@ impl Simulation {
             .sum()
     }
     /// The displacement conjugate to a point load at real particle `i` \[m\] under the
-    /// model's [`SolverParams::point_loads`]: the interpolated `u_h(X_i)` for
-    /// `Consistent`, the particle's own `x_i − X_i` for `Nodal`.
+    /// model's [`SolverParams::point_loads`]: the interpolated `u_h(X_i)` of the
+    /// distribution's interpolant for `Consistent` and `Smoothed`
+    /// ([`crate::model::PointLoadDistribution::at_particle`]), the particle's own `x_i − X_i` for
+    /// `Nodal`.
     pub fn point_load_displacement(&self, i: usize) -> Result<Vector3<f64>> {
-        match self.params.point_loads {
-            PointLoadDistribution::Nodal => self.displacement(i),
-            _ => Ok(
-                self.interpolated_displacement(&PointInterpolant::at_particle(
-                    &self.geo,
-                    &self.params.kernel,
-                    i,
-                )?),
-            ),
+        match self
+            .params
+            .point_loads
+            .at_particle(&self.geo, &self.params.kernel, i)?
+        {
+            None => self.displacement(i),
+            Some(ip) => Ok(self.interpolated_displacement(&ip)),
         }
     }
     /// Generalised stresses of the last force evaluation (`s`, energy, `F_m`).

@@ -52,6 +52,35 @@ fn unseen(opts: &CaseOptions) -> String {
             }
         }
     }
+    // the whole clamped plate under a central point load: no symmetry cut, the load on a
+    // full neighbourhood (the quarter model's sits at the corner of two symmetry edges)
+    for r in [0.25, 0.5, 1.0] {
+        match shellsph_validation::unseen::clamped_plate_point_load_full(&opts.refined(r)) {
+            Ok(ms) => {
+                for m in ms {
+                    println!("{}", m.to_json());
+                    let _ = writeln!(
+                        s,
+                        "| clamped plate, central point load | {}, {} intervals | {} | {} | {:.6e} | {:+.2} % | {} | {:.1} |",
+                        m.quantity,
+                        (64.0 * r).round(),
+                        m.particles,
+                        m.reference,
+                        m.measured,
+                        100.0 * m.rel_error(),
+                        m.steps,
+                        m.wall_s
+                    );
+                }
+            }
+            Err(e) => {
+                let _ = writeln!(
+                    s,
+                    "| clamped plate, central point load | whole plate at {r} | failed: {e} | | | | | |"
+                );
+            }
+        }
+    }
     // the pinched hemisphere on the latitude–longitude grid against the near-uniform
     // generator, against the classic 0.094 (thin-shell value, F = 2)
     let dome = cases().into_iter().find(|c| c.name == "dome");
@@ -278,6 +307,7 @@ fn main() {
             section,
             "\n### Cases not in the suite\n\nMeasured with the same defaults; never tuned to. The MacNeal–Harder curved beam \
              (`shellsph_validation::unseen::curved_beam`, polar grid of `annulus`) is a curved strip a few particles wide bent in and out of its plane; \
+             the whole clamped plate (`unseen::clamped_plate_point_load_full`) is the model of a user who does not cut at symmetry planes, its point load on a full neighbourhood; \
              the hemisphere rows compare the near-uniform generator with the latitude–longitude grid under refinement (the classic 0.094 is a thin-shell value, \
              printed for orientation).\n"
         );

@@ -10,12 +10,13 @@
 //! `-raw` appended for the weights without the integration-consistency correction
 //! (`SolverParams::consistency = false`, e.g. `adaptive,adaptive-raw`); `SHEAR` the shear
 //! stabilisation values `α` (`SolverParams::shear_stabilisation`, default: the default).
-//! Flags after them: `--point consistent,nodal` (`SolverParams::point_loads`, default: the
-//! default), `--mirror` (`CaseOptions::mirror_planes`), `--nodal-readout`
+//! Flags after them: `--point smoothed,consistent,nodal` (`SolverParams::point_loads`,
+//! default: the default), `--mirror` (`CaseOptions::mirror_planes`), `--nodal-readout`
 //! (`CaseOptions::nodal_readout`), `--shear-factor 1,4` (`CaseOptions::shear_factor_scale`,
 //! the diagnostic that separates the shear share of a deflection), `--newton` (Newton–Raphson
 //! instead of relaxation: the same equilibrium in seconds; not with `--mirror`). Besides the validation cases, `CASE` may name
-//! `clamped_plate_point_load` (`unseen::clamped_plate_point_load`) and
+//! `clamped_plate_point_load` (`unseen::clamped_plate_point_load`),
+//! `clamped_plate_point_load_full` (`unseen::clamped_plate_point_load_full`) and
 //! `macneal_harder_curved_4` / `_6` (`unseen::curved_beam` with 4 / 6 intervals across).
 
 use shellsph::model::PointLoadDistribution;
@@ -66,7 +67,8 @@ fn main() {
             s.split(',')
                 .map(|p| match p {
                     "nodal" => PointLoadDistribution::Nodal,
-                    _ => PointLoadDistribution::Consistent,
+                    "consistent" => PointLoadDistribution::Consistent,
+                    _ => PointLoadDistribution::Smoothed,
                 })
                 .collect()
         });
@@ -86,6 +88,12 @@ fn main() {
         name: "clamped_plate_point_load",
         description: "clamped square plate, central point load (unseen)",
         run: cases::unseen::clamped_plate_point_load,
+        kind: CaseKind::Static,
+    });
+    all.push(Case {
+        name: "clamped_plate_point_load_full",
+        description: "clamped square plate, central point load, whole plate (unseen)",
+        run: cases::unseen::clamped_plate_point_load_full,
         kind: CaseKind::Static,
     });
     all.push(Case {

@@ -9,7 +9,9 @@
 //!   the load. A curved strip a few particles wide, bent in and out of its plane.
 //! * Clamped square plate under a central point load ([`clamped_plate_point_load`]):
 //!   Kirchhoff series `w_c = 0.005612 P a²/D` (Timoshenko & Woinowsky-Krieger's
-//!   0.00560 to their three digits).
+//!   0.00560 to their three digits). As a quarter model ([`clamped_plate_point_load`]) and
+//!   as the whole plate with no symmetry at all ([`clamped_plate_point_load_full`]), the
+//!   model a user who does not cut at symmetry planes builds.
 
 use std::f64::consts::FRAC_PI_2;
 
@@ -126,6 +128,48 @@ pub fn clamped_plate_point_load(opts: &CaseOptions) -> Result<Vec<Measurement>> 
     Ok(vec![Measurement {
         case: "clamped_plate_point_load".into(),
         quantity: "w_centre D/(P a^2) (t/a=0.01)".into(),
+        reference: 0.005612,
+        measured: w * d / (p * a * a),
+        particles: np,
+        steps: cost.residual_evaluations,
+        wall_s: wall,
+        source: "Kirchhoff series (Timoshenko & Woinowsky-Krieger 1959)",
+        stabilisation,
+        cost,
+    }])
+}
+
+/// The clamped square plate of [`clamped_plate_point_load`] as the whole plate, no
+/// symmetry used: `2 n × 2 n` intervals (`n = 32 × refinement`, the quarter's count), all
+/// four edges clamped, the point force on the centre particle, where the neighbourhood is
+/// full (the quarter model's load sits at the corner of two symmetry edges). The same
+/// reference, read the same way (the displacement conjugate to the load).
+pub fn clamped_plate_point_load_full(opts: &CaseOptions) -> Result<Vec<Measurement>> {
+    let (a, t, e, nu, p) = (1.0, 0.01, 1.0e7, 0.3, 1.0e-3);
+    let d = e * t * t * t / (12.0 * (1.0 - nu * nu));
+    let n = 2 * ((32.0 * opts.refinement).round() as usize).max(2);
+    let ((w, np, cost, stabilisation), wall) = timed(|| {
+        let cloud = rectangle(a, a, n, n)?;
+        let centre = cloud.indices("centre")?[0];
+        let mut sim = SimulationBuilder::new()
+            .params(opts.params.clone())
+            .thickness(t)
+            .material(opts.material(e, nu, 1.0)?)
+            .constraint(Constraint::clamped("boundary"))
+            .load(Load::PointForce {
+                particle: centre,
+                force: Vector3::new(0.0, 0.0, -p),
+                time_function: TimeFunction::Constant,
+            })
+            .particles(cloud)
+            .build()?;
+        let path = solve(&mut sim, &[1.0], &opts.quasi_static, keep_going)?;
+        let w = -load_point_displacement(&sim, centre, opts).z;
+        Ok((w, sim.len(), path[0].cost, sim.stabilisation_fraction()))
+    })?;
+    Ok(vec![Measurement {
+        case: "clamped_plate_point_load_full".into(),
+        quantity: "w_centre D/(P a^2) (t/a=0.01), whole plate".into(),
         reference: 0.005612,
         measured: w * d / (p * a * a),
         particles: np,

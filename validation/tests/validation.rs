@@ -109,3 +109,38 @@ fn hinged_roof_limit_load_within_3_percent() {
     check(&ms[..1], 0.03);
     check(&ms[1..], 0.05);
 }
+
+/// The whole clamped plate under a central point load (no symmetry cut: the model of a
+/// user who does not use symmetry planes; `unseen::clamped_plate_point_load_full`), at 32
+/// intervals, Newton: the default smoothed point load reads within 1.5 % of the Kirchhoff
+/// series, and the stabilisation coefficient moves it (`c_hg` 0.05 against 1) by less than
+/// it moves the single pass (measured +0.26 %; 4.4 against 6.9 points; the single pass
+/// reads +5.25 %, docs/theory.md §7).
+#[test]
+fn whole_clamped_plate_point_load_within_1_5_percent() {
+    use shellsph::model::PointLoadDistribution;
+    use shellsph::solve::StaticSolver;
+    let run = |dist: PointLoadDistribution, c_hg: Option<f64>| {
+        let mut opts = CaseOptions::new().refined(0.5);
+        opts.quasi_static.solver = StaticSolver::Newton;
+        opts.params.point_loads = dist;
+        if let Some(c) = c_hg {
+            opts.params.hourglass = c;
+        }
+        let ms = shellsph_validation::unseen::clamped_plate_point_load_full(&opts).unwrap();
+        println!("{}", ms[0].to_json());
+        ms[0].rel_error()
+    };
+    let default = CaseOptions::new().params.point_loads;
+    assert_eq!(default, PointLoadDistribution::Smoothed);
+    let e = run(default, None);
+    assert!(e.abs() <= 0.015, "{:+.2} %", 100.0 * e);
+    let grip = |dist| run(dist, Some(0.05)) - run(dist, Some(1.0));
+    let (smoothed, single) = (grip(default), grip(PointLoadDistribution::Consistent));
+    assert!(
+        smoothed.abs() < single.abs(),
+        "c_hg grip {:.2} points (smoothed) against {:.2} (single pass)",
+        100.0 * smoothed,
+        100.0 * single
+    );
+}
