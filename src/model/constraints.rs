@@ -252,17 +252,28 @@ impl Constraint {
 }
 
 /// Tolerance of [`boundary_symmetry_planes`] \[-\]: the directions of a symmetry
-/// constraint (plane normal, fixed rotation axis, shell normal) must be perpendicular to
-/// within this cosine, and its particles within this many smoothing lengths of one plane.
+/// constraint (the plane normal at every particle, the fixed rotation axis against the
+/// shell normal) must agree or be perpendicular to within this cosine, and its particles
+/// lie within this many smoothing lengths of one plane.
 pub const SYMMETRY_PLANE_TOLERANCE: f64 = 1e-6;
+
+/// How far the shell normal at a symmetry constraint's particles may lean towards the
+/// plane normal, as the cosine `|m·n_k|` \[-\] ([`boundary_symmetry_planes`]). A mirror-
+/// symmetric shell crosses its plane at a right angle, but a normal estimated from a
+/// triangle mesh at an edge (the fan of triangles on one side only) leans by about half the
+/// angle the surface turns over one spacing: 1.6e-2 on the dome of docs/validation.md's
+/// layout table at about 1,300 particles. 0.1 (5.7°) accepts such estimates and refuses a
+/// plane that cuts the shell obliquely.
+pub const SYMMETRY_NORMAL_TOLERANCE: f64 = 0.1;
 
 /// The symmetry planes that the constraints impose as boundary conditions.
 ///
 /// A constraint is one when it fixes exactly the translation along an axis `m` and the
 /// rotation about an axis `a` of its frame (no prescribed motion), the same `m` at every
-/// one of its particles, with `m ⟂ n_k` and `a ⟂ n_k` at each (the rotation held is the
-/// tilt of the director across the plane), and its particles lie in one plane with normal
-/// `m` (within [`SYMMETRY_PLANE_TOLERANCE`] `× h_k`): [`Constraint::symmetry`],
+/// one of its particles, with `m ⟂ n_k` (within [`SYMMETRY_NORMAL_TOLERANCE`]) and
+/// `a ⟂ n_k` at each (the rotation held is the tilt of the director across the plane), and
+/// its particles lie in one plane with normal `m` (within [`SYMMETRY_PLANE_TOLERANCE`]
+/// `× h_k`): [`Constraint::symmetry`],
 /// [`Constraint::symmetry_per_particle`] and any constraint with the same effect. Those
 /// are the kinematic conditions of mirror symmetry about that plane, so the model is one
 /// side of a symmetric whole; the plane goes through the first particle. Planes that are
@@ -320,7 +331,7 @@ pub fn boundary_symmetry_planes(
             let Some(f) = frame(idx) else { return false };
             let (mk, a) = (f.column(0).normalize(), f.column(1).normalize());
             mk.dot(&m) >= 1.0 - tol
-                && mk.dot(&normals[k]).abs() <= tol
+                && mk.dot(&normals[k]).abs() <= SYMMETRY_NORMAL_TOLERANCE
                 && a.dot(&normals[k]).abs() <= tol
                 && plane.distance(&positions[k]).abs() <= tol * smoothing[k]
         });
@@ -693,6 +704,29 @@ mod tests {
         assert!(planes.is_empty());
         // clamped and simply supported edges, and a "symmetry" whose particles are not
         // in one plane, are not symmetry planes
+        // normals that lean towards the plane normal as a mesh estimate does (1.6e-2) are
+        // accepted; a plane cutting the shell at 45° is not
+        let lean = |c: f64| -> Vec<Vector3<f64>> {
+            edge_x0()
+                .iter()
+                .map(|_| Vector3::new(c, 0.0, (1.0 - c * c).sqrt()))
+                .collect()
+        };
+        let mut leaning = n.clone();
+        for (k, nk) in edge_x0().into_iter().zip(lean(0.016)) {
+            leaning[k] = nk;
+        }
+        let sym_mesh = Constraint::symmetry_per_particle(edge_x0(), Vector3::x(), &lean(0.016));
+        let planes = boundary_symmetry_planes(&[sym_mesh], &sets, &x, &leaning, &h, &[]).unwrap();
+        assert_eq!(planes.len(), 1);
+        let mut oblique = n.clone();
+        for (k, nk) in edge_x0().into_iter().zip(lean(0.5f64.sqrt())) {
+            oblique[k] = nk;
+        }
+        let sym_45 =
+            Constraint::symmetry_per_particle(edge_x0(), Vector3::x(), &lean(0.5f64.sqrt()));
+        let planes = boundary_symmetry_planes(&[sym_45], &sets, &x, &oblique, &h, &[]).unwrap();
+        assert!(planes.is_empty());
         let clamped = Constraint::clamped(edge_x0());
         let bent = Constraint::symmetry(
             Particles::indices(vec![0, 6, 10]),

@@ -14,7 +14,7 @@ mod tangent;
 pub(crate) use constraints::ResolvedConstraints;
 pub use constraints::{
     Constraint, ConstraintFrame, Dofs, LinkedTranslation, PrescribedMotion,
-    SYMMETRY_PLANE_TOLERANCE, boundary_symmetry_planes,
+    SYMMETRY_NORMAL_TOLERANCE, SYMMETRY_PLANE_TOLERANCE, boundary_symmetry_planes,
 };
 pub use effects::{
     ArtificialViscosity, DEFAULT_HOURGLASS, Effect, EnergyKind, HourglassControl,
