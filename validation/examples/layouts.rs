@@ -19,6 +19,37 @@ const END: &str = "<!-- layouts:end -->";
 
 /// Cases the suite was not built against (`shellsph_validation::unseen`) and the
 /// latitude–longitude hemisphere under refinement, as a markdown table.
+/// One table row per measurement of `res` (also printed as JSON), the case and quantity
+/// columns from `label`; a failed run is one row `failed` + the error.
+fn measured_rows(
+    s: &mut String,
+    res: shellsph::error::Result<Vec<shellsph_validation::Measurement>>,
+    label: impl Fn(&shellsph_validation::Measurement) -> (String, String),
+    failed: &str,
+) {
+    match res {
+        Ok(ms) => {
+            for m in ms {
+                println!("{}", m.to_json());
+                let (case, quantity) = label(&m);
+                let _ = writeln!(
+                    s,
+                    "| {case} | {quantity} | {} | {} | {:.6e} | {:+.2} % | {} | {:.1} |",
+                    m.particles,
+                    m.reference,
+                    m.measured,
+                    100.0 * m.rel_error(),
+                    m.steps,
+                    m.wall_s
+                );
+            }
+        }
+        Err(e) => {
+            let _ = writeln!(s, "{failed} | failed: {e} | | | | | |");
+        }
+    }
+}
+
 fn unseen(opts: &CaseOptions) -> String {
     let mut s = String::new();
     let _ = writeln!(
@@ -26,60 +57,27 @@ fn unseen(opts: &CaseOptions) -> String {
         "| case | quantity | particles | reference | measured | error | steps | wall [s] |\n|---|---|---|---|---|---|---|---|"
     );
     for across in [4, 6, 8, 12] {
-        match shellsph_validation::unseen::curved_beam(opts, across) {
-            Ok(ms) => {
-                for m in ms {
-                    println!("{}", m.to_json());
-                    let _ = writeln!(
-                        s,
-                        "| {} | {} | {} | {} | {:.6e} | {:+.2} % | {} | {:.1} |",
-                        m.case,
-                        m.quantity,
-                        m.particles,
-                        m.reference,
-                        m.measured,
-                        100.0 * m.rel_error(),
-                        m.steps,
-                        m.wall_s
-                    );
-                }
-            }
-            Err(e) => {
-                let _ = writeln!(
-                    s,
-                    "| macneal_harder_curved | {across} across | failed: {e} | | | | | |"
-                );
-            }
-        }
+        measured_rows(
+            &mut s,
+            shellsph_validation::unseen::curved_beam(opts, across),
+            |m| (m.case.clone(), m.quantity.clone()),
+            &format!("| macneal_harder_curved | {across} across"),
+        );
     }
     // the whole clamped plate under a central point load: no symmetry cut, the load on a
     // full neighbourhood (the quarter model's sits at the corner of two symmetry edges)
     for r in [0.25, 0.5, 1.0] {
-        match shellsph_validation::unseen::clamped_plate_point_load_full(&opts.refined(r)) {
-            Ok(ms) => {
-                for m in ms {
-                    println!("{}", m.to_json());
-                    let _ = writeln!(
-                        s,
-                        "| clamped plate, central point load | {}, {} intervals | {} | {} | {:.6e} | {:+.2} % | {} | {:.1} |",
-                        m.quantity,
-                        (64.0 * r).round(),
-                        m.particles,
-                        m.reference,
-                        m.measured,
-                        100.0 * m.rel_error(),
-                        m.steps,
-                        m.wall_s
-                    );
-                }
-            }
-            Err(e) => {
-                let _ = writeln!(
-                    s,
-                    "| clamped plate, central point load | whole plate at {r} | failed: {e} | | | | | |"
-                );
-            }
-        }
+        measured_rows(
+            &mut s,
+            shellsph_validation::unseen::clamped_plate_point_load_full(&opts.refined(r)),
+            |m| {
+                (
+                    "clamped plate, central point load".into(),
+                    format!("{}, {} intervals", m.quantity, (64.0 * r).round()),
+                )
+            },
+            &format!("| clamped plate, central point load | whole plate at {r}"),
+        );
     }
     // the pinched hemisphere on the latitude–longitude grid against the near-uniform
     // generator, against the classic 0.094 (thin-shell value, F = 2)

@@ -125,18 +125,40 @@ pub fn clamped_plate_point_load(opts: &CaseOptions) -> Result<Vec<Measurement>> 
         let w = -load_point_displacement(&sim, corner, opts).z;
         Ok((w, sim.len(), path[0].cost, sim.stabilisation_fraction()))
     })?;
-    Ok(vec![Measurement {
-        case: "clamped_plate_point_load".into(),
-        quantity: "w_centre D/(P a^2) (t/a=0.01)".into(),
+    Ok(vec![plate_point_load_measurement(
+        "clamped_plate_point_load",
+        "w_centre D/(P a^2) (t/a=0.01)",
+        w * d / (p * a * a),
+        np,
+        cost,
+        wall,
+        stabilisation,
+    )])
+}
+
+/// The clamped plate's measurement: `measured` is `w_c D/(P a²)` against the Kirchhoff
+/// series 0.005612.
+fn plate_point_load_measurement(
+    case: &str,
+    quantity: &str,
+    measured: f64,
+    particles: usize,
+    cost: shellsph::solve::ImplicitCost,
+    wall_s: f64,
+    stabilisation: f64,
+) -> Measurement {
+    Measurement {
+        case: case.into(),
+        quantity: quantity.into(),
         reference: 0.005612,
-        measured: w * d / (p * a * a),
-        particles: np,
+        measured,
+        particles,
         steps: cost.residual_evaluations,
-        wall_s: wall,
+        wall_s,
         source: "Kirchhoff series (Timoshenko & Woinowsky-Krieger 1959)",
         stabilisation,
         cost,
-    }])
+    }
 }
 
 /// The clamped square plate of [`clamped_plate_point_load`] as the whole plate, no
@@ -167,16 +189,13 @@ pub fn clamped_plate_point_load_full(opts: &CaseOptions) -> Result<Vec<Measureme
         let w = -load_point_displacement(&sim, centre, opts).z;
         Ok((w, sim.len(), path[0].cost, sim.stabilisation_fraction()))
     })?;
-    Ok(vec![Measurement {
-        case: "clamped_plate_point_load_full".into(),
-        quantity: "w_centre D/(P a^2) (t/a=0.01), whole plate".into(),
-        reference: 0.005612,
-        measured: w * d / (p * a * a),
-        particles: np,
-        steps: cost.residual_evaluations,
-        wall_s: wall,
-        source: "Kirchhoff series (Timoshenko & Woinowsky-Krieger 1959)",
-        stabilisation,
+    Ok(vec![plate_point_load_measurement(
+        "clamped_plate_point_load_full",
+        "w_centre D/(P a^2) (t/a=0.01), whole plate",
+        w * d / (p * a * a),
+        np,
         cost,
-    }])
+        wall,
+        stabilisation,
+    )])
 }

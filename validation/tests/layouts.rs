@@ -160,8 +160,8 @@ fn layouts_of_the_clamped_plate_at_a_cheap_resolution() {
 /// The part of the goal of issue 14 that the defaults meet: the dome of examples/dome.rs
 /// (quarter hemisphere with an 18° hole, point loads at the equator on its symmetry
 /// edges; no published value) on all five layouts at about 1,300 particles agrees within
-/// 1.5 % (measured 1.21 %: graded 1:3 −0.77 %, stretched (latitude–longitude) −0.02 %,
-/// jittered +0.38 %, triangle mesh +0.44 % from the generator; docs/validation.md). Solved
+/// 1.5 % (measured 1.19 %: graded 1:3 −0.77 %, stretched (latitude–longitude) −0.02 %,
+/// jittered +0.38 %, triangle mesh +0.42 % from the generator; docs/validation.md). Solved
 /// by Newton, the same equilibrium as relaxation (which needs up to 360k steps on the
 /// latitude–longitude grid).
 #[test]

@@ -97,9 +97,10 @@ fn ssss_plate_converges_under_refinement() {
 /// The hinged cylindrical roof (Sze et al. 2004, t = 12.7) followed by arc length through
 /// its limit point: the limit load within 3 % of ABAQUS S4R, and the centre deflection at
 /// the limit within 5 %. (The path is flat there, so the deflection is the less certain
-/// of the two: with the default consistent point load it reads +0.52 / −2.04 / −2.90 % at
-/// refinement 0.5 / 0.75 / 1; with the load on the one particle it read +36 / +15.6 /
-/// +7.28 %, docs/theory.md §7.)
+/// of the two: with the default smoothed point load it reads −6.37 / −5.20 / −4.78 % at
+/// refinement 0.5 / 0.75 / 1, converging to −4.18 %; with the single pass +1.53 / −1.11 /
+/// −2.25 % (through the reference to −4.45 %); with the load on the one particle it read
+/// +36 / +15.6 / +7.28 %, docs/theory.md §7.)
 #[test]
 fn hinged_roof_limit_load_within_3_percent() {
     let ms = curved::hinged_roof_snap_through(&CaseOptions::new()).unwrap();
