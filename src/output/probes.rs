@@ -47,12 +47,16 @@ pub enum Probe {
         /// 0, 1 or 2.
         component: usize,
     },
-    /// Component of the interpolated displacement `u_h(x_p) = Σ_j N_j u_j` \[m\] at a point
-    /// `x_p` of the reference surface, with the weights of
-    /// [`crate::model::PointInterpolant`] (`Σ N_j = 1`, `Σ N_j ξ_j = 0`): the displacement
-    /// work-conjugate to a consistent point load there (`Σ_j f_j·u_j = F·u_h(x_p)`). Under
-    /// a point load it differs from the nodal displacement of the particle at `x_p`
-    /// (docs/theory.md §7). Each read rebuilds the weights (one pass over the particles).
+    /// Component of the interpolated displacement `u_h(x_p) = Σ_j W_j u_j` \[m\] at a point
+    /// `x_p` of the reference surface, with the weights of the model's point-load
+    /// distribution ([`crate::solve::Simulation::point_interpolant`]: the kernel
+    /// interpolant [`crate::model::PointInterpolant`], `Σ W_j = I`, exact for linear fields,
+    /// applied twice under the default [`crate::model::PointLoadDistribution::Smoothed`]
+    /// where the neighbourhood is full): the displacement work-conjugate to a point load
+    /// there (`Σ_j f_j·u_j = F·u_h(x_p)`). Under a point load it differs from the nodal
+    /// displacement of the particle at `x_p` (docs/theory.md §7). Each read rebuilds the
+    /// weights: one pass over the particles, or one per particle of the support (15–30)
+    /// with two passes.
     PointDisplacement {
         /// The point \[m\] (reference configuration).
         point: nalgebra::Vector3<f64>,
