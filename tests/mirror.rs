@@ -392,13 +392,18 @@ fn mirror_particles_appear_in_no_count_or_output() {
     let on_x = 3 * 7 + 6; // grid point (6, 3): on x = 0.5
     assert!((sim.reference().position[on_x].x - 0.5).abs() < 1e-15);
     assert!((x[on_x].x - 0.5).abs() < 1e-15 && d[on_x].x.abs() < 1e-15);
-    // the Newton solver refuses the model with a typed error
+    // the Newton solver takes the model too (its tangent folds the ghosts onto their
+    // sources); this quarter is held by its planes only, so it finds the free translation
+    // along z and names it, in the real particles' numbering
     let qs = QuasiStaticParams {
         solver: shellsph::solve::StaticSolver::Newton,
         ..QuasiStaticParams::new()
     };
     let e = solve(&mut sim, &[1.0], &qs, keep_going).unwrap_err();
-    assert!(matches!(e, ShellError::NoTangent { .. }), "{e}");
+    assert!(
+        matches!(&e, ShellError::SingularTangent { mode, .. } if mode.contains("along z")),
+        "{e}"
+    );
 }
 
 #[test]
@@ -432,4 +437,57 @@ fn bad_symmetry_planes_are_typed_errors() {
         ShellError::Geometry(_)
     ));
     assert!(matches!(mk(o, Vector3::z()), ShellError::Geometry(_)));
+}
+
+/// The same quarter clamped plate solved by Newton–Raphson, whose tangent folds every
+/// mirror particle's block onto its source: the full plate's deflection (also by Newton)
+/// to 1e-9 of its centre deflection, with both gradient corrections and the default
+/// stabilisation.
+#[test]
+fn quarter_clamped_plate_by_newton_deflects_like_the_full_plate() {
+    for gradient in [GradientCorrection::Cspm, GradientCorrection::Quadratic] {
+        let load = || Load::SurfaceTraction {
+            traction: Vector3::new(0.0, 0.0, -1.0),
+            particles: shellsph::model::Particles::All,
+            time_function: TimeFunction::Constant,
+        };
+        let cf = rectangle(1.0, 1.0, 12, 12).unwrap();
+        let edge = cf.indices("boundary").unwrap().to_vec();
+        let mut full = builder(cf, gradient)
+            .constraint(Constraint::clamped(edge))
+            .load(load())
+            .build()
+            .unwrap();
+        let cq = rectangle(0.5, 0.5, 6, 6).unwrap();
+        let mut clamped = cq.indices("edge_x0").unwrap().to_vec();
+        clamped.extend_from_slice(cq.indices("edge_y0").unwrap());
+        let mut quarter = builder(cq, gradient)
+            .constraint(Constraint::clamped(clamped))
+            .symmetry_plane(Vector3::new(0.5, 0.5, 0.0), Vector3::x())
+            .symmetry_plane(Vector3::new(0.5, 0.5, 0.0), Vector3::y())
+            .load(load())
+            .build()
+            .unwrap();
+        let qs = QuasiStaticParams {
+            solver: shellsph::solve::StaticSolver::Newton,
+            ..QuasiStaticParams::new()
+        };
+        solve(&mut full, &[1.0], &qs, keep_going).unwrap();
+        solve(&mut quarter, &[1.0], &qs, keep_going).unwrap();
+        let centre = full.particle_set("centre").unwrap().indices[0];
+        let scale = full.displacement(centre).unwrap().z.abs();
+        assert!(scale > 0.0);
+        for k in 0..quarter.len() {
+            let x = quarter.reference().position[k];
+            let j = find(&full, &x);
+            let (uq, uf) = (
+                quarter.displacement(k).unwrap(),
+                full.displacement(j).unwrap(),
+            );
+            assert!(
+                (uq - uf).norm() <= 1e-9 * scale,
+                "{gradient:?} particle {k} at {x:?}: {uq:?} vs full {uf:?}"
+            );
+        }
+    }
 }

@@ -511,3 +511,76 @@ fn newton_accepts_the_measured_roundoff_floor() {
     println!("w = {w:e}, beam {beam:e}");
     assert!((w - beam).abs() < 0.02 * beam, "{w} vs {beam}");
 }
+
+/// A quarter of a plate or of a curved panel cut at two perpendicular mirror planes
+/// (`SimulationBuilder::symmetry_plane`), its far edge clamped, a point force and a
+/// moment on it; stabilisation as in [`model`].
+fn mirror_model(curved: bool, stabilisation: u8) -> Simulation {
+    // the panel's axis is x, its arc over [0, 0.8] rad from the crown at y = 0
+    let cloud = if curved {
+        cylindrical_panel(2.0, 0.6, 0.0, 0.4, 5, 5).unwrap()
+    } else {
+        rectangle(0.6, 0.6, 5, 5).unwrap()
+    };
+    let (far, tip) = if curved {
+        ("edge_axial1", "edge_theta1")
+    } else {
+        ("edge_x1", "edge_y1")
+    };
+    let tip_ids = cloud.indices(tip).unwrap().to_vec();
+    let n = cloud.normals[tip_ids[2]];
+    let m = Vector3::new(0.2, 0.5, 0.1);
+    let hourglass = if stabilisation == 0 {
+        0.0
+    } else {
+        SolverParams::new().hourglass
+    };
+    let mut b = SimulationBuilder::new()
+        .params(params(hourglass))
+        .particles(cloud.clone())
+        .thickness(0.05)
+        .material(SaintVenantKirchhoff::new(1e5, 0.3, 1.0).unwrap())
+        .constraint(Constraint::clamped(cloud.indices(far).unwrap().to_vec()))
+        .symmetry_plane(Vector3::zeros(), Vector3::x())
+        .load(Load::PointForce {
+            particle: tip_ids[1],
+            force: Vector3::new(0.3, -0.2, 1.0),
+            time_function: TimeFunction::Constant,
+        })
+        .load(Load::PointMoment {
+            particle: tip_ids[2],
+            moment: m - n * n.dot(&m),
+            time_function: TimeFunction::Constant,
+        });
+    // y = 0: the plate's edge, the panel's crown line (its arc starts there)
+    b = b.symmetry_plane(Vector3::zeros(), Vector3::y());
+    if stabilisation == 2 {
+        b = b.effect(
+            HourglassControl::new(hourglass)
+                .unwrap()
+                .with_second_order_gradient(),
+        );
+    }
+    b.build().unwrap()
+}
+
+/// With mirror particles the tangent is still the exact derivative of the residual: every
+/// ghost block folded onto its source (translations by `T`, rotations by `det(T) T`),
+/// the stabilisation's pairs across the planes included.
+#[test]
+fn tangent_with_mirror_planes_is_the_derivative_of_the_residual() {
+    for curved in [false, true] {
+        for stabilisation in 0u8..3 {
+            for seed in [3u64, 17] {
+                let mut sim = mirror_model(curved, stabilisation);
+                assert!(sim.reference().has_ghosts());
+                let e = tangent_error(&mut sim, seed);
+                println!("curved {curved}, stabilisation {stabilisation}, seed {seed}: {e:e}");
+                assert!(
+                    e <= 1e-6,
+                    "curved {curved}, stabilisation {stabilisation}: |Kv - FD| / |FD| = {e:e}"
+                );
+            }
+        }
+    }
+}

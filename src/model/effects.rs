@@ -775,27 +775,62 @@ impl Effect for HourglassControl {
             Some(own) => (&own.weight, &own.weight_sum),
             None => (&nb.grad, &g.grad_sum),
         };
-        let mut f = vec![Matrix3::identity(); n];
+        // with symmetry planes the pairs reach mirror particles (indices n.., their sources'
+        // images, which the sink folds back) and, through a ghost's `F_g = T F_s T`, the
+        // images of its source's whole row (`Ghosts::virtual_index`)
+        let gh = g.ghosts();
+        let total = n + gh.len();
+        // a ghost of a ghost is the composition of the two images (exclusive or of their
+        // planes); a model whose images do not close under it has no tangent here
+        let closed = gh.images.iter().all(|a| {
+            gh.images.iter().all(|b| {
+                a.planes == b.planes || gh.image_with_planes(a.planes ^ b.planes).is_some()
+            })
+        });
+        if !closed {
+            return false;
+        }
+        let mut f = vec![Matrix3::identity(); total];
         self.gradients(ctx, &mut f);
         let minv: Vec<Matrix3<f64>> = (0..n).map(|i| self.inverse_metric(g, i)).collect();
         let id = Matrix3::identity();
         // G_a = -∂Π/∂d_a, for the rotation's geometric term
-        let mut gdir = vec![Vector3::zeros(); n];
+        let mut gdir = vec![Vector3::zeros(); total];
         let mut coef: Vec<(usize, f64)> = Vec::new();
-        // the coefficients of x in ½ F_a ΔX: -½ σ_a·v for a, ½ w_ak·v for its neighbours
-        let spread = |a: usize, v: &Vector3<f64>, out: &mut Vec<(usize, f64)>| {
-            out.push((a, -0.5 * (sum[a].x * v.x + sum[a].y * v.y)));
-            for q in nb.range(a) {
-                out.push((nb.index[q] as usize, 0.5 * (w[q][0] * v.x + w[q][1] * v.y)));
+        // the coefficients of x in ½ F_a ΔX (v = G0_a⁻¹ ΔX): -½ σ_a·v for a, ½ w_ak·v for
+        // its neighbours; a ghost a = T(s) reads its source's row at v = G0_s⁻¹ T ΔX, each
+        // member under a's image. Returns `e_a = ½ v[2]`, the coefficient of `d_a`.
+        let spread = |a: usize, dx0: &Vector3<f64>, out: &mut Vec<(usize, f64)>| -> f64 {
+            let (s, image) = if a < n { (a, None) } else { gh.resolve(a) };
+            let v = minv[s] * image.map_or(*dx0, |im| im.matrix * dx0);
+            out.push((a, -0.5 * (sum[s].x * v.x + sum[s].y * v.y)));
+            for q in nb.range(s) {
+                let k = nb.index[q] as usize;
+                let c = 0.5 * (w[q][0] * v.x + w[q][1] * v.y);
+                let Some(im) = image else {
+                    out.push((k, c));
+                    continue;
+                };
+                let (sk, imk) = if k < n { (k, None) } else { gh.resolve(k) };
+                let planes = im.planes ^ imk.map_or(0, |x| x.planes);
+                let at = match gh.image_with_planes(planes) {
+                    Some(m) => gh.virtual_index(sk, m),
+                    None => sk,
+                };
+                out.push((at, c));
             }
+            0.5 * v.z
         };
         for i in 0..n {
             for p in nb.range(i) {
                 let j = nb.index[p] as usize;
-                // the pair met from j gives the same φ (δ_ji = -δ_ij): once, twice over
+                // the pair met from j gives the same φ (δ_ji = -δ_ij): once, twice over;
+                // a pair with a mirror particle and its mirror pair (s, T(i)) are both in
+                // rows of real particles and are met once each
                 if j < i {
                     continue;
                 }
+                let twice = if j < n { 2.0 } else { 1.0 };
                 let dx0 = g.position[j] - g.position[i];
                 let (delta, nbar, s, len) = hourglass_pair(
                     &(f[i] + f[j]),
@@ -804,12 +839,11 @@ impl Effect for HourglassControl {
                     &(ctx.d[i] + ctx.d[j]),
                 );
                 let [kt, kn] = self.coef[p];
-                let (kt, kn) = (2.0 * kt, 2.0 * kn);
+                let (kt, kn) = (twice * kt, twice * kn);
                 let c = kn - kt;
-                let (vi, vj) = (minv[i] * dx0, minv[j] * dx0);
                 coef.clear();
-                spread(i, &vi, &mut coef);
-                spread(j, &vj, &mut coef);
+                let ei = spread(i, &dx0, &mut coef);
+                let ej = spread(j, &dx0, &mut coef);
                 coef.push((i, 1.0));
                 coef.push((j, -1.0));
                 coef.sort_unstable_by_key(|e| e.0);
@@ -825,7 +859,6 @@ impl Effect for HourglassControl {
                 let pm = id * kt + nn * c;
                 let pn = id - nn;
                 let pnd = pn * delta / len;
-                let (ei, ej) = (0.5 * vi.z, 0.5 * vj.z);
                 let dir = [(i, ei, nbar * ei + pnd), (j, ej, nbar * ej + pnd)];
                 for (a, e, ga) in &dir {
                     gdir[*a] -= (delta * (kt * e) + ga * (c * s)) * 0.5;

@@ -167,7 +167,8 @@ impl SimulationBuilder {
     /// particles only. Errors at [`Self::build`]: a zero or non-finite normal or point
     /// ([`ShellError::InvalidParameter`]), particles on both sides of the plane, a plane
     /// not within the kernel support of any particle ([`ShellError::Geometry`]). The
-    /// implicit solvers do not support symmetry planes yet ([`ShellError::NoTangent`]).
+    /// implicit solvers fold every mirror particle's tangent block onto its source, so
+    /// Newton and arc length solve such models as relaxation does.
     pub fn symmetry_plane(mut self, point: Vector3<f64>, normal: Vector3<f64>) -> Self {
         self.planes.push((point, normal));
         self

@@ -273,6 +273,36 @@ impl Ghosts {
             &self.images[self.image[g] as usize],
         )
     }
+    /// An index for the image `images[image]` of real particle `s` whether or not that
+    /// ghost exists: `real + len + image · real + s` (past the ghosts). The tangent of a
+    /// term that reaches an image of a particle beyond the ghosts' band (the
+    /// stabilisation's `F_g = T F_s T` of a ghost reads its source's whole row) names it
+    /// so; [`Self::resolve`] reads it back.
+    #[inline]
+    pub fn virtual_index(&self, s: usize, image: usize) -> usize {
+        self.total() + image * self.real + s
+    }
+    /// `(source, image)` of an index: `(p, None)` for a real particle, the ghost's source
+    /// and image for `real ≤ p < real + len`, and the pair of [`Self::virtual_index`]
+    /// beyond.
+    #[inline]
+    pub fn resolve(&self, p: usize) -> (usize, Option<&Image>) {
+        if p < self.real {
+            (p, None)
+        } else if p < self.total() {
+            let (s, im) = self.of(p);
+            (s, Some(im))
+        } else {
+            let v = p - self.total();
+            (v % self.real, Some(&self.images[v / self.real]))
+        }
+    }
+    /// The index of the image with the plane bits `planes` in [`Self::images`] (the
+    /// images of perpendicular planes compose by the exclusive or of their bits), `None`
+    /// for `0` (the identity) or a composition that is not formed.
+    pub fn image_with_planes(&self, planes: u32) -> Option<usize> {
+        self.images.iter().position(|im| im.planes == planes)
+    }
     /// The global index of the ghost of real particle `i` under the image of ghost `j`
     /// (`j >= real`), if it exists.
     #[inline]

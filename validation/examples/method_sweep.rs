@@ -14,7 +14,7 @@
 //! default: the default), `--mirror` (`CaseOptions::mirror_planes`), `--nodal-readout`
 //! (`CaseOptions::nodal_readout`), `--shear-factor 1,4` (`CaseOptions::shear_factor_scale`,
 //! the diagnostic that separates the shear share of a deflection), `--newton` (Newton–Raphson
-//! instead of relaxation: the same equilibrium in seconds; not with `--mirror`). Besides the validation cases, `CASE` may name
+//! instead of relaxation: the same equilibrium in seconds, with `--mirror` too). Besides the validation cases, `CASE` may name
 //! `clamped_plate_point_load` (`unseen::clamped_plate_point_load`),
 //! `clamped_plate_point_load_full` (`unseen::clamped_plate_point_load_full`) and
 //! `macneal_harder_curved_4` / `_6` (`unseen::curved_beam` with 4 / 6 intervals across).

@@ -34,7 +34,7 @@ pub struct CaseOptions {
     /// Point-loaded cases with symmetry (pinched cylinder, Sze 3.7, the centrally loaded
     /// clamped plate of [`unseen::clamped_plate_point_load`]) model their symmetry edges
     /// with mirror planes ([`shellsph::solve::SimulationBuilder::symmetry_plane`], full
-    /// neighbourhoods; explicit relaxation only) instead of boundary conditions. Default
+    /// neighbourhoods; every solver) instead of boundary conditions. Default
     /// `false`.
     pub mirror_planes: bool,
     /// Point-loaded cases read the nodal displacement of the loaded particle even under

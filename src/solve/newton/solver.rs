@@ -9,9 +9,9 @@ use super::dofs::DofMap;
 use super::linear::{Factor, SparseSolver, Tangent, gmres, gmres_with};
 use super::tangent::{Assembly, BlockPattern, Model, assemble_internal};
 use crate::error::{Result, ShellError};
+use crate::model::TangentSink;
 use crate::model::moment::axial_torque_jacobian;
-use crate::model::{StepContext, TangentSink};
-use crate::solve::{Simulation, State};
+use crate::solve::Simulation;
 
 /// Work counters of an implicit solve, or of one of its load levels or path steps (for
 /// dynamic relaxation only `residual_evaluations`, one per explicit step, is counted).
@@ -174,24 +174,19 @@ impl LinearSolver {
 impl Implicit {
     /// Check that the model has a tangent and analyse its pattern.
     ///
-    /// Errors: [`ShellError::NoTangent`] for prescribed motions, an effect without
-    /// [`crate::model::Effect::tangent`] (named) and symmetry planes by mirror particles
-    /// ([`crate::solve::SimulationBuilder::symmetry_plane`]; not folded into the tangent
-    /// yet: use dynamic relaxation, or [`crate::model::Constraint::symmetry`]).
+    /// Errors: [`ShellError::NoTangent`] for prescribed motions and an effect without
+    /// [`crate::model::Effect::tangent`] (named). Symmetry planes by mirror particles
+    /// ([`crate::solve::SimulationBuilder::symmetry_plane`]) are folded into the tangent:
+    /// every block of a ghost goes to its source ([`super::tangent::Assembly`]).
     pub fn new(sim: &mut Simulation) -> Result<Self> {
-        if sim.geo.has_ghosts() {
-            return Err(ShellError::NoTangent {
-                what: "symmetry planes by mirror particles (SimulationBuilder::symmetry_plane)"
-                    .into(),
-            });
-        }
         let start = Instant::now();
         sim.stop_motion();
         sim.evaluate_forces();
         {
             let mut probe = NullSink;
             let s = &sim.state;
-            let ctx = context(sim, s);
+            let m = sim.mirrored(s);
+            let ctx = sim.context_for(s, m.as_ref());
             for e in &sim.effects {
                 if !e.tangent(&ctx, &mut probe) {
                     return Err(ShellError::NoTangent {
@@ -298,7 +293,7 @@ impl Implicit {
     pub(crate) fn assemble(&mut self, sim: &Simulation) -> Result<Vec<f64>> {
         let start = Instant::now();
         loop {
-            let mut asm = Assembly::new(&self.pattern, &self.dofs);
+            let mut asm = Assembly::new(&self.pattern, &self.dofs, sim.geo.ghosts());
             let model = Model {
                 geo: &sim.geo,
                 mat: &sim.material,
@@ -307,7 +302,11 @@ impl Implicit {
                 kin: sim.params.kinematics,
             };
             let s = &sim.state;
-            assemble_internal(&model, &s.x, &s.d, &mut asm);
+            // with symmetry planes the state extended by the mirror particles, whose
+            // blocks the assembly folds onto their sources
+            let m = sim.mirrored(s);
+            let (x, d) = m.as_ref().map_or((&s.x, &s.d), |m| (&m.x, &m.d));
+            assemble_internal(&model, x, d, &mut asm);
             for l in &sim.loads {
                 if l.torque.is_empty() {
                     continue;
@@ -322,7 +321,7 @@ impl Implicit {
                     asm.add(i, true, i, true, &j);
                 }
             }
-            let ctx = context(sim, s);
+            let ctx = sim.context_for(s, m.as_ref());
             for e in &sim.effects {
                 if !e.tangent(&ctx, &mut asm) {
                     return Err(ShellError::NoTangent {
@@ -496,7 +495,9 @@ impl Implicit {
             while let Some(i) = stack.pop() {
                 members.push(i);
                 for &j in &nb.index[nb.range(i)] {
+                    // a mirror particle connects through its source
                     let j = j as usize;
+                    let j = if j < n { j } else { sim.geo.ghosts().of(j).0 };
                     if comp[j] == usize::MAX {
                         comp[j] = id;
                         stack.push(j);
@@ -844,9 +845,4 @@ struct NullSink;
 
 impl TangentSink for NullSink {
     fn add(&mut self, _: usize, _: bool, _: usize, _: bool, _: &nalgebra::Matrix3<f64>) {}
-}
-
-fn context<'a>(sim: &'a Simulation, s: &'a State) -> StepContext<'a> {
-    // the implicit solvers refuse models with symmetry planes, so no mirrored state
-    sim.context_for(s, None)
 }

@@ -33,6 +33,7 @@ use crate::model::TangentSink;
 use crate::shell::ReferenceGeometry;
 use crate::shell::{Integration, Kinematics, SaintVenantKirchhoff};
 use crate::shell::{law_resultants, particle_conjugates};
+use crate::sph::Ghosts;
 
 type M15 = SMatrix<f64, 15, 15>;
 type M15x6 = SMatrix<f64, 15, 6>;
@@ -84,6 +85,12 @@ impl BlockPattern {
         }
         let n = geo.len();
         let nb = &geo.neighbours;
+        // a mirror particle couples through its source
+        let ghosts = geo.ghosts();
+        let src = |k: u32| -> usize {
+            let k = k as usize;
+            if k < n { k } else { ghosts.of(k).0 }
+        };
         let mut mark = vec![usize::MAX; n];
         let mut offsets = Vec::with_capacity(n + 1);
         let mut cols: Vec<u32> = Vec::new();
@@ -98,10 +105,10 @@ impl BlockPattern {
                 }
             };
             // i ∈ {m} ∪ N(m), then {i} ∪ N(i)
-            for i in std::iter::once(m).chain(nb.index[nb.range(m)].iter().map(|&j| j as usize)) {
+            for i in std::iter::once(m).chain(nb.index[nb.range(m)].iter().map(|&j| src(j))) {
                 visit(i, &mut row);
                 for &k in &nb.index[nb.range(i)] {
-                    visit(k as usize, &mut row);
+                    visit(src(k), &mut row);
                 }
             }
             for &k in extra_m {
@@ -164,44 +171,68 @@ pub struct Assembly<'a> {
     /// Effect blocks that fell outside the pattern (dropped; the caller extends the
     /// pattern and assembles again).
     pub missing: Vec<(usize, usize)>,
+    /// The model's mirror particles ([`crate::sph::Ghosts`], empty without symmetry
+    /// planes). A block given for a particle index `p` with `n ≤ p < n + ghosts` (a
+    /// ghost) or `p ≥ n + ghosts` (a virtual image, [`Ghosts::virtual_index`]) goes to its
+    /// source `s` under its image `T`: the ghost moves as `x = T x_s + c` and turns as
+    /// `θ = det(T) T θ_s`, so a force or torque block `J` becomes `M_r J M_c` with `M = T`
+    /// for translations and `det(T) T` for rotations.
+    pub ghosts: &'a Ghosts,
 }
 
 impl<'a> Assembly<'a> {
     /// Zero values.
-    pub fn new(pattern: &'a BlockPattern, dofs: &'a DofMap) -> Self {
+    pub fn new(pattern: &'a BlockPattern, dofs: &'a DofMap, ghosts: &'a Ghosts) -> Self {
         Self {
             pattern,
             dofs,
             values: vec![0.0; pattern.nvalues],
             missing: Vec::new(),
+            ghosts,
         }
+    }
+
+    /// `(source, Some((T, det T)))` of a ghost or virtual index
+    /// ([`Ghosts::resolve`]), `(p, None)` for a real particle.
+    #[inline]
+    fn resolve(&self, p: usize) -> (usize, Option<(Matrix3<f64>, f64)>) {
+        if p < self.dofs.count.len() {
+            return (p, None);
+        }
+        let (s, im) = self.ghosts.resolve(p);
+        (s, im.map(|im| (im.matrix, im.det)))
     }
 
     /// `K(m, n) += B_mᵀ h B_n` for a Hessian block `h` in `(x, d)` of particles
     /// `m`, `n` (rows and columns: `x` 0..3, `d` 3..6), with `δd = t × d`.
     #[inline]
     fn add_hessian(&mut self, m: usize, n: usize, h: &M6, dm: &Vector3<f64>, dn: &Vector3<f64>) {
+        // a ghost's block is its source's, its DOF vectors the images of the source's
+        let ((m, tm), (n, tn)) = (self.resolve(m), self.resolve(n));
         let b = self
             .pattern
             .block(m, n)
             .expect("the two-hop pattern holds every internal-force block");
         let off = self.pattern.value_offset[b];
         let cn = self.dofs.count[n] as usize;
-        // columns of B: (b, 0) or (0, t × d)
-        let col = |dofs: &DofMap, p: usize, d: &Vector3<f64>| {
+        // columns of B: (b, 0) or (0, t × d); for an image (T b, 0) or (0, det(T) T t × d)
+        // with `d` the image's own director
+        let col = |dofs: &DofMap, p: usize, d: &Vector3<f64>, t: Option<(Matrix3<f64>, f64)>| {
             let mut out = [[0.0f64; 6]; MAX_LOCAL];
             for (k, (_, v, rot)) in dofs.local(p).enumerate() {
                 if rot {
-                    let w = v.cross(d);
+                    let axis = t.map_or(v, |(t, det)| t * v * det);
+                    let w = axis.cross(d);
                     out[k] = [0.0, 0.0, 0.0, w.x, w.y, w.z];
                 } else {
+                    let v = t.map_or(v, |(t, _)| t * v);
                     out[k] = [v.x, v.y, v.z, 0.0, 0.0, 0.0];
                 }
             }
             out
         };
-        let bm = col(self.dofs, m, dm);
-        let bn = col(self.dofs, n, dn);
+        let bm = col(self.dofs, m, dm, tm);
+        let bn = col(self.dofs, n, dn, tn);
         let cm = self.dofs.count[m] as usize;
         for (e, bne) in bn.iter().enumerate().take(cn) {
             // h B_n[:, e]
@@ -234,6 +265,15 @@ impl TangentSink for Assembly<'_> {
     /// Without a block search per pair: `coef` is sorted, so the blocks of row `k` are
     /// found by searching forward in its sorted columns.
     fn add_outer(&mut self, coef: &[(usize, f64)], j: &Matrix3<f64>) {
+        if coef.iter().any(|&(k, _)| k >= self.dofs.count.len()) {
+            // images among the particles: block by block through `add`, which folds them
+            for &(k, ck) in coef {
+                for &(l, cl) in coef {
+                    self.add(k, false, l, false, &(j * (ck * cl)));
+                }
+            }
+            return;
+        }
         let d = self.dofs;
         for &(k, ck) in coef {
             let tk = d.translations[k] as usize;
@@ -274,6 +314,21 @@ impl TangentSink for Assembly<'_> {
 
     /// `K(row, col) -= B̃_rowᵀ J B̃_col` (the stiffness is minus the force Jacobian).
     fn add(&mut self, row: usize, torque: bool, col: usize, rotation: bool, j: &Matrix3<f64>) {
+        let ((row, tr), (col, tc)) = (self.resolve(row), self.resolve(col));
+        // an image's force and translation (torque and rotation) are T (det T · T) of its
+        // source's: J → M_r J M_c
+        let image = |t: Option<(Matrix3<f64>, f64)>, rot: bool| {
+            t.map(|(t, det)| if rot { t * det } else { t })
+        };
+        let mapped;
+        let j = match (image(tr, torque), image(tc, rotation)) {
+            (None, None) => j,
+            (mr, mc) => {
+                mapped =
+                    mr.unwrap_or_else(Matrix3::identity) * j * mc.unwrap_or_else(Matrix3::identity);
+                &mapped
+            }
+        };
         let Some(b) = self.pattern.block(row, col) else {
             self.missing.push((row, col));
             return;
@@ -387,7 +442,8 @@ pub fn assemble_internal(
     let geo = model.geo;
     let nb = &geo.neighbours;
     let n = geo.len();
-    let mut g_dir = vec![Vector3::zeros(); n];
+    // with symmetry planes `x`, `d` hold the mirror particles too (members of the rows)
+    let mut g_dir = vec![Vector3::zeros(); x.len()];
     let mut members: Vec<(usize, [f64; 2])> = Vec::new();
     let mut y: Vec<M15x6> = Vec::new();
     for i in 0..n {
@@ -440,6 +496,13 @@ pub fn assemble_internal(
                 asm.add_hessian(m, nn, &h, &d[m], &d[nn]);
             }
         }
+    }
+    // a ghost's director is `T d_s`: its director force goes to the source as `T G_g`
+    let ghosts = geo.ghosts();
+    for g in n..g_dir.len() {
+        let (s, im) = ghosts.of(g);
+        let folded = im.matrix * g_dir[g];
+        g_dir[s] += folded;
     }
     for m in 0..n {
         asm.add_rotation_diagonal(m, g_dir[m].dot(&d[m]));
