@@ -114,10 +114,9 @@ impl PointLoadDistribution {
         kernel: &dyn Kernel,
     ) -> Result<PointInterpolant> {
         let reach = kernel.support_radius(ip.smoothing);
-        let at_boundary_plane = geo
-            .boundary_planes
-            .iter()
-            .any(|p| p.distance(&ip.point).abs() < reach);
+        let at_boundary_plane = boundary_planes_within(geo, &ip.point, reach)
+            .next()
+            .is_some();
         match self {
             Self::Smoothed if !at_boundary_plane => ip.smoothed(geo, kernel),
             _ => Ok(ip),
@@ -181,6 +180,34 @@ struct Contribution {
     det: f64,
     weight: f64,
     basis: Vector3<f64>,
+}
+
+/// Weights being folded onto the real particles: per source, `(W_s, Θ_s)`.
+type Folded = BTreeMap<u32, (Matrix3<f64>, Matrix3<f64>)>;
+
+/// The folded weights as the interpolant's arrays (particles ascending).
+fn unfold(fold: Folded) -> (Vec<u32>, Vec<Matrix3<f64>>, Vec<Matrix3<f64>>) {
+    let mut particles = Vec::with_capacity(fold.len());
+    let mut translation = Vec::with_capacity(fold.len());
+    let mut rotation = Vec::with_capacity(fold.len());
+    for (s, (a, b)) in fold {
+        particles.push(s);
+        translation.push(a);
+        rotation.push(b);
+    }
+    (particles, translation, rotation)
+}
+
+/// The symmetry planes given as boundary conditions that lie closer than `reach` \[m\] to
+/// `point` (the ones a support of that radius crosses).
+fn boundary_planes_within<'a>(
+    geo: &'a ReferenceGeometry,
+    point: &'a Vector3<f64>,
+    reach: f64,
+) -> impl Iterator<Item = &'a SymmetryPlane> + 'a {
+    geo.boundary_planes
+        .iter()
+        .filter(move |p| p.distance(point).abs() < reach)
 }
 
 impl PointInterpolant {
@@ -291,10 +318,7 @@ impl PointInterpolant {
             add(s, t, geo.position[j], geo.area[j]);
         }
         // the boundary planes the support crosses, and their perpendicular compositions
-        let crossed: Vec<SymmetryPlane> = geo
-            .boundary_planes
-            .iter()
-            .filter(|p| p.distance(&point).abs() < reach)
+        let crossed: Vec<SymmetryPlane> = boundary_planes_within(geo, &point, reach)
             .copied()
             .collect();
         for im in plane_images(&crossed) {
@@ -321,7 +345,7 @@ impl PointInterpolant {
             .then(|| m.cholesky().map(|ch| ch.solve(&Vector3::x())))
             .flatten();
         let linear = c.is_some();
-        let mut fold: BTreeMap<u32, (Matrix3<f64>, Matrix3<f64>)> = BTreeMap::new();
+        let mut fold = Folded::new();
         for q in &near {
             let nj = match &c {
                 Some(c) => q.weight * c.dot(&q.basis),
@@ -333,14 +357,7 @@ impl PointInterpolant {
             e.0 += q.image * nj;
             e.1 += q.image * (q.det * nj);
         }
-        let mut particles = Vec::with_capacity(fold.len());
-        let mut translation = Vec::with_capacity(fold.len());
-        let mut rotation = Vec::with_capacity(fold.len());
-        for (s, (a, b)) in fold {
-            particles.push(s);
-            translation.push(a);
-            rotation.push(b);
-        }
+        let (particles, translation, rotation) = unfold(fold);
         Ok(Self {
             point,
             nearest,
@@ -364,7 +381,7 @@ impl PointInterpolant {
     ///
     /// Errors: those of [`Self::at_particle`] for the support's particles.
     pub fn smoothed(&self, geo: &ReferenceGeometry, kernel: &dyn Kernel) -> Result<Self> {
-        let mut fold: BTreeMap<u32, (Matrix3<f64>, Matrix3<f64>)> = BTreeMap::new();
+        let mut fold = Folded::new();
         let mut linear = self.linear;
         for ((&j, wj), tj) in self
             .particles
@@ -387,12 +404,7 @@ impl PointInterpolant {
                 e.1 += tj * tk;
             }
         }
-        let (mut particles, mut translation, mut rotation) = (Vec::new(), Vec::new(), Vec::new());
-        for (k, (a, b)) in fold {
-            particles.push(k);
-            translation.push(a);
-            rotation.push(b);
-        }
+        let (particles, translation, rotation) = unfold(fold);
         Ok(Self {
             point: self.point,
             nearest: self.nearest,
