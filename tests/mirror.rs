@@ -142,9 +142,12 @@ fn quarter_plate_forces_equal_the_full_plate_quadratic() {
 }
 
 /// The clamped plate under uniform pressure: quarter with two mirror planes against the
-/// full plate, both relaxed to a tight tolerance, with both gradient corrections.
-#[test]
-fn quarter_clamped_plate_deflects_like_the_full_plate() {
+/// full plate, both solved by `qs`, with both gradient corrections: every quarter particle
+/// moves as its full-plate twin to `tolerance` of the centre deflection.
+fn assert_quarter_clamped_plate_deflects_like_the_full_plate(
+    qs: &QuasiStaticParams,
+    tolerance: f64,
+) {
     for gradient in [GradientCorrection::Cspm, GradientCorrection::Quadratic] {
         let load = || Load::SurfaceTraction {
             traction: Vector3::new(0.0, 0.0, -1.0),
@@ -168,15 +171,10 @@ fn quarter_clamped_plate_deflects_like_the_full_plate() {
             .load(load())
             .build()
             .unwrap();
-        let qs = QuasiStaticParams {
-            tolerance: 1e-9,
-            ..QuasiStaticParams::new()
-        };
-        solve(&mut full, &[1.0], &qs, keep_going).unwrap();
-        solve(&mut quarter, &[1.0], &qs, keep_going).unwrap();
+        solve(&mut full, &[1.0], qs, keep_going).unwrap();
+        solve(&mut quarter, &[1.0], qs, keep_going).unwrap();
         let centre = full.particle_set("centre").unwrap().indices[0];
-        let wf = full.displacement(centre).unwrap().z;
-        let scale = wf.abs();
+        let scale = full.displacement(centre).unwrap().z.abs();
         assert!(scale > 0.0);
         for k in 0..quarter.len() {
             let x = quarter.reference().position[k];
@@ -186,11 +184,21 @@ fn quarter_clamped_plate_deflects_like_the_full_plate() {
                 full.displacement(j).unwrap(),
             );
             assert!(
-                (uq - uf).norm() <= 1e-6 * scale,
+                (uq - uf).norm() <= tolerance * scale,
                 "{gradient:?} particle {k} at {x:?}: {uq:?} vs full {uf:?}"
             );
         }
     }
+}
+
+/// Both relaxed to a tight tolerance: to 1e-6 of the centre deflection.
+#[test]
+fn quarter_clamped_plate_deflects_like_the_full_plate() {
+    let qs = QuasiStaticParams {
+        tolerance: 1e-9,
+        ..QuasiStaticParams::new()
+    };
+    assert_quarter_clamped_plate_deflects_like_the_full_plate(&qs, 1e-6);
 }
 
 /// A cylindrical panel `θ ∈ [0, 40°]` with the mirror plane `y = 0` (the crown line)
@@ -445,49 +453,9 @@ fn bad_symmetry_planes_are_typed_errors() {
 /// stabilisation.
 #[test]
 fn quarter_clamped_plate_by_newton_deflects_like_the_full_plate() {
-    for gradient in [GradientCorrection::Cspm, GradientCorrection::Quadratic] {
-        let load = || Load::SurfaceTraction {
-            traction: Vector3::new(0.0, 0.0, -1.0),
-            particles: shellsph::model::Particles::All,
-            time_function: TimeFunction::Constant,
-        };
-        let cf = rectangle(1.0, 1.0, 12, 12).unwrap();
-        let edge = cf.indices("boundary").unwrap().to_vec();
-        let mut full = builder(cf, gradient)
-            .constraint(Constraint::clamped(edge))
-            .load(load())
-            .build()
-            .unwrap();
-        let cq = rectangle(0.5, 0.5, 6, 6).unwrap();
-        let mut clamped = cq.indices("edge_x0").unwrap().to_vec();
-        clamped.extend_from_slice(cq.indices("edge_y0").unwrap());
-        let mut quarter = builder(cq, gradient)
-            .constraint(Constraint::clamped(clamped))
-            .symmetry_plane(Vector3::new(0.5, 0.5, 0.0), Vector3::x())
-            .symmetry_plane(Vector3::new(0.5, 0.5, 0.0), Vector3::y())
-            .load(load())
-            .build()
-            .unwrap();
-        let qs = QuasiStaticParams {
-            solver: shellsph::solve::StaticSolver::Newton,
-            ..QuasiStaticParams::new()
-        };
-        solve(&mut full, &[1.0], &qs, keep_going).unwrap();
-        solve(&mut quarter, &[1.0], &qs, keep_going).unwrap();
-        let centre = full.particle_set("centre").unwrap().indices[0];
-        let scale = full.displacement(centre).unwrap().z.abs();
-        assert!(scale > 0.0);
-        for k in 0..quarter.len() {
-            let x = quarter.reference().position[k];
-            let j = find(&full, &x);
-            let (uq, uf) = (
-                quarter.displacement(k).unwrap(),
-                full.displacement(j).unwrap(),
-            );
-            assert!(
-                (uq - uf).norm() <= 1e-9 * scale,
-                "{gradient:?} particle {k} at {x:?}: {uq:?} vs full {uf:?}"
-            );
-        }
-    }
+    let qs = QuasiStaticParams {
+        solver: shellsph::solve::StaticSolver::Newton,
+        ..QuasiStaticParams::new()
+    };
+    assert_quarter_clamped_plate_deflects_like_the_full_plate(&qs, 1e-9);
 }

@@ -15,45 +15,41 @@ fn params(hourglass: f64) -> SolverParams {
     }
 }
 
-/// A small cantilever strip or curved panel with an end shear, an end moment and
-/// optionally a follower pressure; stabilisation `0` none, `1` the default, `2` the
-/// default coefficient with the second-order gradient.
-fn model(curved: bool, follower: bool, stabilisation: u8) -> Simulation {
-    let cloud = if curved {
-        cylindrical_panel(2.0, 1.2, 0.0, 0.8, 6, 4).unwrap()
-    } else {
-        rectangle(1.2, 0.4, 6, 3).unwrap()
-    };
-    let root = if curved { "edge_axial0" } else { "edge_x0" };
-    let tip = if curved { "edge_axial1" } else { "edge_x1" };
+/// `cloud` clamped on the set `root`, a point force on the `first` particle of the set
+/// `tip` and a moment (without a drilling part) on the next; `extra` adds to the builder;
+/// stabilisation `0` none, `1` the default, `2` the default coefficient with the
+/// second-order gradient.
+fn loaded_model(
+    cloud: ParticleCloud,
+    (root, tip, first): (&str, &str, usize),
+    stabilisation: u8,
+    extra: impl FnOnce(SimulationBuilder) -> SimulationBuilder,
+) -> Simulation {
     let tip_ids = cloud.indices(tip).unwrap().to_vec();
-    // a moment without a drilling part
-    let n = cloud.normals[tip_ids[1]];
+    let n = cloud.normals[tip_ids[first + 1]];
     let m = Vector3::new(0.2, 0.5, 0.1);
     let hourglass = if stabilisation == 0 {
         0.0
     } else {
         SolverParams::new().hourglass
     };
-    let mut b = SimulationBuilder::new()
+    let b = SimulationBuilder::new()
         .params(params(hourglass))
         .particles(cloud.clone())
         .thickness(0.05)
         .material(SaintVenantKirchhoff::new(1e5, 0.3, 1.0).unwrap())
         .constraint(Constraint::clamped(cloud.indices(root).unwrap().to_vec()))
         .load(Load::PointForce {
-            particle: tip_ids[0],
+            particle: tip_ids[first],
             force: Vector3::new(0.3, -0.2, 1.0),
             time_function: TimeFunction::Constant,
         })
         .load(Load::PointMoment {
-            particle: tip_ids[1],
+            particle: tip_ids[first + 1],
             moment: m - n * n.dot(&m),
             time_function: TimeFunction::Constant,
         });
-    if follower {
-        b = b.effect(FollowerPressure::new(-2.0, None, TimeFunction::Constant).unwrap());
-    }
+    let mut b = extra(b);
     if stabilisation == 2 {
         b = b.effect(
             HourglassControl::new(hourglass)
@@ -62,6 +58,28 @@ fn model(curved: bool, follower: bool, stabilisation: u8) -> Simulation {
         );
     }
     b.build().unwrap()
+}
+
+/// A small cantilever strip or curved panel with an end shear, an end moment and
+/// optionally a follower pressure; stabilisation as in [`loaded_model`].
+fn model(curved: bool, follower: bool, stabilisation: u8) -> Simulation {
+    let cloud = if curved {
+        cylindrical_panel(2.0, 1.2, 0.0, 0.8, 6, 4).unwrap()
+    } else {
+        rectangle(1.2, 0.4, 6, 3).unwrap()
+    };
+    let sets = if curved {
+        ("edge_axial0", "edge_axial1", 0)
+    } else {
+        ("edge_x0", "edge_x1", 0)
+    };
+    loaded_model(cloud, sets, stabilisation, |b| {
+        if follower {
+            b.effect(FollowerPressure::new(-2.0, None, TimeFunction::Constant).unwrap())
+        } else {
+            b
+        }
+    })
 }
 
 /// A deterministic pseudo-random number in [-0.5, 0.5) from a seed and an index.
@@ -514,54 +532,24 @@ fn newton_accepts_the_measured_roundoff_floor() {
 
 /// A quarter of a plate or of a curved panel cut at two perpendicular mirror planes
 /// (`SimulationBuilder::symmetry_plane`), its far edge clamped, a point force and a
-/// moment on it; stabilisation as in [`model`].
+/// moment on it (off the planes); stabilisation as in [`loaded_model`].
 fn mirror_model(curved: bool, stabilisation: u8) -> Simulation {
-    // the panel's axis is x, its arc over [0, 0.8] rad from the crown at y = 0
+    // the panel's axis is x, its arc over [0, 0.4] rad from the crown at y = 0
     let cloud = if curved {
         cylindrical_panel(2.0, 0.6, 0.0, 0.4, 5, 5).unwrap()
     } else {
         rectangle(0.6, 0.6, 5, 5).unwrap()
     };
-    let (far, tip) = if curved {
-        ("edge_axial1", "edge_theta1")
+    let sets = if curved {
+        ("edge_axial1", "edge_theta1", 1)
     } else {
-        ("edge_x1", "edge_y1")
+        ("edge_x1", "edge_y1", 1)
     };
-    let tip_ids = cloud.indices(tip).unwrap().to_vec();
-    let n = cloud.normals[tip_ids[2]];
-    let m = Vector3::new(0.2, 0.5, 0.1);
-    let hourglass = if stabilisation == 0 {
-        0.0
-    } else {
-        SolverParams::new().hourglass
-    };
-    let mut b = SimulationBuilder::new()
-        .params(params(hourglass))
-        .particles(cloud.clone())
-        .thickness(0.05)
-        .material(SaintVenantKirchhoff::new(1e5, 0.3, 1.0).unwrap())
-        .constraint(Constraint::clamped(cloud.indices(far).unwrap().to_vec()))
-        .symmetry_plane(Vector3::zeros(), Vector3::x())
-        .load(Load::PointForce {
-            particle: tip_ids[1],
-            force: Vector3::new(0.3, -0.2, 1.0),
-            time_function: TimeFunction::Constant,
-        })
-        .load(Load::PointMoment {
-            particle: tip_ids[2],
-            moment: m - n * n.dot(&m),
-            time_function: TimeFunction::Constant,
-        });
-    // y = 0: the plate's edge, the panel's crown line (its arc starts there)
-    b = b.symmetry_plane(Vector3::zeros(), Vector3::y());
-    if stabilisation == 2 {
-        b = b.effect(
-            HourglassControl::new(hourglass)
-                .unwrap()
-                .with_second_order_gradient(),
-        );
-    }
-    b.build().unwrap()
+    loaded_model(cloud, sets, stabilisation, |b| {
+        // x = 0, and y = 0: the plate's edge, the panel's crown line
+        b.symmetry_plane(Vector3::zeros(), Vector3::x())
+            .symmetry_plane(Vector3::zeros(), Vector3::y())
+    })
 }
 
 /// With mirror particles the tangent is still the exact derivative of the residual: every
