@@ -164,6 +164,9 @@ impl Constraint {
     /// Symmetry plane with unit normal `plane_normal` for a shell whose reference normal
     /// at the plane is `shell_normal`: the translation across the plane and the rotation
     /// that tilts the director across it (about `shell_normal × plane_normal`) are fixed.
+    /// Under the default [`crate::solve::BoundarySymmetry::Mirror`] the builder also makes
+    /// the plane a mirror plane (mirror particles give the edge rows full neighbourhoods),
+    /// as [`crate::solve::SimulationBuilder::symmetry_plane`] does.
     pub fn symmetry(
         particles: impl Into<Particles>,
         plane_normal: Vector3<f64>,
@@ -266,7 +269,7 @@ pub const SYMMETRY_PLANE_TOLERANCE: f64 = 1e-6;
 /// plane that cuts the shell obliquely.
 pub const SYMMETRY_NORMAL_TOLERANCE: f64 = 0.1;
 
-/// The symmetry planes that the constraints impose as boundary conditions.
+/// The symmetry plane that one constraint imposes as a boundary condition, if it is one.
 ///
 /// A constraint is one when it fixes exactly the translation along an axis `m` and the
 /// rotation about an axis `a` of its frame (no prescribed motion), the same `m` at every
@@ -276,10 +279,72 @@ pub const SYMMETRY_NORMAL_TOLERANCE: f64 = 0.1;
 /// `× h_k`): [`Constraint::symmetry`],
 /// [`Constraint::symmetry_per_particle`] and any constraint with the same effect. Those
 /// are the kinematic conditions of mirror symmetry about that plane, so the model is one
-/// side of a symmetric whole; the plane goes through the first particle. Planes that are
-/// also mirror planes of the model (`mirror`, with ghost particles) and repeated planes
-/// (parallel and within the tolerance × the largest `h` of each other) are listed once,
-/// or not at all for the mirrored ones.
+/// side of a symmetric whole; the plane goes through the constraint's first particle.
+///
+/// `positions`, `normals` and `smoothing` are the reference positions \[m\], unit normals and
+/// smoothing lengths \[m\] of the real particles (one each). Errors: an unknown set name
+/// ([`ShellError::NoSuchSet`]).
+pub fn constraint_symmetry_plane(
+    c: &Constraint,
+    sets: &BTreeMap<String, ParticleSet>,
+    positions: &[Vector3<f64>],
+    normals: &[Vector3<f64>],
+    smoothing: &[f64],
+) -> Result<Option<SymmetryPlane>> {
+    let tol = SYMMETRY_PLANE_TOLERANCE;
+    let n = positions.len();
+    let pattern = c.dofs.translation == [true, false, false]
+        && c.dofs.rotation == [false, true, false]
+        && c.prescribed.is_none();
+    if !pattern {
+        return Ok(None);
+    }
+    let ids = c.particles.resolve(n, sets)?;
+    let in_range = ids
+        .iter()
+        .all(|&k| k < n && k < normals.len() && k < smoothing.len());
+    let (Some(&first), true) = (ids.first(), in_range) else {
+        return Ok(None);
+    };
+    let frame = |idx: usize| -> Option<Matrix3<f64>> {
+        match &c.frame {
+            ConstraintFrame::Global => Some(Matrix3::identity()),
+            ConstraintFrame::Fixed(f) => Some(*f),
+            ConstraintFrame::PerParticle(f) => f.get(idx).copied(),
+            ConstraintFrame::Cylindrical { .. } => None,
+        }
+    };
+    let Some(f0) = frame(0) else {
+        return Ok(None);
+    };
+    let Ok(plane) = SymmetryPlane::new(positions[first], f0.column(0).into_owned()) else {
+        return Ok(None);
+    };
+    let m = plane.normal;
+    let symmetric = ids.iter().enumerate().all(|(idx, &k)| {
+        let Some(f) = frame(idx) else { return false };
+        let (mk, a) = (f.column(0).normalize(), f.column(1).normalize());
+        mk.dot(&m) >= 1.0 - tol
+            && mk.dot(&normals[k]).abs() <= SYMMETRY_NORMAL_TOLERANCE
+            && a.dot(&normals[k]).abs() <= tol
+            && plane.distance(&positions[k]).abs() <= tol * smoothing[k]
+    });
+    Ok(symmetric.then_some(plane))
+}
+
+/// Whether two symmetry planes are one: parallel (within [`SYMMETRY_PLANE_TOLERANCE`]) and
+/// apart by less than that tolerance of `length` \[m\] (the model's largest smoothing
+/// length, whatever particle a constraint happens to start with).
+pub fn same_symmetry_plane(a: &SymmetryPlane, b: &SymmetryPlane, length: f64) -> bool {
+    let tol = SYMMETRY_PLANE_TOLERANCE;
+    let c = a.normal.dot(&b.normal);
+    (c.abs() - 1.0).abs() <= tol && a.distance(&b.point).abs() <= tol * length
+}
+
+/// The symmetry planes that the constraints impose as boundary conditions
+/// ([`constraint_symmetry_plane`] of each). Planes that are also mirror planes of the
+/// model (`mirror`, with ghost particles) and repeated planes ([`same_symmetry_plane`]
+/// within the largest `h`) are listed once, or not at all for the mirrored ones.
 ///
 /// `positions`, `normals` and `smoothing` are the reference positions \[m\], unit normals and
 /// smoothing lengths \[m\] of the real particles. Errors: an unknown set name
@@ -292,52 +357,14 @@ pub fn boundary_symmetry_planes(
     smoothing: &[f64],
     mirror: &[SymmetryPlane],
 ) -> Result<Vec<SymmetryPlane>> {
-    let tol = SYMMETRY_PLANE_TOLERANCE;
-    let n = positions.len();
-    // two planes are one when parallel and apart by less than the tolerance of the
-    // largest smoothing length (the model's own length scale, whatever particle a
-    // constraint happens to start with)
     let h_max = smoothing.iter().copied().fold(0.0, f64::max);
-    let same = |a: &SymmetryPlane, b: &SymmetryPlane| {
-        let c = a.normal.dot(&b.normal);
-        (c.abs() - 1.0).abs() <= tol && a.distance(&b.point).abs() <= tol * h_max
-    };
     let mut out: Vec<SymmetryPlane> = Vec::new();
     for c in constraints {
-        let pattern = c.dofs.translation == [true, false, false]
-            && c.dofs.rotation == [false, true, false]
-            && c.prescribed.is_none();
-        if !pattern {
-            continue;
-        }
-        let ids = c.particles.resolve(n, sets)?;
-        let (Some(&first), true) = (ids.first(), ids.iter().all(|&k| k < n)) else {
-            continue;
-        };
-        let frame = |idx: usize| -> Option<Matrix3<f64>> {
-            match &c.frame {
-                ConstraintFrame::Global => Some(Matrix3::identity()),
-                ConstraintFrame::Fixed(f) => Some(*f),
-                ConstraintFrame::PerParticle(f) => f.get(idx).copied(),
-                ConstraintFrame::Cylindrical { .. } => None,
-            }
-        };
-        let Some(f0) = frame(0) else { continue };
-        let m = f0.column(0).normalize();
-        let Ok(plane) = SymmetryPlane::new(positions[first], m) else {
-            continue;
-        };
-        let symmetric = ids.iter().enumerate().all(|(idx, &k)| {
-            let Some(f) = frame(idx) else { return false };
-            let (mk, a) = (f.column(0).normalize(), f.column(1).normalize());
-            mk.dot(&m) >= 1.0 - tol
-                && mk.dot(&normals[k]).abs() <= SYMMETRY_NORMAL_TOLERANCE
-                && a.dot(&normals[k]).abs() <= tol
-                && plane.distance(&positions[k]).abs() <= tol * smoothing[k]
-        });
-        if symmetric
-            && !mirror.iter().any(|p| same(p, &plane))
-            && !out.iter().any(|p| same(p, &plane))
+        if let Some(plane) = constraint_symmetry_plane(c, sets, positions, normals, smoothing)?
+            && !mirror
+                .iter()
+                .chain(&out)
+                .any(|p| same_symmetry_plane(p, &plane, h_max))
         {
             out.push(plane);
         }

@@ -15,6 +15,7 @@ pub(crate) use constraints::ResolvedConstraints;
 pub use constraints::{
     Constraint, ConstraintFrame, Dofs, LinkedTranslation, PrescribedMotion,
     SYMMETRY_NORMAL_TOLERANCE, SYMMETRY_PLANE_TOLERANCE, boundary_symmetry_planes,
+    constraint_symmetry_plane, same_symmetry_plane,
 };
 pub use effects::{
     ArtificialViscosity, DEFAULT_HOURGLASS, Effect, EnergyKind, HourglassControl,

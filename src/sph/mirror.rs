@@ -252,6 +252,32 @@ impl Ghosts {
         })
     }
 
+    /// Whether mirror particles realise `planes` exactly for the particles at `positions`
+    /// \[m\]: [`Self::new`] accepts them (the model on one side of each, every plane within
+    /// `reach` \[m\] of a particle, none coincident) and their images close, that is every
+    /// two planes are perpendicular (their compositions are formed) or no particle lies
+    /// within `reach` of both (no neighbourhood needs an image of an image that is not
+    /// formed, as at the corner of a wedge of 60°).
+    pub fn complete(
+        planes: &[SymmetryPlane],
+        positions: &[Vector3<f64>],
+        reach: f64,
+        tolerance: f64,
+    ) -> bool {
+        if Self::new(planes, positions, reach, tolerance).is_err() {
+            return false;
+        }
+        (0..planes.len()).all(|a| {
+            (0..a).all(|b| {
+                let (pa, pb) = (&planes[a], &planes[b]);
+                pa.normal.dot(&pb.normal).abs() < 1e-9
+                    || !positions
+                        .iter()
+                        .any(|x| pa.distance(x).abs() < reach && pb.distance(x).abs() < reach)
+            })
+        })
+    }
+
     /// Number of ghosts.
     pub fn len(&self) -> usize {
         self.source.len()
@@ -369,6 +395,28 @@ mod tests {
         assert!(Ghosts::new(&[pl], &x, 0.5, 1e-9).is_err());
         let far = SymmetryPlane::new(Vector3::new(-5.0, 0.0, 0.0), Vector3::x()).unwrap();
         assert!(Ghosts::new(&[far], &x, 0.5, 1e-9).is_err());
+    }
+
+    #[test]
+    fn images_close_for_perpendicular_or_apart_planes_only() {
+        // a strip 0 ≤ x ≤ 1 of particles 0.1 apart on y = 0 .. 0.3
+        let x: Vec<_> = (0..11)
+            .flat_map(|a| (0..4).map(move |b| Vector3::new(a as f64 * 0.1, b as f64 * 0.1, 0.0)))
+            .collect();
+        let px = SymmetryPlane::new(Vector3::zeros(), Vector3::x()).unwrap();
+        let py = SymmetryPlane::new(Vector3::zeros(), Vector3::y()).unwrap();
+        let far = SymmetryPlane::new(Vector3::new(1.0, 0.0, 0.0), Vector3::x()).unwrap();
+        let wedge = SymmetryPlane::new(Vector3::zeros(), Vector3::new(1.0, 1.0, 0.0)).unwrap();
+        let mid = SymmetryPlane::new(Vector3::new(0.5, 0.0, 0.0), Vector3::x()).unwrap();
+        assert!(Ghosts::complete(&[px, py], &x, 0.25, 1e-9));
+        // parallel and apart by more than the reach: no particle needs both
+        assert!(Ghosts::complete(&[px, far], &x, 0.25, 1e-9));
+        // the same two planes with a reach across the whole strip
+        assert!(!Ghosts::complete(&[px, far], &x, 1.5, 1e-9));
+        // oblique planes that meet at the model: the corner images are not formed
+        assert!(!Ghosts::complete(&[py, wedge], &x, 0.25, 1e-9));
+        // particles on both sides
+        assert!(!Ghosts::complete(&[mid], &x, 0.25, 1e-9));
     }
 
     #[test]
