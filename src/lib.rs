@@ -132,8 +132,8 @@ pub mod prelude {
     pub use crate::parallel::Parallelism;
     pub use crate::shell::{Kinematics, MaterialBuilder, SaintVenantKirchhoff};
     pub use crate::solve::{
-        Event, Flow, LoadPathPoint, QuasiStaticParams, Simulation, SimulationBuilder, SolverParams,
-        keep_going, solve,
+        BoundarySymmetry, Event, Flow, LoadPathPoint, QuasiStaticParams, Simulation,
+        SimulationBuilder, SolverParams, keep_going, solve,
     };
     pub use crate::sph::{GradientCorrection, KernelKind};
     pub use nalgebra::{Point3, UnitQuaternion, Vector3};

@@ -20,7 +20,8 @@ use shellsph::ShellError;
 use shellsph::model::{Constraint, Load, ParticleCloud, TimeFunction};
 use shellsph::model::{cylindrical_panel, rectangle};
 use shellsph::shell::SaintVenantKirchhoff;
-use shellsph::solve::{QuasiStaticParams, Simulation, SimulationBuilder, SolverParams};
+use shellsph::solve::SolverParams;
+use shellsph::solve::{BoundarySymmetry, QuasiStaticParams, Simulation, SimulationBuilder};
 use shellsph::solve::{keep_going, solve};
 use shellsph::sph::GradientCorrection;
 
@@ -129,6 +130,83 @@ fn quarter_forces_match_full(gradient: GradientCorrection) {
         checked += 1;
     }
     assert_eq!(checked, 49);
+}
+
+/// Symmetry edges given as boundary conditions become mirror planes by default
+/// ([`BoundarySymmetry::Mirror`]): the quarter plate with symmetry constraints on
+/// `x = 0.5` and `y = 0.5` has the ghosts and, at a symmetric state, the forces of the one
+/// built with those mirror planes, for every gradient correction (the adaptive one too: the
+/// rows on a mirror plane are not counted as constrained). As conditions alone it has no
+/// ghosts and other forces; a symmetry constraint with particles on both sides of its
+/// plane stays a condition.
+#[test]
+fn symmetry_conditions_become_mirror_planes() {
+    let cloud = rectangle(0.5, 0.5, 6, 6).unwrap();
+    let on = |axis: usize| -> Vec<usize> {
+        (0..cloud.len())
+            .filter(|&i| (cloud.positions[i][axis] - 0.5).abs() < 1e-12)
+            .collect()
+    };
+    let conditions = |b: SimulationBuilder| {
+        b.constraint(Constraint::symmetry(on(0), Vector3::x(), Vector3::z()))
+            .constraint(Constraint::symmetry(on(1), Vector3::y(), Vector3::z()))
+    };
+    let forces = |sim: &mut Simulation| {
+        set_symmetric_state(sim);
+        sim.evaluate_forces_now();
+        let (f, t) = sim.generalised_forces();
+        (f.to_vec(), t.to_vec())
+    };
+    use GradientCorrection::{Adaptive, Cspm, Quadratic};
+    for gradient in [Adaptive, Quadratic, Cspm] {
+        let mut converted = conditions(builder(cloud.clone(), gradient))
+            .build()
+            .unwrap();
+        let mut mirrored = builder(cloud.clone(), gradient)
+            .symmetry_plane(Vector3::new(0.5, 0.0, 0.0), Vector3::x())
+            .symmetry_plane(Vector3::new(0.0, 0.5, 0.0), Vector3::y())
+            .build()
+            .unwrap();
+        let ghosts = mirrored.reference().ghosts().len();
+        assert!(ghosts > 0);
+        assert_eq!(converted.reference().ghosts().len(), ghosts);
+        assert!(converted.reference().boundary_planes.is_empty());
+        let (fc, tc) = forces(&mut converted);
+        let (fm, tm) = forces(&mut mirrored);
+        let scale = fm.iter().chain(&tm).map(|v| v.norm()).fold(0.0, f64::max);
+        for (a, b) in fc.iter().zip(&fm).chain(tc.iter().zip(&tm)) {
+            assert!(
+                (a - b).norm() <= 1e-12 * scale,
+                "{gradient:?}: {a:?} vs {b:?}"
+            );
+        }
+        let params = SolverParams {
+            boundary_symmetry: BoundarySymmetry::Condition,
+            ..params(gradient)
+        };
+        let mut held = conditions(builder(cloud.clone(), gradient).params(params))
+            .build()
+            .unwrap();
+        assert!(held.reference().ghosts().is_empty());
+        assert_eq!(held.reference().boundary_planes.len(), 2);
+        let (fh, _) = forces(&mut held);
+        let differ = fh
+            .iter()
+            .zip(&fm)
+            .map(|(a, b)| (a - b).norm())
+            .fold(0.0, f64::max);
+        assert!(differ > 1e-6 * scale, "{gradient:?}: {differ:e}");
+    }
+    // a "symmetry" along the middle of a whole plate: particles on both sides
+    let whole = rectangle(1.0, 1.0, 12, 12).unwrap();
+    let middle: Vec<usize> = (0..whole.len())
+        .filter(|&i| (whole.positions[i].x - 0.5).abs() < 1e-12)
+        .collect();
+    let sim = builder(whole, Adaptive)
+        .constraint(Constraint::symmetry(middle, Vector3::x(), Vector3::z()))
+        .build()
+        .unwrap();
+    assert!(sim.reference().ghosts().is_empty());
 }
 
 #[test]

@@ -129,10 +129,12 @@ proptest! {
 /// its area share (1 inside, ½ on a plane, ¼ at the corner) for a quarter force.
 fn assert_quarter_folds_onto_the_full_model(
     dist: PointLoadDistribution,
+    boundary: BoundarySymmetry,
     symmetry: impl FnOnce(SimulationBuilder, &ParticleCloud) -> SimulationBuilder,
 ) {
     let mut params = SolverParams::new();
     params.point_loads = dist;
+    params.boundary_symmetry = boundary;
     let full = SimulationBuilder::new()
         .params(params.clone())
         .particles(rectangle(1.0, 1.0, 12, 12).unwrap())
@@ -184,7 +186,7 @@ fn mirror_planes_fold_onto_the_full_model() {
         PointLoadDistribution::Consistent,
         PointLoadDistribution::Smoothed,
     ] {
-        assert_quarter_folds_onto_the_full_model(dist, |b, _| {
+        assert_quarter_folds_onto_the_full_model(dist, BoundarySymmetry::Mirror, |b, _| {
             b.symmetry_plane(Vector3::new(0.5, 0.0, 0.0), Vector3::x())
                 .symmetry_plane(Vector3::new(0.0, 0.5, 0.0), Vector3::y())
         });
@@ -202,16 +204,20 @@ fn symmetry_constraints(b: SimulationBuilder, cloud: &ParticleCloud) -> Simulati
         .constraint(Constraint::symmetry(on(1), Vector3::y(), Vector3::z()))
 }
 
-/// Symmetry edges given as boundary conditions (no mirror particles): the interpolant adds
-/// the particles' images across them, so the load at the corner is the full model's
-/// (positive weights spread over the full disk), not the one-sided fit of the quarter
-/// disk, whose weights go negative.
+/// Symmetry edges given as boundary conditions: by default they become mirror planes, and
+/// as conditions alone (no mirror particles) the interpolant adds the particles' images
+/// across them; either way the load at the corner is the full model's (positive weights
+/// spread over the full disk), not the one-sided fit of the quarter disk, whose weights go
+/// negative.
 #[test]
 fn symmetry_constraints_fold_onto_the_full_model() {
-    assert_quarter_folds_onto_the_full_model(
-        PointLoadDistribution::Consistent,
-        symmetry_constraints,
-    );
+    for boundary in [BoundarySymmetry::Mirror, BoundarySymmetry::Condition] {
+        assert_quarter_folds_onto_the_full_model(
+            PointLoadDistribution::Consistent,
+            boundary,
+            symmetry_constraints,
+        );
+    }
     // without the images (a constraint that is not a symmetry: the edges only held
     // against the out-of-plane translation) the corner fit is one-sided
     let cloud = rectangle(0.5, 0.5, 6, 6).unwrap();
@@ -242,24 +248,41 @@ fn symmetry_constraints_fold_onto_the_full_model() {
 }
 
 /// The smoothed distribution (the default) keeps the single pass where its support reaches
-/// a symmetry plane given as a boundary condition, and composes two passes elsewhere,
-/// on the same model.
+/// a symmetry plane left as a boundary condition ([`BoundarySymmetry::Condition`]), and
+/// composes two passes elsewhere, on the same model; by default the planes are mirror
+/// planes and the corner load is two passes too.
 #[test]
-fn smoothed_keeps_the_single_pass_at_boundary_symmetry_planes() {
+fn smoothed_keeps_the_single_pass_at_symmetry_conditions() {
     assert_eq!(
         SolverParams::new().point_loads,
         PointLoadDistribution::Smoothed
     );
     let cloud = rectangle(0.5, 0.5, 6, 6).unwrap();
-    let quarter = symmetry_constraints(SimulationBuilder::new(), &cloud)
-        .particles(cloud)
-        .thickness(0.01)
-        .material(material())
-        .build()
-        .unwrap();
-    let (geo, kernel) = (quarter.reference(), &quarter.params().kernel);
-    let once = |p| PointInterpolant::at_point(geo, kernel, p).unwrap();
+    let quarter = |boundary_symmetry| {
+        let params = SolverParams {
+            boundary_symmetry,
+            ..SolverParams::new()
+        };
+        symmetry_constraints(SimulationBuilder::new().params(params), &cloud)
+            .particles(cloud.clone())
+            .thickness(0.01)
+            .material(material())
+            .build()
+            .unwrap()
+    };
     let at_plane = Vector3::new(0.5, 0.5, 0.0);
+    let mirrored = quarter(BoundarySymmetry::Mirror);
+    let (geo, kernel) = (mirrored.reference(), &mirrored.params().kernel);
+    assert!(geo.boundary_planes.is_empty() && !geo.ghosts().is_empty());
+    let once = PointInterpolant::at_point(geo, kernel, at_plane).unwrap();
+    assert_eq!(
+        interpolant(&mirrored, at_plane),
+        once.smoothed(geo, kernel).unwrap()
+    );
+    let quarter = quarter(BoundarySymmetry::Condition);
+    let (geo, kernel) = (quarter.reference(), &quarter.params().kernel);
+    assert_eq!(geo.boundary_planes.len(), 2);
+    let once = |p| PointInterpolant::at_point(geo, kernel, p).unwrap();
     assert_eq!(interpolant(&quarter, at_plane), once(at_plane));
     // away from the planes (farther than the support 2h from both) the two passes
     let inside = Vector3::new(0.0, 0.0, 0.0);

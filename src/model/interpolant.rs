@@ -58,10 +58,13 @@ pub enum PointLoadDistribution {
     /// pass's, so it leaves a sixth as much of the load in the odd–even patterns to which
     /// the nodal gradient is blind on a full neighbourhood (whole clamped plate at 32
     /// intervals: +0.26 % against +5.25 % with one pass). Where the support `2 h_p` of the
-    /// point reaches a symmetry edge given as a boundary condition
-    /// ([`crate::shell::ReferenceGeometry::boundary_planes`]) the single pass is kept: the
+    /// point reaches a symmetry edge left as a boundary condition alone
+    /// ([`crate::solve::BoundarySymmetry::Condition`],
+    /// [`crate::shell::ReferenceGeometry::boundary_planes`]) the single pass is kept: the
     /// rows there are one-sided and see their own displacement, and the second pass only
-    /// widened the load (pinched cylinder −7.3 % against −3.0 %; docs/theory.md §7).
+    /// widened the load (pinched cylinder −7.3 % against −3.0 %; docs/theory.md §7). By
+    /// default such an edge is a mirror plane, a full neighbourhood, and the two passes
+    /// apply there too.
     #[default]
     Smoothed,
     /// The whole force (moment) on the one particle: `f_p = F`. Its conjugate displacement

@@ -16,8 +16,8 @@ use crate::model::{
 use crate::parallel::Parallelism;
 use crate::shell::Kinematics;
 use crate::solve::{
-    LinearSolver, QuasiStaticParams, Relaxation, Simulation, SimulationBuilder, SolverParams,
-    StaticSolver,
+    BoundarySymmetry, LinearSolver, QuasiStaticParams, Relaxation, Simulation, SimulationBuilder,
+    SolverParams, StaticSolver,
 };
 use crate::sph::{GradientCorrection, KernelKind};
 
@@ -229,6 +229,13 @@ impl Scene {
                 "smoothed" => PointLoadDistribution::Smoothed,
                 "nodal" => PointLoadDistribution::Nodal,
                 _ => return Err(word("point_loads (smoothed | consistent | nodal)")),
+            };
+        }
+        if let Some(b) = &s.boundary_symmetry {
+            p.boundary_symmetry = match b.as_str() {
+                "mirror" => BoundarySymmetry::Mirror,
+                "condition" => BoundarySymmetry::Condition,
+                _ => return Err(word("boundary_symmetry (mirror | condition)")),
             };
         }
         if let Some(v) = s.h_over_dp {

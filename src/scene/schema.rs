@@ -204,10 +204,14 @@ pub struct SolverSpec {
     pub gradient: Option<String>,
     /// Distribution of point forces and moments: `"smoothed"` (default: the
     /// first-order-consistent kernel weights applied twice, `f_k = Σ_j N_j N^(j)_k F`, where
-    /// the load's support is a full neighbourhood; once at a symmetry edge given as a
-    /// boundary condition; docs/theory.md §7), `"consistent"` (once: `f_j = N_j F`) or
+    /// the load's support is a full neighbourhood; once at a symmetry edge left as a
+    /// boundary condition alone, `boundary_symmetry = "condition"`; docs/theory.md §7), `"consistent"` (once: `f_j = N_j F`) or
     /// `"nodal"` (all on the particle; for a load given at a point, as `"consistent"`).
     pub point_loads: Option<String>,
+    /// Symmetry edges given as boundary conditions: `"mirror"` (default: mirror particles
+    /// across the plane, full neighbourhoods at the edge) or `"condition"` (the condition
+    /// alone; `SolverParams::boundary_symmetry`).
+    pub boundary_symmetry: Option<String>,
     /// Integration-consistent gradient weights (the linear patch test on irregular layouts),
     /// default `true`; `false` keeps the weights of `gradient` unchanged.
     pub consistency: Option<bool>,

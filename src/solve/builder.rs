@@ -9,10 +9,12 @@ use crate::model::{Constraint, LinkedTranslation, ResolvedConstraints, boundary_
 use crate::model::{Effect, HourglassControl, SetupContext};
 use crate::model::{Load, NodalLoad, PointLoadDistribution, TimeFunction};
 use crate::model::{ParticleCloud, ParticleSet, Particles, Spacing};
+use crate::model::{constraint_symmetry_plane, same_symmetry_plane};
 use crate::shell::{Integration, SaintVenantKirchhoff};
 use crate::shell::{ReferenceGeometry, ReferenceInput};
-use crate::solve::{Simulation, SolverParams, State, Work};
-use crate::sph::{AllPairs, Kernel, PairFilter, SymmetryPlane, local_spacing};
+use crate::solve::{BoundarySymmetry, Simulation, SolverParams, State, Work};
+use crate::sph::local_spacing;
+use crate::sph::{AllPairs, Ghosts, Kernel, ON_PLANE_TOLERANCE, PairFilter, SymmetryPlane};
 
 /// Thickness of the shell: one value or one per particle.
 #[derive(Debug, Clone, PartialEq)]
@@ -169,6 +171,11 @@ impl SimulationBuilder {
     /// not within the kernel support of any particle ([`ShellError::Geometry`]). The
     /// implicit solvers fold every mirror particle's tangent block onto its source, so
     /// Newton and arc length solve such models as relaxation does.
+    ///
+    /// A symmetry edge given as a boundary condition ([`Constraint::symmetry`],
+    /// [`Constraint::symmetry_per_particle`]) becomes such a plane by default
+    /// ([`crate::solve::BoundarySymmetry::Mirror`]), so the two spellings build the same
+    /// model.
     pub fn symmetry_plane(mut self, point: Vector3<f64>, normal: Vector3<f64>) -> Self {
         self.planes.push((point, normal));
         self
@@ -225,11 +232,26 @@ impl SimulationBuilder {
             Some(f) => f.as_ref(),
             None => &AllPairs,
         };
-        // the particles a constraint holds, for the adaptive gradient correction
+        let user_planes = self
+            .planes
+            .iter()
+            .map(|(p, m)| SymmetryPlane::new(*p, *m))
+            .collect::<Result<Vec<_>>>()?;
+        // symmetry edges given as boundary conditions that become mirror planes
+        let mirrored = mirrored_boundary_planes(
+            &self.constraints,
+            &cloud,
+            &h,
+            &user_planes,
+            self.params.boundary_symmetry,
+            kernel.support_radius(h.iter().copied().fold(0.0, f64::max)),
+        )?;
+        // the particles a constraint holds, for the adaptive gradient correction; a
+        // symmetry condition on a mirror plane leaves its particles a full neighbourhood
         let mut constrained = vec![false; n];
-        for c in &self.constraints {
+        for (c, &on_mirror) in self.constraints.iter().zip(&mirrored.constraint_on_mirror) {
             let d = &c.dofs;
-            if d.translation.iter().chain(&d.rotation).any(|&fixed| fixed) {
+            if !on_mirror && d.translation.iter().chain(&d.rotation).any(|&fixed| fixed) {
                 // an unknown set is reported by the constraint resolution below
                 let ids = c.particles.resolve(n, &cloud.sets).unwrap_or_default();
                 for k in ids.into_iter().filter(|&k| k < n) {
@@ -237,11 +259,11 @@ impl SimulationBuilder {
                 }
             }
         }
-        let planes = self
-            .planes
+        let planes: Vec<SymmetryPlane> = user_planes
             .iter()
-            .map(|(p, m)| SymmetryPlane::new(*p, *m))
-            .collect::<Result<Vec<_>>>()?;
+            .chain(&mirrored.planes)
+            .copied()
+            .collect();
         let mut geo = ReferenceGeometry::new(
             &ReferenceInput {
                 positions: &cloud.positions,
@@ -259,9 +281,10 @@ impl SimulationBuilder {
             &kernel,
             filter,
         )?;
-        // the symmetry condition on the particles on each plane
+        // the symmetry condition on the particles on each plane the user gave (a
+        // converted boundary plane keeps the user's own condition)
         let mut constraints = self.constraints;
-        for (k, pl) in planes.iter().enumerate() {
+        for (k, pl) in user_planes.iter().enumerate() {
             let on: Vec<usize> = (0..n)
                 .filter(|&i| geo.ghosts().planes_of(i) & (1 << k) != 0)
                 .collect();
@@ -270,7 +293,7 @@ impl SimulationBuilder {
                 constraints.push(Constraint::symmetry_per_particle(on, pl.normal, &normals));
             }
         }
-        // symmetry planes imposed as boundary conditions: the point loads' interpolants see
+        // symmetry planes left as boundary conditions: the point loads' interpolants see
         // the particles' images across them
         geo.boundary_planes = boundary_symmetry_planes(
             &constraints,
@@ -378,6 +401,73 @@ impl SimulationBuilder {
         }
         Ok(sim)
     }
+}
+
+/// The symmetry planes of boundary conditions that become mirror planes, and per
+/// constraint whether it is the condition of one of them.
+struct MirroredPlanes {
+    planes: Vec<SymmetryPlane>,
+    constraint_on_mirror: Vec<bool>,
+}
+
+/// Under [`BoundarySymmetry::Mirror`], the symmetry planes that `constraints` impose
+/// ([`constraint_symmetry_plane`]) and mirror particles realise exactly together with the
+/// user's `planes` ([`Ghosts::complete`] within `reach` \[m\]), taken in constraint order;
+/// none under [`BoundarySymmetry::Condition`] or for input that the geometry will refuse
+/// (it reports the error).
+fn mirrored_boundary_planes(
+    constraints: &[Constraint],
+    cloud: &ParticleCloud,
+    h: &[f64],
+    planes: &[SymmetryPlane],
+    rule: BoundarySymmetry,
+    reach: f64,
+) -> Result<MirroredPlanes> {
+    let mut out = MirroredPlanes {
+        planes: Vec::new(),
+        constraint_on_mirror: vec![false; constraints.len()],
+    };
+    let n = cloud.len();
+    let valid = cloud.normals.len() == n
+        && cloud
+            .positions
+            .iter()
+            .all(|x| x.iter().all(|c| c.is_finite()))
+        && cloud
+            .normals
+            .iter()
+            .all(|v| v.iter().all(|c| c.is_finite()) && v.norm() > 0.0);
+    if rule == BoundarySymmetry::Condition || !valid {
+        return Ok(out);
+    }
+    let normals: Vec<Vector3<f64>> = cloud.normals.iter().map(|v| v.normalize()).collect();
+    let h_min = h.iter().copied().fold(f64::INFINITY, f64::min);
+    let h_max = h.iter().copied().fold(0.0, f64::max);
+    let tolerance = ON_PLANE_TOLERANCE * h_min;
+    for (c, on_mirror) in constraints.iter().zip(&mut out.constraint_on_mirror) {
+        let Some(plane) = constraint_symmetry_plane(c, &cloud.sets, &cloud.positions, &normals, h)?
+        else {
+            continue;
+        };
+        let known = planes
+            .iter()
+            .chain(&out.planes)
+            .any(|p| same_symmetry_plane(p, &plane, h_max));
+        if !known {
+            let trial: Vec<SymmetryPlane> = planes
+                .iter()
+                .chain(&out.planes)
+                .copied()
+                .chain([plane])
+                .collect();
+            if !Ghosts::complete(&trial, &cloud.positions, reach, tolerance) {
+                continue;
+            }
+            out.planes.push(plane);
+        }
+        *on_mirror = true;
+    }
+    Ok(out)
 }
 
 /// The spacing `dp_i` \[m\] of every particle: given (checked: finite, > 0, one per

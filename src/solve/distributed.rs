@@ -201,7 +201,9 @@ impl DistributedSimulation {
     ///
     /// # Errors
     ///
-    /// [`ShellError::NotDistributed`] for a model with symmetry planes, linked
+    /// [`ShellError::NotDistributed`] for a model with symmetry planes (mirror particles:
+    /// given as such, or symmetry conditions under the default
+    /// [`crate::solve::BoundarySymmetry::Mirror`]), linked
     /// translations or an effect without [`crate::model::Effect::accumulate_owned`];
     /// [`ShellError::InvalidParameter`] for more ranks than particles.
     pub fn new(mut sim: Simulation, comm: SimpleCommunicator) -> Result<Self> {
@@ -210,7 +212,10 @@ impl DistributedSimulation {
         let rank = comm.rank() as usize;
         if sim.geo.has_ghosts() {
             return Err(ShellError::NotDistributed {
-                what: "symmetry planes (model the whole shell)".into(),
+                what: "symmetry planes (model the whole shell, or keep symmetry boundary \
+                       conditions as conditions: SolverParams::boundary_symmetry = \
+                       BoundarySymmetry::Condition)"
+                    .into(),
             });
         }
         if !sim.constraints.linked.is_empty() {

@@ -35,7 +35,7 @@ pub use newton::{
     ArcLengthParams, ArcLengthPoint, Implicit, ImplicitCost, LinearSolver, NewtonParams, follow,
 };
 pub use observer::{Event, Flow, keep_going};
-pub use params::{DEFAULT_SHEAR_STABILISATION, SolverParams};
+pub use params::{BoundarySymmetry, DEFAULT_SHEAR_STABILISATION, SolverParams};
 pub use quasistatic::{
     FireParams, LoadPathPoint, QuasiStaticParams, Relaxation, StaticSolver, solve,
 };

@@ -17,6 +17,39 @@ use crate::sph::{GradientCorrection, KernelKind};
 /// (docs/stability.md, item 9).
 pub const DEFAULT_SHEAR_STABILISATION: f64 = 0.03;
 
+/// How a symmetry condition given as a boundary condition ([`crate::model::Constraint::symmetry`],
+/// [`crate::model::Constraint::symmetry_per_particle`] or any constraint that fixes the
+/// translation across a plane and the director's tilt across it at particles in that
+/// plane, [`crate::model::constraint_symmetry_plane`]) is discretised.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "snake_case")
+)]
+#[non_exhaustive]
+pub enum BoundarySymmetry {
+    /// The plane becomes a mirror plane, as if given to
+    /// [`crate::solve::SimulationBuilder::symmetry_plane`]: the particles within the
+    /// kernel support of it get images (`X_g = R X_s + c`, `R = I − 2 m mᵀ`), so the rows
+    /// at the edge see a full neighbourhood, and the condition holds the particles on it.
+    /// The constraint's particles then count as unconstrained for the adaptive gradient
+    /// correction (their neighbourhood is not one-sided). A plane is converted only where
+    /// the images are exact ([`crate::sph::Ghosts::complete`]: the model on one side of
+    /// it, and every other plane perpendicular to it or out of reach of its particles);
+    /// any other stays a condition. Measured (docs/theory.md §10): the pinched cylinder
+    /// −1.98 % against −3.03 % as a condition at refinement 1, Sze's hemisphere at
+    /// 0.25 `P_max` +2.40 % against +3.65 %.
+    #[default]
+    Mirror,
+    /// The condition alone: the particles on the plane are held, their neighbourhoods stay
+    /// one-sided, and a point load whose support reaches the plane folds onto images of
+    /// the particles across it ([`crate::shell::ReferenceGeometry::boundary_planes`]). A
+    /// distributed run (feature `mpi`: `DistributedSimulation` takes no mirror particles)
+    /// needs it.
+    Condition,
+}
+
 /// Numerical parameters of the solver, each with a documented, measured default
 /// (see docs/theory.md and docs/accuracy.md).
 #[derive(Debug, Clone, PartialEq)]
@@ -100,12 +133,16 @@ pub struct SolverParams {
     /// twice, `f_k = Σ_j N_j N^(j)_k F` (the interpolant of the kernel-smoothed field,
     /// which leaves a sixth as much of the load in the odd–even patterns the nodal
     /// gradient is blind to), once where the load's support reaches a symmetry edge
-    /// given as a boundary condition; [`PointLoadDistribution::Consistent`] the single
+    /// left as a boundary condition alone ([`BoundarySymmetry::Condition`]); [`PointLoadDistribution::Consistent`] the single
     /// pass `f_j = N_j F` everywhere; [`PointLoadDistribution::Nodal`] puts it all on the
     /// particle. Each is the work conjugate of the displacement it reads
     /// ([`crate::solve::Simulation::point_load_displacement`]; docs/theory.md §7 gives the
     /// measurements that chose the default).
     pub point_loads: PointLoadDistribution,
+    /// How a symmetry edge given as a boundary condition is discretised. Default
+    /// [`BoundarySymmetry::Mirror`] (mirror particles across the plane, full
+    /// neighbourhoods at the edge); [`BoundarySymmetry::Condition`] the condition alone.
+    pub boundary_symmetry: BoundarySymmetry,
     /// How per-particle loops run. Default serial.
     pub parallelism: Parallelism,
 }
@@ -134,6 +171,7 @@ impl SolverParams {
             hourglass: crate::model::DEFAULT_HOURGLASS,
             shear_stabilisation: DEFAULT_SHEAR_STABILISATION,
             point_loads: PointLoadDistribution::Smoothed,
+            boundary_symmetry: BoundarySymmetry::Mirror,
             parallelism: Parallelism::Serial,
         }
     }

@@ -165,13 +165,15 @@ pub fn scordelis_lo(opts: &CaseOptions) -> Result<Vec<Measurement>> {
 
 /// 2.2 Pinched cylinder with rigid end diaphragms, octant `x ∈ [0, L/2]`, `θ ∈ [0, 90°]`
 /// (R = 300, L = 600, t = 3, E = 3e6, ν = 0.3): diaphragm at `x = 0`, symmetry at
-/// `x = L/2`, `θ = 0` (crown) and `θ = 90°` as boundary conditions (with mirror symmetry
-/// planes, [`SimulationBuilder::symmetry_plane`], the load point gets a full
-/// neighbourhood, and a point force on a particle whose own displacement its gradient does
-/// not see (`σ_i = 0`) drives the odd–even mode that only the stabilisation resists:
-/// +268 / +148 / +88 % at refinement 0.5 / 0.75 / 1 with `c_hg = 0.2` and the load on the
-/// particle, like the full model, docs/theory.md §10; +24.4 / +17.0 / +11.6 % with the
-/// default consistent load, §7; [`CaseOptions::mirror_planes`]); radial load `P/4 = 0.25`
+/// `x = L/2`, `θ = 0` (crown) and `θ = 90°` as boundary conditions (which the builder's
+/// default [`shellsph::solve::BoundarySymmetry::Mirror`] makes mirror planes, as
+/// [`SimulationBuilder::symmetry_plane`] and [`CaseOptions::mirror_planes`]: the load point
+/// gets a full neighbourhood, and a point force on a particle whose own displacement its
+/// gradient does not see (`σ_i = 0`) drives the odd–even mode that only the stabilisation
+/// resists: +268 / +148 / +88 % at refinement 0.5 / 0.75 / 1 with `c_hg = 0.2` and the
+/// load on the particle, like the full model, docs/theory.md §10; +24.4 / +17.0 / +11.6 %
+/// with the single-pass consistent load, −10.37 / −4.15 / −1.98 % with the smoothed
+/// default, §7); radial load `P/4 = 0.25`
 /// inward at the crown
 /// of the mid-length section (`λ = 1`, the response is linear at P = 1). Radial
 /// displacement conjugate to the load ([`load_point_displacement`]) against 1.8248e-5.

@@ -32,9 +32,12 @@ pub struct CaseOptions {
     /// Quasi-static solver parameters.
     pub quasi_static: QuasiStaticParams,
     /// Point-loaded cases with symmetry (pinched cylinder, Sze 3.7, the centrally loaded
-    /// clamped plate of [`unseen::clamped_plate_point_load`]) model their symmetry edges
-    /// with mirror planes ([`shellsph::solve::SimulationBuilder::symmetry_plane`], full
-    /// neighbourhoods; every solver) instead of boundary conditions. Default
+    /// clamped plate of [`unseen::clamped_plate_point_load`]) give their symmetry edges
+    /// as mirror planes ([`shellsph::solve::SimulationBuilder::symmetry_plane`]) instead
+    /// of boundary conditions. Under the default
+    /// [`shellsph::solve::BoundarySymmetry::Mirror`] the builder makes the same model from
+    /// the boundary conditions (to round-off), so the option matters only with
+    /// [`shellsph::solve::BoundarySymmetry::Condition`] in [`Self::params`]. Default
     /// `false`.
     pub mirror_planes: bool,
     /// Point-loaded cases read the nodal displacement of the loaded particle even under

@@ -35,11 +35,13 @@ fn scordelis_lo_within_2_percent() {
     check(&curved::scordelis_lo(&CaseOptions::new()).unwrap(), 0.02);
 }
 
+/// Within the 2 % of the linear cases since its symmetry edges are mirror planes by default
+/// (−1.98 % at refinement 1; −3.03 % with the conditions alone, docs/theory.md §10).
 #[test]
-fn pinched_cylinder_within_5_percent() {
+fn pinched_cylinder_within_2_percent() {
     check(
         &curved::pinched_cylinder(&CaseOptions::new()).unwrap(),
-        0.05,
+        0.02,
     );
 }
 
