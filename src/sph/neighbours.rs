@@ -465,8 +465,10 @@ impl Neighbours {
     }
 }
 
-/// Number of nearest neighbours [`local_spacing`] looks at.
-pub const LOCAL_SPACING_NEIGHBOURS: usize = 4;
+/// Number of nearest neighbours [`local_spacing`] looks at: eight, so that a particle on an
+/// edge along the fine direction of a grid stretched up to 3:1 reaches the interior row
+/// (its four nearest lie on the edge itself, at ±dp_f and ±2 dp_f, all with half areas).
+pub const LOCAL_SPACING_NEIGHBOURS: usize = 8;
 
 /// The spacing `dp_i` \[m\] of every particle derived from the layout:
 ///
@@ -475,10 +477,13 @@ pub const LOCAL_SPACING_NEIGHBOURS: usize = 4;
 /// the square root of the largest particle area among the particle and its `k` nearest
 /// neighbours (reference positions). On a regular square grid of spacing `dp` this is
 /// `dp` at every particle: an edge particle (area `dp²/2`) and a corner particle
-/// (`dp²/4`) both have an interior particle among their four nearest neighbours. On a
-/// graded layout it follows the grading (biased by at most one neighbour's step towards
+/// (`dp²/4`) both have an interior particle among their nearest neighbours. On a
+/// graded layout it follows the grading (biased by at most two rows' steps towards
 /// the coarser side); on a stretched layout `dx × dy` it is the geometric mean
-/// `sqrt(dx dy)`.
+/// `sqrt(dx dy)`, at its edges too (with four neighbours an edge along the fine direction
+/// took `sqrt(1/2)` of it, and a quarter plate with mirror planes on a 48 × 16 grid read
+/// +27.3 % against the whole plate's +13.1 % under a central point load; with eight
+/// +12.8 %).
 ///
 /// Errors: [`ShellError::NoParticles`], non-finite positions or areas
 /// ([`ShellError::NonFinite`]), areas `<= 0` ([`ShellError::NonPositive`]), and

@@ -35,6 +35,18 @@ fn derived_spacing_of_a_regular_grid_is_the_grid_spacing() {
     assert_eq!(uniform.reference().smoothing, per.reference().smoothing);
 }
 
+/// On a grid stretched 3:1 the derived spacing is the geometric mean `sqrt(dx dy)` at every
+/// particle, on the edges along the fine direction too (whose four nearest neighbours lie
+/// on the edge, all with half areas: with four neighbours those rows took `sqrt(1/2)` of
+/// it), so a quarter model with mirror planes is its whole model.
+#[test]
+fn derived_spacing_of_a_stretched_grid_is_the_mean_spacing_at_its_edges_too() {
+    let c = rectangle(1.0, 1.0, 48, 16).unwrap();
+    let s = local_spacing(&c.positions, &c.areas).unwrap();
+    let mean = (1.0f64 / 48.0 * (1.0 / 16.0)).sqrt();
+    assert!(s.iter().all(|v| (v - mean).abs() < 1e-12 * mean), "{s:?}");
+}
+
 /// On a graded layout the smoothing length follows the grading, pairs are symmetric and
 /// exactly those within `2 h_ij`, and the corrected gradient still reproduces every
 /// linear field.

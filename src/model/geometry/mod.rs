@@ -102,8 +102,8 @@ pub enum Spacing {
     /// whose spacing the user knows).
     PerParticle(Vec<f64>),
     /// Derived by the builder from the layout (the default for hand-made clouds):
-    /// `dp_i = max_{j ∈ {i} ∪ N_4(i)} sqrt(V0_j)`, the square root of the largest particle
-    /// area among the particle and its four nearest neighbours. On a regular square grid
+    /// `dp_i = max_{j ∈ {i} ∪ N_8(i)} sqrt(V0_j)`, the square root of the largest particle
+    /// area among the particle and its eight nearest neighbours. On a regular square grid
     /// this is the grid spacing everywhere: the maximum lets an edge or corner particle,
     /// whose own area is a half or a quarter of a full patch, take its interior
     /// neighbour's value. See [`crate::sph::local_spacing`].
