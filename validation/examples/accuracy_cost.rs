@@ -196,6 +196,14 @@ const DIMENSIONS: &[Dimension] = &[
         ],
     },
     Dimension {
+        name: "symmetry edges",
+        show: |o| format!("{:?}", o.params.boundary_symmetry),
+        alternatives: &[|o, case| {
+            o.params.boundary_symmetry = BoundarySymmetry::Condition;
+            ONE_PART_OF_A_SYMMETRIC_WHOLE.contains(&case)
+        }],
+    },
+    Dimension {
         name: "static solver",
         show: |o| format!("{:?}", o.quasi_static.solver),
         alternatives: &[|o, _| {
@@ -230,6 +238,11 @@ const DIMENSIONS: &[Dimension] = &[
         ],
     },
 ];
+
+/// The cases of the sweep modelled as one part of a symmetric whole, with symmetry edges
+/// given as boundary conditions (the others have none, so the symmetry-edge alternative
+/// does not apply to them).
+const ONE_PART_OF_A_SYMMETRIC_WHOLE: &[&str] = &["scordelis_lo"];
 
 /// One benchmark case of the sweep and its resolution levels.
 struct CaseSpec {

@@ -6,6 +6,8 @@
 //! cargo run --release --example layouts              # refinement 1, write the section
 //! cargo run --release --example layouts -- 0.5 roof  # another refinement, only some cases, print only
 //! cargo run --release --example layouts -- 1 plate --no-consistency --hg=0.1  # other weights / c_hg
+//! cargo run --release --example layouts -- 1 pinched --symmetry=condition --point=consistent
+//!     # symmetry edges as conditions alone, the single-pass point load
 //! cargo run --release --example layouts -- --solver=newton  # Newton instead of relaxation
 //! ```
 
@@ -142,6 +144,14 @@ fn main() {
     {
         opts.params.hourglass = c;
     }
+    // `--symmetry=condition`: symmetry edges as conditions alone, no mirror particles;
+    // `--point=consistent`: the single-pass point load
+    if args.iter().any(|a| a == "--symmetry=condition") {
+        opts.params.boundary_symmetry = shellsph::solve::BoundarySymmetry::Condition;
+    }
+    if args.iter().any(|a| a == "--point=consistent") {
+        opts.params.point_loads = shellsph::model::PointLoadDistribution::Consistent;
+    }
     // `--solver=newton`: the same discrete equilibrium by Newton–Raphson (docs/quasistatic.md:
     // it agrees with relaxation to 0.1 % on every validation case, in a fraction of the
     // time on these linear levels); `steps` then counts residual evaluations
@@ -151,8 +161,7 @@ fn main() {
     }
     // the document is written only at the defaults of `CaseOptions::new()` (the solver
     // aside: it reaches the same equilibrium)
-    let defaults = opts.params.consistency == CaseOptions::new().params.consistency
-        && opts.params.hourglass == CaseOptions::new().params.hourglass;
+    let defaults = opts.params == CaseOptions::new().params;
     let solver_note = if newton {
         "solved by Newton–Raphson (`--solver=newton`: the same discrete equations as the default dynamic relaxation, which it matches to 0.1 % on every validation case, docs/quasistatic.md; *steps* counts residual evaluations)"
     } else {
