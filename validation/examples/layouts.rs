@@ -9,6 +9,8 @@
 //! cargo run --release --example layouts -- 1 pinched --symmetry=condition --point=consistent
 //!     # symmetry edges as conditions alone, the single-pass point load
 //! cargo run --release --example layouts -- --solver=newton  # Newton instead of relaxation
+//! cargo run --release --example layouts -- --one-spacing  # also the graded layout with one
+//!     # spacing for all, the largest (how it had to be run before per-particle h; slow)
 //! ```
 
 use std::fmt::Write as _;
@@ -156,6 +158,8 @@ fn main() {
     // it agrees with relaxation to 0.1 % on every validation case, in a fraction of the
     // time on these linear levels); `steps` then counts residual evaluations
     let newton = args.iter().any(|a| a == "--solver=newton");
+    // `--one-spacing`: also the graded layout with one spacing for all (before per-particle h)
+    let one_spacing = args.iter().any(|a| a == "--one-spacing");
     if newton {
         opts.quasi_static.solver = shellsph::solve::StaticSolver::Newton;
     }
@@ -223,31 +227,36 @@ fn main() {
         }
         // the graded layout as it had to be run before per-particle spacing: one spacing
         // for all, the largest (a smaller one leaves the coarse particles without
-        // neighbours); not counted in the spread
-        let start = std::time::Instant::now();
-        let before = case.cloud(Layout::Graded, refinement).and_then(|mut c| {
-            let s = shellsph::sph::local_spacing(&c.positions, &c.areas)?;
-            c.spacing = shellsph::model::Spacing::Uniform(s.iter().copied().fold(0.0, f64::max));
-            let n = c.len();
-            case.run(c, &opts).map(|(v, st)| (n, v, st))
-        });
-        let wall = start.elapsed().as_secs_f64();
-        if let Ok((n, v, steps)) = before {
-            let rf = case.reference.map_or("–".to_string(), |r| {
-                format!("{:+.2} %", 100.0 * (v / r - 1.0))
+        // neighbours); not counted in the spread; only with `--one-spacing` (its large
+        // supports make it the slowest run by far: over half an hour on the Scordelis–Lo
+        // roof by Newton with mirror planes)
+        if one_spacing {
+            let start = std::time::Instant::now();
+            let before = case.cloud(Layout::Graded, refinement).and_then(|mut c| {
+                let s = shellsph::sph::local_spacing(&c.positions, &c.areas)?;
+                c.spacing =
+                    shellsph::model::Spacing::Uniform(s.iter().copied().fold(0.0, f64::max));
+                let n = c.len();
+                case.run(c, &opts).map(|(v, st)| (n, v, st))
             });
-            let rg = gen_value.map_or("–".to_string(), |g| {
-                format!("{:+.2} %", 100.0 * (v / g - 1.0))
-            });
-            println!(
-                "{} graded, one spacing: n={n} value={v:.6e} ref {rf} gen {rg}",
-                case.name
-            );
-            let _ = writeln!(
-                table,
-                "| {} | (graded 1:3 with one spacing, the largest: before per-particle h) | {n} | {v:.6e} | {rf} | {rg} | {steps} | {wall:.1} |",
-                case.name
-            );
+            let wall = start.elapsed().as_secs_f64();
+            if let Ok((n, v, steps)) = before {
+                let rf = case.reference.map_or("–".to_string(), |r| {
+                    format!("{:+.2} %", 100.0 * (v / r - 1.0))
+                });
+                let rg = gen_value.map_or("–".to_string(), |g| {
+                    format!("{:+.2} %", 100.0 * (v / g - 1.0))
+                });
+                println!(
+                    "{} graded, one spacing: n={n} value={v:.6e} ref {rf} gen {rg}",
+                    case.name
+                );
+                let _ = writeln!(
+                    table,
+                    "| {} | (graded 1:3 with one spacing, the largest: before per-particle h) | {n} | {v:.6e} | {rf} | {rg} | {steps} | {wall:.1} |",
+                    case.name
+                );
+            }
         }
         if !values.is_empty() {
             let lo = values.iter().copied().fold(f64::INFINITY, f64::min);
