@@ -125,9 +125,11 @@ fn spread(values: &[(Layout, usize, f64)]) -> f64 {
 
 /// The goal of issue 14 for the clamped plate and the pinched cylinder: every layout
 /// within the case tolerance and all within 1.5 % of each other. Not met with today's
-/// defaults (docs/validation.md, "Layout robustness": the jittered and stretched layouts
-/// read 3–11 % more flexible, and the stabilisation coefficient moves them by as much),
-/// so it is ignored until the defaults carry; run it with `--ignored`.
+/// defaults (docs/validation.md, "Layout robustness": the pinched cylinder's stretched
+/// layout reads +16 %, its point load driving the odd–even pattern of the coarse direction,
+/// docs/theory.md §10; the clamped plate's stretched, jittered and meshed layouts +3.4 to
+/// +3.6 % against +1.6 % on the generator), so it is ignored until the defaults carry; run
+/// it with `--ignored`.
 #[test]
 #[ignore = "issue 14 goal, not met by the current defaults: see docs/validation.md, Layout robustness"]
 fn layouts_agree_within_one_and_a_half_percent() {
