@@ -59,7 +59,7 @@ pub fn picture(sim: &Simulation, opts: &Options, title: &str) -> Result<()> {
         .title(title);
     write_deformed_svg(
         &opts.svg,
-        &xyz(&sim.reference().position),
+        &xyz(&sim.reference().position[..sim.len()]),
         &xyz(sim.positions()),
         &view,
     )?;
