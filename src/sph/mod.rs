@@ -1,7 +1,9 @@
 //! Layer 1, SPH on the reference mid-surface: smoothing kernels normalised on a 2-D sheet,
 //! the CSPM kernel-gradient correction, the neighbour search with its corrected
-//! gradients, and cuts (slits, cracks) that hide pairs from each other.
+//! gradients, cuts (slits, cracks) that hide pairs from each other, and the shape of a
+//! particle's cell in the layout.
 
+mod cell;
 pub mod consistency;
 mod correction;
 mod cut;
@@ -9,6 +11,7 @@ mod kernel;
 mod mirror;
 mod neighbours;
 
+pub use cell::{cell_shape, unit_stretch};
 pub use consistency::ConsistencyReport;
 pub use correction::GradientCorrection;
 pub(crate) use correction::{
