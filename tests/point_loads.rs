@@ -527,3 +527,73 @@ fn scenes_parse_point_loads() {
         Err(ShellError::InvalidParameter { .. })
     ));
 }
+
+/// The interpolant's weights at the centre of an `nx × ny` unit plate given through the
+/// user's path (spacing derived), keyed by grid offset `(a, b)` from the centre particle,
+/// with the support's stretch.
+fn centre_weights(
+    nx: usize,
+    ny: usize,
+    dist: PointLoadDistribution,
+) -> (
+    std::collections::BTreeMap<(i64, i64), f64>,
+    nalgebra::Matrix2<f64>,
+) {
+    let mut cloud = rectangle(1.0, 1.0, nx, ny).unwrap();
+    cloud.spacing = shellsph::model::Spacing::FromNeighbours;
+    let mut params = SolverParams::new();
+    params.point_loads = dist;
+    let sim = SimulationBuilder::new()
+        .params(params)
+        .particles(cloud)
+        .thickness(0.01)
+        .material(material())
+        .build()
+        .unwrap();
+    let ip = sim.point_interpolant(Vector3::new(0.5, 0.5, 0.0)).unwrap();
+    let x = &sim.reference().position;
+    let (dx, dy) = (1.0 / nx as f64, 1.0 / ny as f64);
+    let weights = ip
+        .particles
+        .iter()
+        .zip(&ip.translation)
+        .map(|(&s, w)| {
+            let r = x[s as usize] - Vector3::new(0.5, 0.5, 0.0);
+            (
+                ((r.x / dx).round() as i64, (r.y / dy).round() as i64),
+                w[(2, 2)],
+            )
+        })
+        .collect();
+    (weights, ip.stretch)
+}
+
+/// On a grid stretched 3:1 the support is the ellipse whose stretch is the cells' shape,
+/// `A = diag(√(dx/dy), √(dy/dx))`, and the weights are the square grid's, offset for offset
+/// (grid index `(a, b)` from the load), for one pass and for two: the load spans as many
+/// particle rows along the coarse direction as along the fine one.
+#[test]
+fn stretched_grid_weights_are_the_square_grids() {
+    for dist in [
+        PointLoadDistribution::Consistent,
+        PointLoadDistribution::Smoothed,
+    ] {
+        let (square, id) = centre_weights(32, 32, dist);
+        let (stretched, a) = centre_weights(48, 16, dist);
+        assert!((id - nalgebra::Matrix2::identity()).norm() < 1e-12, "{id}");
+        let want = nalgebra::Matrix2::new(1.0 / 3f64.sqrt(), 0.0, 0.0, 3f64.sqrt());
+        assert!((a - want).norm() < 1e-12, "{a}");
+        assert_eq!(
+            square.keys().collect::<Vec<_>>(),
+            stretched.keys().collect::<Vec<_>>(),
+            "{dist:?}"
+        );
+        for (k, w) in &square {
+            assert!(
+                (w - stretched[k]).abs() < 1e-12,
+                "{dist:?} {k:?}: {w} vs {}",
+                stretched[k]
+            );
+        }
+    }
+}

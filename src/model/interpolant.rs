@@ -4,15 +4,19 @@
 //! A point force `F` \[N\] at `x_p` has the potential `−F·u_h(x_p)`, where
 //!
 //! ```text
-//! u_h(x_p) = Σ_j N_j u_j,   N_j = w_j c·p_j,   w_j = V0_j W(|X_j − x_p|, h_p),
+//! u_h(x_p) = Σ_j N_j u_j,   N_j = w_j c·p_j,   w_j = V0_j W(ρ_j, h_p),
 //! p_j = (1, ξ1_j/h_p, ξ2_j/h_p),   ξ_j = (e1·(X_j − x_p), e2·(X_j − x_p)),
+//! ρ_j² = |A⁻¹ ξ_j|² + (n·(X_j − x_p))²,
 //! M = Σ_j w_j p_j p_jᵀ (3×3),   c = M⁻¹ (1, 0, 0)
 //! ```
 //!
-//! is the reproducing-kernel (moving-least-squares) interpolant of the nodal values on the
-//! reference configuration: `Σ N_j = 1` and `Σ N_j ξ_j = 0`, so it reproduces every field
-//! that is linear in the tangent coordinates at `x_p`, on one-sided (edge) and irregular
-//! neighbourhoods too. Its variation gives the nodal forces `f_j = N_j F` exactly
+//! with `A` the support's stretch ([`PointInterpolant::stretch`], `det A = 1`; the ellipse
+//! that spans as many particle rows in every direction as the disc `2 h_p` does on a square
+//! grid, `A = I` on a layout of one spacing), is the reproducing-kernel
+//! (moving-least-squares) interpolant of the nodal values on the reference configuration:
+//! `Σ N_j = 1` and `Σ N_j ξ_j = 0`, so it reproduces every field that is linear in the
+//! tangent coordinates at `x_p`, on one-sided (edge) and irregular neighbourhoods too. Its
+//! variation gives the nodal forces `f_j = N_j F` exactly
 //! (work-conjugate: `Σ_j f_j·u_j = F·u_h(x_p)`), with `Σ_j f_j = F`. A point moment `M`
 //! gives the torques `N_j M` (the rotations interpolated with the same weights). On a model
 //! cut at symmetry planes (mirror particles, or boundary conditions that the builder
@@ -25,12 +29,12 @@
 
 use std::collections::BTreeMap;
 
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::{Matrix2, Matrix3, Matrix3x2, Vector2, Vector3};
 
 use crate::error::{Result, ShellError};
 use crate::shell::ReferenceGeometry;
 use crate::sph::Kernel;
-use crate::sph::{SymmetryPlane, plane_images};
+use crate::sph::{SymmetryPlane, cell_shape, plane_images, unit_stretch};
 
 /// How a point force or moment given on a particle ([`crate::model::Load::PointForce`],
 /// [`crate::model::Load::PointMoment`]) is reduced to nodal forces; a load given at a point
@@ -116,8 +120,7 @@ impl PointLoadDistribution {
         geo: &ReferenceGeometry,
         kernel: &dyn Kernel,
     ) -> Result<PointInterpolant> {
-        let reach = kernel.support_radius(ip.smoothing);
-        let at_boundary_plane = boundary_planes_within(geo, &ip.point, reach)
+        let at_boundary_plane = boundary_planes_within(geo, &ip.point, ip.reach(kernel))
             .next()
             .is_some();
         match self {
@@ -142,6 +145,11 @@ pub const MAX_POINT_DISTANCE: f64 = 1.0;
 /// See [`MAX_POINT_DISTANCE`] \[-\].
 pub const MAX_NORMAL_OFFSET: f64 = 0.25;
 
+/// Largest ratio \[-\] between the two principal spacings of the layout that the
+/// interpolant's support follows ([`PointInterpolant::stretch`]); a more stretched cell is
+/// read as this ratio about its mean spacing.
+pub const MAX_SUPPORT_STRETCH: f64 = 6.0;
+
 /// The kernel interpolant at one point `x_p` of the reference surface, folded onto the real
 /// particles: `u_h(x_p) = Σ_s W_s u_s` \[m\] and `θ_h(x_p) = Σ_s Θ_s θ_s`.
 ///
@@ -161,8 +169,17 @@ pub struct PointInterpolant {
     /// The nearest real particle (its normal and tangents frame the offsets `ξ`, its
     /// smoothing length is `h_p`).
     pub nearest: usize,
-    /// Smoothing length `h_p` \[m\] of the weights (support `2 h_p`).
+    /// Smoothing length `h_p` \[m\] of the weights (support `2 h_p` in the stretched
+    /// distance, see [`Self::stretch`]).
     pub smoothing: f64,
+    /// The support's shape in the tangent frame of [`Self::nearest`] \[-\]: the weights
+    /// are `w_j = V0_j W(ρ_j, h_p)` with `ρ_j² = |A⁻¹ ξ_j|² + (n·(X_j − x_p))²`, where
+    /// `A` (symmetric, `det A = 1`) is [`crate::sph::unit_stretch`] of the kernel-weighted
+    /// mean cell shape [`crate::sph::cell_shape`] of the nearest particle and its
+    /// neighbours. On a layout of one spacing `A = I`; on a grid of spacings `dx × dy` the
+    /// support spans `2 h_p √(dx/dy)` along `x` and `2 h_p √(dy/dx)` along `y`, the same
+    /// number of particle rows in both directions as on a square grid (docs/theory.md §7).
+    pub stretch: Matrix2<f64>,
     /// The real particles with a nonzero weight, ascending.
     pub particles: Vec<u32>,
     /// `W_s` per listed particle \[-\] (translations).
@@ -211,6 +228,55 @@ fn boundary_planes_within<'a>(
     geo.boundary_planes
         .iter()
         .filter(move |p| p.distance(point).abs() < reach)
+}
+
+/// The tangent frame `[e1 e2]` of particle `i` (3 × 2).
+fn frame(geo: &ReferenceGeometry, i: usize) -> Matrix3x2<f64> {
+    Matrix3x2::from_columns(&[geo.e1[i], geo.e2[i]])
+}
+
+/// The cell shape `S_i` \[m²\] of real particle `i` in its tangent frame
+/// ([`crate::sph::cell_shape`] of its neighbours' tangent offsets, mirror particles
+/// included, pairs hidden by a cut left out).
+fn particle_cell(geo: &ReferenceGeometry, i: usize) -> Option<Matrix2<f64>> {
+    let e = frame(geo, i);
+    let nb = &geo.neighbours;
+    let offsets: Vec<Vector2<f64>> = nb.index[nb.range(i)]
+        .iter()
+        .map(|&j| e.transpose() * (geo.position[j as usize] - geo.position[i]))
+        .collect();
+    cell_shape(&offsets)
+}
+
+/// The support's stretch at real particle `i` (see [`PointInterpolant::stretch`]): the unit
+/// stretch of the mean cell shape `S̄ = Σ_j w_ij Eᵢᵀ E_j S_j E_jᵀ Eᵢ / Σ_j w_ij` over `i`
+/// and its real neighbours (`w_ij = V0_j W(|X_j − X_i|, h_i)`, `E` the tangent frames), the
+/// identity where no cell is bounded.
+fn support_stretch(geo: &ReferenceGeometry, kernel: &dyn Kernel, i: usize) -> Matrix2<f64> {
+    let (ei, h) = (frame(geo, i), geo.smoothing[i]);
+    let nb = &geo.neighbours;
+    let mut sum = Matrix2::zeros();
+    let mut total = 0.0;
+    let own = std::iter::once(i as u32);
+    for j in own.chain(nb.index[nb.range(i)].iter().copied()) {
+        let j = j as usize;
+        if j >= geo.len() {
+            continue;
+        }
+        let Some(s) = particle_cell(geo, j) else {
+            continue;
+        };
+        let w = geo.area[j] * kernel.w((geo.position[j] - geo.position[i]).norm(), h);
+        let ej = frame(geo, j);
+        let m = ei.transpose() * ej;
+        sum += m * s * m.transpose() * w;
+        total += w;
+    }
+    if total > 0.0 {
+        unit_stretch(&(sum / total), MAX_SUPPORT_STRETCH).unwrap_or_else(Matrix2::identity)
+    } else {
+        Matrix2::identity()
+    }
 }
 
 impl PointInterpolant {
@@ -283,7 +349,9 @@ impl PointInterpolant {
         nearest: usize,
     ) -> Result<Self> {
         let h = geo.smoothing[nearest];
-        let (e1, e2) = (geo.e1[nearest], geo.e2[nearest]);
+        let (e1, e2, n0) = (geo.e1[nearest], geo.e2[nearest], geo.normal[nearest]);
+        let stretch = support_stretch(geo, kernel, nearest);
+        let inv = stretch.try_inverse().unwrap_or_else(Matrix2::identity);
         let reach = kernel.support_radius(h);
         let total = geo.position.len();
         // the particles, the mirror ghosts folded onto their sources, and the images across
@@ -293,7 +361,8 @@ impl PointInterpolant {
         let mut m = Matrix3::zeros();
         let mut add = |s: usize, (t, det): (Matrix3<f64>, f64), x: Vector3<f64>, area: f64| {
             let r = x - point;
-            let d = r.norm();
+            let xi = inv * Vector2::new(e1.dot(&r), e2.dot(&r));
+            let d = (xi.norm_squared() + n0.dot(&r).powi(2)).sqrt();
             if d >= reach {
                 return;
             }
@@ -321,7 +390,8 @@ impl PointInterpolant {
             add(s, t, geo.position[j], geo.area[j]);
         }
         // the boundary planes the support crosses, and their perpendicular compositions
-        let crossed: Vec<SymmetryPlane> = boundary_planes_within(geo, &point, reach)
+        let widest = reach * stretch.symmetric_eigenvalues().max();
+        let crossed: Vec<SymmetryPlane> = boundary_planes_within(geo, &point, widest)
             .copied()
             .collect();
         for im in plane_images(&crossed) {
@@ -365,6 +435,7 @@ impl PointInterpolant {
             point,
             nearest,
             smoothing: h,
+            stretch,
             particles,
             translation,
             rotation,
@@ -412,11 +483,19 @@ impl PointInterpolant {
             point: self.point,
             nearest: self.nearest,
             smoothing: self.smoothing,
+            stretch: self.stretch,
             particles,
             translation,
             rotation,
             linear,
         })
+    }
+
+    /// The farthest the support reaches from the point \[m\]: `2 h_p` (the kernel's
+    /// support radius) times the largest eigenvalue of [`Self::stretch`] (for
+    /// [`Self::smoothed`], the reach of the first pass).
+    pub fn reach(&self, kernel: &dyn Kernel) -> f64 {
+        kernel.support_radius(self.smoothing) * self.stretch.symmetric_eigenvalues().max()
     }
 
     /// `Σ_s W_s v_s`: the interpolated value at the point of a nodal (translational) field

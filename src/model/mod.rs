@@ -37,8 +37,8 @@ pub use geometry::{
     spherical_zone, spherical_zone_uniform, twisted_strip, twisted_strip_with_spacing,
 };
 pub use interpolant::{
-    INTERPOLANT_MAX_CONDITION, MAX_NORMAL_OFFSET, MAX_POINT_DISTANCE, PointInterpolant,
-    PointLoadDistribution,
+    INTERPOLANT_MAX_CONDITION, MAX_NORMAL_OFFSET, MAX_POINT_DISTANCE, MAX_SUPPORT_STRETCH,
+    PointInterpolant, PointLoadDistribution,
 };
 pub(crate) use loads::NodalLoad;
 pub use loads::{Load, MAX_DRILLING_FRACTION, TimeFunction};

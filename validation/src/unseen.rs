@@ -167,11 +167,22 @@ fn plate_point_load_measurement(
 /// full (the quarter model's load sits at the corner of two symmetry edges). The same
 /// reference, read the same way (the displacement conjugate to the load).
 pub fn clamped_plate_point_load_full(opts: &CaseOptions) -> Result<Vec<Measurement>> {
+    let n = 2 * ((32.0 * opts.refinement).round() as usize).max(2);
+    clamped_plate_point_load_on(opts, rectangle(1.0, 1.0, n, n)?, "whole plate")
+}
+
+/// The whole clamped plate of [`clamped_plate_point_load_full`] on the particles `cloud`
+/// (a unit square with the sets `boundary` and `centre`, e.g. a stretched grid from
+/// [`rectangle`] given through the user's path with [`shellsph::model::Spacing::FromNeighbours`]);
+/// `label` names the layout in the quantity.
+pub fn clamped_plate_point_load_on(
+    opts: &CaseOptions,
+    cloud: shellsph::model::ParticleCloud,
+    label: &str,
+) -> Result<Vec<Measurement>> {
     let (a, t, e, nu, p) = (1.0, 0.01, 1.0e7, 0.3, 1.0e-3);
     let d = e * t * t * t / (12.0 * (1.0 - nu * nu));
-    let n = 2 * ((32.0 * opts.refinement).round() as usize).max(2);
     let ((w, np, cost, stabilisation), wall) = timed(|| {
-        let cloud = rectangle(a, a, n, n)?;
         let centre = cloud.indices("centre")?[0];
         let mut sim = SimulationBuilder::new()
             .params(opts.params.clone())
@@ -191,7 +202,7 @@ pub fn clamped_plate_point_load_full(opts: &CaseOptions) -> Result<Vec<Measureme
     })?;
     Ok(vec![plate_point_load_measurement(
         "clamped_plate_point_load_full",
-        "w_centre D/(P a^2) (t/a=0.01), whole plate",
+        &format!("w_centre D/(P a^2) (t/a=0.01), {label}"),
         w * d / (p * a * a),
         np,
         cost,

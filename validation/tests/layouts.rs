@@ -125,11 +125,12 @@ fn spread(values: &[(Layout, usize, f64)]) -> f64 {
 
 /// The goal of issue 14 for the clamped plate and the pinched cylinder: every layout
 /// within the case tolerance and all within 1.5 % of each other. Not met with today's
-/// defaults (docs/validation.md, "Layout robustness": the pinched cylinder's stretched
-/// layout reads +16 %, its point load driving the odd–even pattern of the coarse direction,
-/// docs/theory.md §10; the clamped plate's stretched, jittered and meshed layouts +3.4 to
-/// +3.6 % against +1.6 % on the generator), so it is ignored until the defaults carry; run
-/// it with `--ignored`.
+/// defaults (docs/validation.md, "Layout robustness": the pinched cylinder's layouts spread
+/// 2.42 %, from −2.36 % (stretched) to +0.03 % (graded), the generator and the stretched
+/// layout just outside 2 %, since its point load's support follows the layout's cell,
+/// docs/theory.md §7 (+16 % on the stretched layout before); the clamped plate's stretched,
+/// jittered and meshed layouts +3.4 to +3.6 % against +1.6 % on the generator), so it is
+/// ignored until the defaults carry; run it with `--ignored`.
 #[test]
 #[ignore = "issue 14 goal, not met by the current defaults: see docs/validation.md, Layout robustness"]
 fn layouts_agree_within_one_and_a_half_percent() {
@@ -186,4 +187,45 @@ fn dome_layouts_agree_within_one_and_a_half_percent() {
     assert_eq!(r.len(), 5);
     assert!(r.iter().all(|x| x.2.is_finite() && x.2 > 0.0), "{r:?}");
     assert!(spread(&r) < 0.015, "dome: spread {:.4} ({r:?})", spread(&r));
+}
+
+/// Centre deflection `w D/(P a²)` of the whole clamped square plate (`t/a` = 0.01) under a
+/// central point force on an `nx × ny` grid given through the user's path (no spacing: the
+/// builder derives it), solved by Newton.
+fn clamped_plate_centre(nx: usize, ny: usize) -> f64 {
+    let mut cloud = rectangle(1.0, 1.0, nx, ny).unwrap();
+    cloud.spacing = Spacing::FromNeighbours;
+    let mut opts = CaseOptions::new();
+    opts.quasi_static.solver = shellsph::solve::StaticSolver::Newton;
+    shellsph_validation::unseen::clamped_plate_point_load_on(&opts, cloud, "grid").unwrap()[0]
+        .measured
+}
+
+/// A point load on a grid stretched 3:1 reads what it reads on a square grid of about the
+/// same particle count: the load's support follows the cell of the layout
+/// (`PointInterpolant::stretch`, docs/theory.md §7), spanning as many particle rows in the
+/// coarse direction as in the fine one. With an isotropic support of the mean spacing it
+/// spanned 1.5 coarse spacings, and the load drove the coarse direction's odd–even mode:
+/// +13.1 % on 48 × 16 against +0.26 % on 32 × 32 (Kirchhoff series 0.005612).
+#[test]
+fn a_point_load_on_a_stretched_grid_reads_as_on_a_square_grid() {
+    let reference = 0.005_612;
+    let square = clamped_plate_centre(32, 32);
+    let stretched = clamped_plate_centre(48, 16);
+    let turned = clamped_plate_centre(16, 48);
+    println!(
+        "square {:+.3} %, stretched {:+.3} %, turned {:+.3} %",
+        100.0 * (square / reference - 1.0),
+        100.0 * (stretched / reference - 1.0),
+        100.0 * (turned / reference - 1.0)
+    );
+    assert!((square / reference - 1.0).abs() < 0.02, "square {square}");
+    assert!(
+        (stretched / square - 1.0).abs() < 0.02,
+        "stretched {stretched} vs square {square}"
+    );
+    assert!(
+        (turned / stretched - 1.0).abs() < 1e-6,
+        "turned {turned} vs stretched {stretched}"
+    );
 }
