@@ -94,9 +94,16 @@ fn polygon_moments(poly: &[Vector2<f64>]) -> (f64, Matrix2<f64>) {
     (area, Matrix2::new(xx, xy, xy, yy))
 }
 
-/// The cell-shape tensor `S = 12 J / A` \[m²\] of the point-symmetrised Voronoi cell of the
-/// origin among `offsets` (see the module documentation), or `None` when the offsets do
-/// not bound a cell ([`voronoi_cell`]).
+/// The cell-shape tensor `S = 12 J / A` \[m²\] of a particle at the origin among its
+/// neighbours' tangent offsets `offsets` \[m\], or `None` when the offsets do not bound a
+/// cell (fewer than two independent directions among them).
+///
+/// The cell is the particle's Voronoi cell among the offsets and their point reflections
+/// `−ξ_j` (the intersection of the strips `|x·ξ_j| <= |ξ_j|²/2`, exact by polygon
+/// clipping), so that an edge particle's cell is its interior half mirrored;
+/// `J = ∫_cell x xᵀ dA` and `A = ∫_cell dA`. A rectangle `a × b` has `S = diag(a², b²)`: on
+/// a grid of spacings `dx × dy` the square roots of `S`'s eigenvalues are the grid's
+/// spacings, on square and hexagonal grids `S` is isotropic (docs/theory.md §7).
 pub fn cell_shape(offsets: &[Vector2<f64>]) -> Option<Matrix2<f64>> {
     let poly = voronoi_cell(offsets)?;
     let (area, j) = polygon_moments(&poly);
