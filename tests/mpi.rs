@@ -5,7 +5,9 @@
 //! (Debian: `openmpi-bin`).
 
 use std::path::PathBuf;
-use std::process::Command;
+use std::process::{Command, Output};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 const BIN: &str = env!("CARGO_BIN_EXE_mpi_plate");
 
@@ -15,13 +17,33 @@ fn out_dir() -> PathBuf {
     d
 }
 
-/// Run `cmd`, fail the test with its output if it fails; return its standard output.
-fn run(mut cmd: Command) -> String {
+/// One `mpirun` at a time: the tests run on parallel threads, and concurrent Open MPI
+/// launchers race on their shared session directory under `/tmp` (one removes
+/// `/tmp/ompi.<host>.<uid>` while another creates its `pid.N` inside: `orte_init failed`).
+static LAUNCH: Mutex<()> = Mutex::new(());
+
+/// Run `cmd` (an `mpirun` launch or the serial binary) with the launch lock held.
+fn output(mut cmd: Command) -> Output {
+    // a test that failed while holding the lock does not fail the others
+    let _one_at_a_time = LAUNCH
+        .lock()
+        .unwrap_or_else(|poisoned| poisoned.into_inner());
     let out = cmd.output().expect("the command starts");
+    // the launch's own session directory (Open MPI has emptied it)
+    if let Some((_, Some(tmp))) = cmd.get_envs().find(|(key, _)| *key == "TMPDIR") {
+        let _ = std::fs::remove_dir_all(tmp);
+    }
+    out
+}
+
+/// Run `cmd`, fail the test with its output if it fails; return its standard output.
+fn run(cmd: Command) -> String {
+    let shown = format!("{cmd:?}");
+    let out = output(cmd);
     let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
     assert!(
         out.status.success(),
-        "{cmd:?} failed: {}\n{stdout}\n{}",
+        "{shown} failed: {}\n{stdout}\n{}",
         out.status,
         String::from_utf8_lossy(&out.stderr)
     );
@@ -32,8 +54,20 @@ fn mpirun(np: usize, args: &[&str]) -> String {
     run(mpirun_command(np, args))
 }
 
+/// `mpirun -np <np>` of the driver, with a session directory of its own (`TMPDIR`), so
+/// that no launch shares one with another, with an earlier one or with another user's.
 fn mpirun_command(np: usize, args: &[&str]) -> Command {
+    static LAUNCHES: AtomicUsize = AtomicUsize::new(0);
+    // (short and under the system's temporary directory: Open MPI's sockets live in it,
+    // and a socket path has at most 107 bytes)
+    let tmp = std::env::temp_dir().join(format!(
+        "shellsph-mpi-{}-{}",
+        std::process::id(),
+        LAUNCHES.fetch_add(1, Ordering::Relaxed)
+    ));
+    std::fs::create_dir_all(&tmp).unwrap();
     let mut cmd = Command::new("mpirun");
+    cmd.env("TMPDIR", &tmp);
     // Open MPI refuses root without these (CI runs as root); harmless otherwise
     cmd.env("OMPI_ALLOW_RUN_AS_ROOT", "1")
         .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
@@ -151,9 +185,7 @@ fn models_that_are_not_distributed_are_refused() {
             "not supported in a distributed run: symmetry planes",
         ),
     ] {
-        let out = mpirun_command(2, &["--side", "8", "--steps", "2", flag])
-            .output()
-            .unwrap();
+        let out = output(mpirun_command(2, &["--side", "8", "--steps", "2", flag]));
         let stderr = String::from_utf8_lossy(&out.stderr);
         assert!(!out.status.success(), "{flag}: ran");
         // mpirun may end the other rank before it prints
@@ -242,9 +274,10 @@ fn quasi_static_relaxation_on_two_and_four_ranks_is_bit_identical_to_serial() {
 /// distributed solve refuses them with `NotDistributed` on every rank.
 #[test]
 fn newton_is_refused_distributed() {
-    let out = mpirun_command(2, &["--side", "6", "--static", "0.01", "--newton"])
-        .output()
-        .unwrap();
+    let out = output(mpirun_command(
+        2,
+        &["--side", "6", "--static", "0.01", "--newton"],
+    ));
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success(), "Newton ran distributed");
     assert!(
