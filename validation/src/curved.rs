@@ -177,9 +177,12 @@ pub fn scordelis_lo(opts: &CaseOptions) -> Result<Vec<Measurement>> {
 /// inward at the crown
 /// of the mid-length section (`λ = 1`, the response is linear at P = 1). Radial
 /// displacement conjugate to the load ([`load_point_displacement`]) against 1.8248e-5.
-/// Refinement 1: 48 arc × 31 axial intervals (1,568 particles).
+/// Refinement 1: 60 arc × 38 axial intervals (2,379 particles). The row converges from
+/// below at order 1.9 to a limit about 0.9 % above the series; at 48 arc intervals
+/// (1,568 particles, the stated resolution until the point load's support followed the
+/// layout's cell) it reads −2.03 %, just outside the 2 % of the linear cases.
 pub fn pinched_cylinder(opts: &CaseOptions) -> Result<Vec<Measurement>> {
-    let n = intervals(48, opts);
+    let n = intervals(60, opts);
     let n_ax = ((300.0 / (300.0 * FRAC_PI_2 / n as f64)).round() as usize).max(1);
     let ((w, np, p, sf), wall) = timed(|| {
         let cloud = cylindrical_panel(300.0, 300.0, 0.0, FRAC_PI_2, n_ax, n)?;

@@ -489,7 +489,8 @@ pub fn cases() -> [LayoutCase; 4] {
             quantity: "-W_load_point",
             reference: Some(1.8248e-5),
             tolerance: 0.02,
-            intervals: 48,
+            // the validation case's stated resolution (2,379 particles)
+            intervals: 60,
             surface: Surface::Cylinder {
                 r: 300.0,
                 length: 300.0,
