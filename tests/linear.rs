@@ -10,7 +10,9 @@ use shellsph::solve::keep_going;
 const SZE: &str = include_str!("../scenes/sze_3_1_end_shear.toml");
 
 /// Sze 3.1 (cantilever strip, end shear) at the load factors `levels` of `Pmax = 4`,
-/// converged to the relative residual `tol`; returns `(-U, W)` of the tip at the last.
+/// solved by Newton (`static = "newton"`: the equilibrium of the default relaxation, in
+/// seconds instead of a minute) to the relative residual `tol`; returns `(-U, W)` of the
+/// tip at the last.
 fn sze(kinematics: &str, levels: &str, tol: f64) -> (f64, f64) {
     sze_with(kinematics, "", levels, tol)
 }
@@ -20,7 +22,9 @@ fn sze_with(kinematics: &str, solver: &str, levels: &str, tol: f64) -> (f64, f64
     let src = SZE
         .replace(
             "[geometry]",
-            &format!("[solver]\nkinematics = \"{kinematics}\"\n{solver}\n[geometry]"),
+            &format!(
+                "[solver]\nkinematics = \"{kinematics}\"\nstatic = \"newton\"\n{solver}\n[geometry]"
+            ),
         )
         .replace(
             "levels = [0.25, 0.5, 1.0]",

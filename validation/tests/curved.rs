@@ -35,24 +35,23 @@ fn scordelis_lo_within_2_percent() {
     check(&curved::scordelis_lo(&CaseOptions::new()).unwrap(), 0.02);
 }
 
-/// Within the 2 % of the linear cases at refinement 1.25 (60 arc intervals per quarter,
-/// 2,379 particles: −1.03 %). At the case's stated resolution, refinement 1, it reads
-/// −2.03 %, just outside: the row converges from below at order 1.9 (−10.08 / −4.17 /
-/// −2.03 % at 0.5 / 0.75 / 1, limit ≈ +0.9 %), the load and its conjugate read-out spread
-/// over `4 h`. It read −1.98 % before the point load's support followed the layout's cell
-/// (`PointInterpolant::stretch`; the generator's cells are 1.45 % longer around the arc than
-/// along the axis), which brought the 3:1 stretched layout from +16.2 % to −2.4 %
-/// (docs/theory.md §7).
+/// Within the 2 % of the linear cases at refinement 1 (60 arc intervals per quarter,
+/// 2,379 particles: −1.03 %), solved with Newton (one linear solve). The row converges
+/// from below at order 1.9 (limit ≈ +0.9 %); at 48 arc intervals it reads −2.03 %.
 #[test]
-fn pinched_cylinder_within_2_percent_at_refinement_1_25() {
-    let mut opts = CaseOptions::new().refined(1.25);
+fn pinched_cylinder_within_2_percent() {
+    let mut opts = CaseOptions::new();
     opts.quasi_static.solver = StaticSolver::Newton;
     check(&curved::pinched_cylinder(&opts).unwrap(), 0.02);
 }
 
+/// Both loads within 3 %, solved with Newton (one linear solve each; the relaxation
+/// answer agrees within 0.1 %, docs/quasistatic.md, and takes 65,000 steps).
 #[test]
 fn twisted_beam_within_3_percent() {
-    check(&curved::twisted_beam(&CaseOptions::new()).unwrap(), 0.03);
+    let mut opts = CaseOptions::new();
+    opts.quasi_static.solver = StaticSolver::Newton;
+    check(&curved::twisted_beam(&opts).unwrap(), 0.03);
 }
 
 /// Extension, in-plane and out-of-plane shear at the defaults (the adaptive gradient
@@ -102,12 +101,16 @@ fn curved_strip_four_across_in_plane_within_2_percent() {
     assert!(m.rel_error() < -0.05, "{:+.2} %", 100.0 * m.rel_error());
 }
 
-/// Sze 3.7 at 4,557 particles (48 arc intervals) along a 5-level load path.
+/// Sze 3.7 along its 5-level load path at refinement 0.75 (36 arc intervals, 2,590
+/// particles): within 3.5 % at every level (measured +3.06 / +1.22 / +1.31 % at 0.25 /
+/// 0.5 / 1 Pmax). The row converges from above; the stated resolution (4,557 particles,
+/// +2.40 / +0.84 / +0.79 %, within the 3 % of the nonlinear paths) is validate's: eight
+/// minutes of relaxation on CI's two cores, more than half this suite's budget alone.
 #[test]
-fn sze_3_7_within_5_percent() {
+fn sze_3_7_within_3_5_percent_at_refinement_0_75() {
     check(
-        &curved::sze_pinched_semicylinder(&CaseOptions::new()).unwrap(),
-        0.05,
+        &curved::sze_pinched_semicylinder(&CaseOptions::new().refined(0.75)).unwrap(),
+        0.035,
     );
 }
 

@@ -101,18 +101,25 @@ fn run_layouts(name: &str, refinement: f64) -> Vec<(Layout, usize, f64)> {
     run_layouts_with(name, refinement, CaseOptions::new())
 }
 
-/// [`run_layouts`] with other case options.
+/// [`run_layouts`] with other case options. The layouts are independent runs, each on a
+/// thread of its own (the machine's cores shared among them and the other tests).
 fn run_layouts_with(name: &str, refinement: f64, opts: CaseOptions) -> Vec<(Layout, usize, f64)> {
     let case = cases().into_iter().find(|c| c.name == name).unwrap();
-    Layout::ALL
-        .iter()
-        .map(|&l| {
-            let c = case.cloud(l, refinement).unwrap();
-            let n = c.len();
-            let (v, _) = case.run(c, &opts).unwrap();
-            (l, n, v)
-        })
-        .collect()
+    let (case, opts) = (&case, &opts);
+    std::thread::scope(|scope| {
+        let runs: Vec<_> = Layout::ALL
+            .iter()
+            .map(|&l| {
+                scope.spawn(move || {
+                    let c = case.cloud(l, refinement).unwrap();
+                    let n = c.len();
+                    let (v, _) = case.run(c, opts).unwrap();
+                    (l, n, v)
+                })
+            })
+            .collect();
+        runs.into_iter().map(|r| r.join().unwrap()).collect()
+    })
 }
 
 fn spread(values: &[(Layout, usize, f64)]) -> f64 {
@@ -125,12 +132,11 @@ fn spread(values: &[(Layout, usize, f64)]) -> f64 {
 
 /// The goal of issue 14 for the clamped plate and the pinched cylinder: every layout
 /// within the case tolerance and all within 1.5 % of each other. Not met with today's
-/// defaults (docs/validation.md, "Layout robustness": the pinched cylinder's layouts spread
-/// 2.42 %, from −2.36 % (stretched) to +0.03 % (graded), the generator and the stretched
-/// layout just outside 2 %, since its point load's support follows the layout's cell,
-/// docs/theory.md §7 (+16 % on the stretched layout before); the clamped plate's stretched,
-/// jittered and meshed layouts +3.4 to +3.6 % against +1.6 % on the generator), so it is
-/// ignored until the defaults carry; run it with `--ignored`.
+/// defaults (docs/validation.md, "Layout robustness": the pinched cylinder's layouts are
+/// all within 2 % at its stated resolution but spread 2.58 %, from −1.76 % (stretched) to
+/// +0.81 % (jittered); the clamped plate's stretched, jittered and meshed layouts read
+/// +3.4 to +3.6 % against +1.6 % on the generator), so it is ignored until the defaults
+/// carry; run it with `--ignored`.
 #[test]
 #[ignore = "issue 14 goal, not met by the current defaults: see docs/validation.md, Layout robustness"]
 fn layouts_agree_within_one_and_a_half_percent() {

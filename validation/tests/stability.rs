@@ -135,7 +135,7 @@ fn thin_clamped_plates_match_plate_theory() {
 
 /// Sze 3.1 at Pmax on a strip whose particles are jittered by `fraction` of the spacing
 /// (edges kept, areas *not* recomputed, so mass and stiffness are unevenly spread):
-/// (W, −U) at the tip and the relaxation steps.
+/// (W, −U) at the tip and the residual evaluations of the Newton solve.
 fn jittered_sze_end_shear(fraction: f64) -> (f64, f64, u64) {
     let (l, b, t, e) = (10.0, 1.0, 0.1, 1.2e6);
     let mut cloud = rectangle_with_spacing(l, b, 0.2).unwrap();
@@ -155,7 +155,12 @@ fn jittered_sze_end_shear(fraction: f64) -> (f64, f64, u64) {
         })
         .build()
         .unwrap();
-    let path = solve(&mut sim, &[0.5, 1.0], &QuasiStaticParams::new(), keep_going).unwrap();
+    // Newton: the same equilibrium as the default relaxation (docs/quasistatic.md), which
+    // takes 74,150 and 109,350 steps here (the energy of irregular particles in the
+    // explicit step: the long-run tests below)
+    let mut q = QuasiStaticParams::new();
+    q.solver = shellsph::solve::StaticSolver::Newton;
+    let path = solve(&mut sim, &[0.5, 1.0], &q, keep_going).unwrap();
     let u = sim.displacement(mid).unwrap();
     let steps = path.iter().map(|p| p.steps).sum();
     println!(
@@ -166,8 +171,9 @@ fn jittered_sze_end_shear(fraction: f64) -> (f64, f64, u64) {
 }
 
 /// Irregular particles, ±25 % and ±45 % of the spacing: Sze 3.1 at Pmax stays within 3 %
-/// and 6 % of S4R (measured at the defaults: 25 %: W +0.35 %, −U +1.20 % in 74,150 steps;
-/// 45 %: W +1.69 %, −U +4.40 % in 109,350 steps; the regular grid +0.13 / +0.36 %).
+/// and 6 % of S4R (measured at the defaults with Newton: 25 %: W +0.39 %, −U +1.33 %;
+/// 45 %: W +1.83 %, −U +4.78 %; relaxation to its residual 1e-5 read +0.35 / +1.20 % and
+/// +1.69 / +4.40 %; the regular grid +0.13 / +0.36 %).
 #[test]
 fn irregular_particles_sze_end_shear() {
     for (fraction, bound) in [(0.25, 0.03), (0.45, 0.06)] {
