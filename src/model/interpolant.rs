@@ -230,6 +230,12 @@ fn boundary_planes_within<'a>(
         .filter(move |p| p.distance(point).abs() < reach)
 }
 
+/// The farthest reach \[m\] of a support of radius `radius` in the stretched distance
+/// of [`PointInterpolant::stretch`]: `radius` times the stretch's largest eigenvalue.
+fn stretched_reach(radius: f64, stretch: &Matrix2<f64>) -> f64 {
+    radius * stretch.symmetric_eigenvalues().max()
+}
+
 /// The tangent frame `[e1 e2]` of particle `i` (3 × 2).
 fn frame(geo: &ReferenceGeometry, i: usize) -> Matrix3x2<f64> {
     Matrix3x2::from_columns(&[geo.e1[i], geo.e2[i]])
@@ -390,7 +396,7 @@ impl PointInterpolant {
             add(s, t, geo.position[j], geo.area[j]);
         }
         // the boundary planes the support crosses, and their perpendicular compositions
-        let widest = reach * stretch.symmetric_eigenvalues().max();
+        let widest = stretched_reach(reach, &stretch);
         let crossed: Vec<SymmetryPlane> = boundary_planes_within(geo, &point, widest)
             .copied()
             .collect();
@@ -495,7 +501,7 @@ impl PointInterpolant {
     /// support radius) times the largest eigenvalue of [`Self::stretch`] (for
     /// [`Self::smoothed`], the reach of the first pass).
     pub fn reach(&self, kernel: &dyn Kernel) -> f64 {
-        kernel.support_radius(self.smoothing) * self.stretch.symmetric_eigenvalues().max()
+        stretched_reach(kernel.support_radius(self.smoothing), &self.stretch)
     }
 
     /// `Σ_s W_s v_s`: the interpolated value at the point of a nodal (translational) field
