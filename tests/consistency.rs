@@ -133,6 +133,35 @@ fn the_correction_stays_in_the_band_where_the_conditions_fail() {
     assert!(patch_test(&cloud, GradientCorrection::Adaptive, true) < 1e-9);
 }
 
+/// The adaptive correction gives the second-order weights in the band along a free edge
+/// and keeps CSPM in the interior, on an irregular layout too (where the second-order
+/// weights differ from CSPM's): on a 25 % jittered free plate (no constraint, every edge
+/// free), a particle on an edge and one a spacing in have exactly the weights of
+/// `Quadratic`, a particle at the centre exactly those of `Cspm` (the
+/// integration-consistency correction off, so the raw weights are compared).
+#[test]
+fn adaptive_is_second_order_along_free_edges_and_cspm_inside() {
+    let mut cloud = rectangle(1.0, 1.0, 16, 16).unwrap();
+    cloud.jitter(0.25, 7).unwrap();
+    let adaptive = build(&cloud, GradientCorrection::Adaptive, false);
+    let cspm = build(&cloud, GradientCorrection::Cspm, false);
+    let quadratic = build(&cloud, GradientCorrection::Quadratic, false);
+    let row = |sim: &Simulation, i: usize| {
+        let nb = &sim.reference().neighbours;
+        nb.grad[nb.range(i)].to_vec()
+    };
+    let edge = cloud.nearest(Vector3::new(0.5, 0.0, 0.0)).unwrap();
+    let inward = cloud.nearest(Vector3::new(0.5, 1.0 / 16.0, 0.0)).unwrap();
+    let centre = cloud.nearest(Vector3::new(0.5, 0.5, 0.0)).unwrap();
+    for i in [edge, inward] {
+        assert_eq!(row(&adaptive, i), row(&quadratic, i), "particle {i}");
+        assert_ne!(row(&adaptive, i), row(&cspm, i), "particle {i}");
+    }
+    assert_eq!(row(&adaptive, centre), row(&cspm, centre));
+    // the jittered interior is not point-symmetric: there the two weight sets differ
+    assert_ne!(row(&quadratic, centre), row(&cspm, centre));
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(12))]
 

@@ -54,16 +54,20 @@ pub enum GradientCorrection {
     /// [`crate::solve::SimulationBuilder::symmetry_plane`], the two corrections agree there
     /// to 0.05 %, docs/theory.md §10).
     Quadratic,
-    /// The default: [`GradientCorrection::Quadratic`] everywhere except next to the
-    /// constraints, where [`GradientCorrection::Cspm`] is kept. A particle keeps the CSPM
-    /// weights when it, or one of its neighbours, has a DOF fixed by a constraint
-    /// (clamped, simply supported, symmetry, diaphragm, prescribed motion); every other
-    /// particle gets the second-order weights, which change nothing where its
-    /// neighbourhood is point-symmetric and remove the `O(h)` edge error at free and cut
-    /// edges and on irregular layouts. So each boundary gets the gradient that measures
-    /// best on it: free edges the second-order one (MacNeal–Harder in-plane +9.4 % →
-    /// −2.4 %, twisted beam in-plane +2.5 % → −0.2 %), constrained edges CSPM (clamped and
-    /// simply supported plates and the pinched cylinder unchanged). A particle whose
+    /// The default: [`GradientCorrection::Quadratic`] in the band along free and cut
+    /// edges, [`GradientCorrection::Cspm`] everywhere else. A particle gets the
+    /// second-order weights when it, or one of its neighbours, lies on an edge (its
+    /// Shepard sum `Σ_j V0_j W_ij`, own term included, is below
+    /// [`crate::sph::EDGE_SHEPARD_SUM`]: the support is cut), and neither it nor one of its
+    /// neighbours has a DOF fixed by a constraint (clamped, simply supported, symmetry,
+    /// diaphragm, prescribed motion). So each boundary gets the gradient that measures
+    /// best on it: free edges the second-order one, which removes the `O(h)` error of a
+    /// one-sided neighbourhood (MacNeal–Harder in-plane +9.4 % → −2.4 %, twisted beam
+    /// in-plane +2.5 % → −0.2 %), constrained edges CSPM (clamped and simply supported
+    /// plates and the pinched cylinder), and the interior the kernel-gradient operator of
+    /// CSPM, on irregular layouts too: there the second-order weights are not CSPM's, and
+    /// they made a 25 % jittered pinched cylinder 0.7 points more flexible (docs/theory.md
+    /// §2). On a regular grid's interior both weight sets are the same. A particle whose
     /// second-order moment matrix is ill-conditioned keeps its CSPM weights (exact for
     /// linear fields) instead of failing. Same run-time cost as the others.
     #[default]

@@ -21,5 +21,7 @@ pub(crate) use correction::{
 pub use cut::{Cut, Cuts};
 pub use kernel::{CubicSpline, Dimension, Kernel, KernelKind, WendlandC2};
 pub use mirror::{Ghosts, Image, ON_PLANE_TOLERANCE, SymmetryPlane, plane_images};
-pub use neighbours::{AllPairs, LOCAL_SPACING_NEIGHBOURS, Neighbours, PairFilter, local_spacing};
+pub use neighbours::{
+    AllPairs, EDGE_SHEPARD_SUM, LOCAL_SPACING_NEIGHBOURS, Neighbours, PairFilter, local_spacing,
+};
 pub(crate) use neighbours::{SearchInput, gradient_sums};

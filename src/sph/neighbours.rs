@@ -269,6 +269,8 @@ impl Neighbours {
         let mut index: Vec<u32> = Vec::new();
         let mut distance = Vec::new();
         let mut row: Vec<(u32, f64)> = Vec::new();
+        // the particle's own coincident images (on mirror planes), for the Shepard sums
+        let mut own_images = vec![0usize; n];
         for (i, pi) in pts[..n].iter().enumerate() {
             row.clear();
             // every j with |X_j - X_i| < support h_ij lies within support (h_i + h_max)/2
@@ -282,7 +284,11 @@ impl Neighbours {
             for item in found {
                 let j = item.item as usize;
                 // a particle's own coincident image has a zero gradient: skipped
-                if j == i || ghosts.is_own_image(i, j) {
+                if j == i {
+                    continue;
+                }
+                if ghosts.is_own_image(i, j) {
+                    own_images[i] += 1;
                     continue;
                 }
                 let d = item.distance.sqrt();
@@ -352,6 +358,18 @@ impl Neighbours {
             let w = input.areas[j] * kernel.w(distance[p], pair_h(i, j));
             (tangential(i, j), w)
         };
+        // the particles on an edge (free, cut or constrained): Shepard sum below the threshold
+        let source = |j: usize| if j < n { j } else { ghosts.of(j).0 };
+        let on_edge: Vec<bool> = (0..n)
+            .map(|i| {
+                let own = input.areas[i] * kernel.w(0.0, h[i]) * (1 + own_images[i]) as f64;
+                let sum = (offsets[i]..offsets[i + 1]).fold(own, |s, p| {
+                    let j = index[p] as usize;
+                    s + input.areas[j] * kernel.w(distance[p], pair_h(i, j))
+                });
+                sum < EDGE_SHEPARD_SUM
+            })
+            .collect();
         let mut fit: Vec<(Vector2<f64>, f64)> = Vec::new();
         let mut second = vec![false; n];
         for i in 0..n {
@@ -367,12 +385,19 @@ impl Neighbours {
             let second_order = match input.gradient {
                 GradientCorrection::Cspm => false,
                 GradientCorrection::Quadratic => true,
-                // CSPM next to a constraint, second order elsewhere
+                // second order in the band along free and cut edges; CSPM next to a
+                // constraint and in the interior
                 GradientCorrection::Adaptive => {
                     let c = input.constrained;
                     // a ghost neighbour counts as its source
-                    let held = |j: usize| c[if j < n { j } else { ghosts.of(j).0 }];
-                    c.is_empty() || !(c[i] || index[rg.clone()].iter().any(|&j| held(j as usize)))
+                    let held = |j: usize| c[source(j)];
+                    let free = c.is_empty()
+                        || !(c[i] || index[rg.clone()].iter().any(|&j| held(j as usize)));
+                    let edge = on_edge[i]
+                        || index[rg.clone()]
+                            .iter()
+                            .any(|&j| on_edge[source(j as usize)]);
+                    free && edge
                 }
             };
             if second_order {
@@ -464,6 +489,18 @@ impl Neighbours {
         Ok(out)
     }
 }
+
+/// The Shepard sum `S_i = V0_i W(0, h_i) + Σ_{j ∈ N(i)} V0_j W(|X_i − X_j|, h_ij)` below
+/// which [`GradientCorrection::Adaptive`] counts a particle as on an edge. `S_i` is a
+/// quadrature of the kernel's unit integral over the part of the support that holds
+/// particles: about 1 where the support is full, on any layout, about 1/2 on a straight
+/// edge and 1/4 at a right-angled corner. Measured on the clamped plate's five layouts of
+/// `shellsph_validation::layouts` (generator, graded, stretched 3:1, 25 % jittered,
+/// triangle mesh) at 20 and 40 intervals: 0.95–1.08 three spacings and more from the edges,
+/// 0.24–0.56 on the edges, 0.69–1.01 one spacing in (where it falls below the threshold the
+/// band reaches one row further). A particle's coincident images on mirror planes count
+/// with it, so a mirror plane is not an edge.
+pub const EDGE_SHEPARD_SUM: f64 = 0.75;
 
 /// Number of nearest neighbours [`local_spacing`] looks at: eight, so that a particle on an
 /// edge along the fine direction of a grid stretched up to 3:1 reaches the interior row

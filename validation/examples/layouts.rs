@@ -9,6 +9,7 @@
 //! cargo run --release --example layouts -- 1 pinched --symmetry=condition --point=consistent
 //!     # symmetry edges as conditions alone, the single-pass point load
 //! cargo run --release --example layouts -- --solver=newton  # Newton instead of relaxation
+//! cargo run --release --example layouts -- 1 roof --gradient=cspm  # one gradient correction
 //! cargo run --release --example layouts -- --one-spacing  # also the graded layout with one
 //!     # spacing for all, the largest (how it had to be run before per-particle h; slow)
 //! ```
@@ -145,6 +146,13 @@ fn main() {
         .find_map(|a| a.strip_prefix("--hg=").and_then(|v| v.parse().ok()))
     {
         opts.params.hourglass = c;
+    }
+    // `--gradient=cspm` / `--gradient=quadratic`: one gradient correction everywhere
+    // instead of the adaptive default
+    match args.iter().find_map(|a| a.strip_prefix("--gradient=")) {
+        Some("cspm") => opts.params.gradient = shellsph::sph::GradientCorrection::Cspm,
+        Some("quadratic") => opts.params.gradient = shellsph::sph::GradientCorrection::Quadratic,
+        _ => {}
     }
     // `--symmetry=condition`: symmetry edges as conditions alone, no mirror particles;
     // `--point=consistent`: the single-pass point load
