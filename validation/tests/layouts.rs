@@ -133,9 +133,9 @@ fn spread(values: &[(Layout, usize, f64)]) -> f64 {
 /// The goal of issue 14 for the clamped plate and the pinched cylinder: every layout
 /// within the case tolerance and all within 1.5 % of each other. Not met with today's
 /// defaults (docs/validation.md, "Layout robustness": the pinched cylinder's layouts are
-/// all within 2 % at its stated resolution but spread 2.58 %, from −1.76 % (stretched) to
-/// +0.81 % (jittered); the clamped plate's stretched, jittered and meshed layouts read
-/// +3.4 to +3.6 % against +1.6 % on the generator), so it is ignored until the defaults
+/// all within 2 % at its stated resolution but spread 2.18 %, from −1.76 % (stretched) to
+/// +0.40 % (graded); the clamped plate's stretched, jittered and meshed layouts read
+/// +3.3 to +3.6 % against +1.6 % on the generator), so it is ignored until the defaults
 /// carry; run it with `--ignored`.
 #[test]
 #[ignore = "issue 14 goal, not met by the current defaults: see docs/validation.md, Layout robustness"]
@@ -181,8 +181,8 @@ fn layouts_of_the_clamped_plate_at_a_cheap_resolution() {
 /// The part of the goal of issue 14 that the defaults meet: the dome of examples/dome.rs
 /// (quarter hemisphere with an 18° hole, point loads at the equator on its symmetry
 /// edges; no published value) on all five layouts at about 1,300 particles agrees within
-/// 1.5 % (measured 1.19 %: graded 1:3 −0.77 %, stretched (latitude–longitude) −0.02 %,
-/// jittered +0.38 %, triangle mesh +0.42 % from the generator; docs/validation.md). Solved
+/// 1.5 % (measured 1.01 %: graded 1:3 −1.00 %, stretched (latitude–longitude) −0.19 %,
+/// jittered −0.08 %, triangle mesh −0.13 % from the generator; docs/validation.md). Solved
 /// by Newton, the same equilibrium as relaxation (which needs up to 360k steps on the
 /// latitude–longitude grid).
 #[test]
