@@ -201,46 +201,68 @@ proptest! {
 }
 
 /// The adaptive correction keeps the CSPM weights of every particle that is constrained
-/// or has a constrained neighbour, and gives every other particle the second-order
-/// weights: on a plate clamped along `x = 0` the rows near the clamp match a CSPM build,
-/// the free edge `x = 1` matches a second-order build (and differs from CSPM there).
+/// or has a constrained neighbour, gives the second-order weights to the band along the
+/// free edges (a particle on an edge or with a neighbour on one), and keeps CSPM in the
+/// interior: on a plate clamped along `x = 0` the rows near the clamp and the interior
+/// match a CSPM build, the band along the free edges a second-order build (which differs
+/// from CSPM there).
 #[test]
-fn adaptive_correction_is_cspm_next_to_constraints_and_second_order_elsewhere() {
+fn adaptive_correction_is_cspm_next_to_constraints_and_second_order_at_free_edges() {
     let cloud = rectangle(1.0, 0.5, 20, 10).unwrap();
     let n = cloud.len();
     let mut constrained = vec![false; n];
     for &k in cloud.indices("edge_x0").unwrap() {
         constrained[k] = true;
     }
+    let mut edge = vec![false; n];
+    for set in ["edge_x0", "edge_x1", "edge_y0", "edge_y1"] {
+        for &k in cloud.indices(set).unwrap() {
+            edge[k] = true;
+        }
+    }
     let kind = KernelKind::WendlandC2;
     // the rule itself, without the integration-consistency correction (which changes the
     // weights of both kinds of row near the edges)
-    let build = |g| geometry_with(&cloud, 1.3, kind, g, &constrained, false);
+    let build = |g, c: &[bool]| geometry_with(&cloud, 1.3, kind, g, c, false);
     let (ad, cs, qu) = (
-        build(GradientCorrection::Adaptive),
-        build(GradientCorrection::Cspm),
-        build(GradientCorrection::Quadratic),
+        build(GradientCorrection::Adaptive, &constrained),
+        build(GradientCorrection::Cspm, &constrained),
+        build(GradientCorrection::Quadratic, &constrained),
     );
+    let free = build(GradientCorrection::Adaptive, &[]);
     let nb = &ad.neighbours;
-    let (mut near, mut far) = (0, 0);
+    let (mut near, mut band, mut inside) = (0, 0, 0);
     for i in 0..n {
-        let touches = constrained[i] || nb.of(i).iter().any(|&j| constrained[j as usize]);
-        let expect = if touches { &cs } else { &qu };
+        let any = |f: &[bool]| f[i] || nb.of(i).iter().any(|&j| f[j as usize]);
+        let (touches, at_edge) = (any(&constrained), any(&edge));
+        let expect = if !touches && at_edge { &qu } else { &cs };
+        let row = nb.range(i);
         assert_eq!(
-            ad.neighbours.grad[nb.range(i)],
-            expect.neighbours.grad[nb.range(i)],
+            ad.neighbours.grad[row.clone()],
+            expect.neighbours.grad[row.clone()],
             "particle {i}"
+        );
+        // without constraints only the edge band decides
+        let expect = if at_edge { &qu } else { &cs };
+        assert_eq!(
+            free.neighbours.grad[row.clone()],
+            expect.neighbours.grad[row.clone()],
+            "free, particle {i}"
         );
         if touches {
             near += 1;
-        } else if cs.neighbours.grad[nb.range(i)] != qu.neighbours.grad[nb.range(i)] {
-            far += 1;
+        } else if at_edge {
+            assert_ne!(
+                cs.neighbours.grad[row.clone()],
+                qu.neighbours.grad[row],
+                "particle {i}"
+            );
+            band += 1;
+        } else {
+            inside += 1;
         }
     }
-    // the clamped column and the two beside it; the free edges change
+    // the clamped column and the two beside it; three rows along each free edge; the rest
     assert_eq!(near, 3 * 11);
-    assert!(far > 0);
-    // without constraints the adaptive correction is the second-order one
-    let free = geometry_with(&cloud, 1.3, kind, GradientCorrection::Adaptive, &[], false);
-    assert_eq!(free.neighbours.grad, qu.neighbours.grad);
+    assert!(band > 0 && inside > 0, "band {band}, inside {inside}");
 }
