@@ -289,7 +289,7 @@ pub enum ShellError {
         /// What has no tangent.
         what: String,
     },
-    /// The distributed driver (feature `mpi`, [`crate::solve::DistributedSimulation`]) was
+    /// The distributed driver (feature `mpi`, `solve::DistributedSimulation`) was
     /// given a model it cannot run distributed, or asked for something it does not do.
     #[error("not supported in a distributed run: {what}")]
     NotDistributed {

@@ -69,7 +69,7 @@
 //! files; serde on [`SolverParams`](solve::SolverParams), the material, [`model::Particles`],
 //! loads, constraints and checkpoints), `plot` (SVG pictures), `bench-internals` (the
 //! solver's passes as methods, for benchmarks only), `full` (all of these), and `mpi` (the
-//! explicit step distributed over MPI ranks, [`solve::DistributedSimulation`]; needs an
+//! explicit step distributed over MPI ranks, `solve::DistributedSimulation`; needs an
 //! MPI implementation and libclang on the system, so it is not in `full`).
 //!
 //! # Documents

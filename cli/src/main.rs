@@ -40,7 +40,7 @@ enum Command {
     Run {
         /// The scene file (TOML).
         scene: PathBuf,
-        /// Output directory [default: out/<scene name>].
+        /// Output directory [default: out/SCENE, the scene's name].
         #[arg(long)]
         out: Option<PathBuf>,
     },
@@ -53,7 +53,7 @@ enum Command {
     Profile {
         /// The run's output directory (holding one `.pvd`).
         dir: PathBuf,
-        /// The picture [default: <dir>/profile.svg].
+        /// The picture [default: DIR/profile.svg, DIR the output directory].
         #[arg(long)]
         out: Option<PathBuf>,
     },
@@ -234,7 +234,7 @@ fn write_text(path: &Path, s: &str) -> Result<()> {
 }
 
 /// Profile of the middle particle row (reference y closest to the mean y) in the x–z
-/// plane, one polyline per frame of `<dir>/*.pvd`; equal axis scales.
+/// plane, one polyline per frame of `DIR/*.pvd`; equal axis scales.
 fn profile(dir: &Path, out: Option<PathBuf>) -> Result<bool> {
     let pvd = std::fs::read_dir(dir)
         .map_err(|e| ShellError::Io {

@@ -525,7 +525,7 @@ pub struct VtuData {
     /// `components × points.len()` interleaved values.
     pub fields: Vec<(String, usize, Vec<f64>)>,
     /// Number of cells (equal to the number of points for files written by
-    /// [`write_vtu`]).
+    /// [`shellsph::output::write_vtu`]).
     pub cell_count: usize,
 }
 
@@ -539,7 +539,7 @@ impl VtuData {
     }
 }
 
-/// Parses a `.vtu` produced by [`write_vtu`] (or any single-piece ASCII
+/// Parses a `.vtu` produced by [`shellsph::output::write_vtu`] (or any single-piece ASCII
 /// *UnstructuredGrid*) and validates it.
 ///
 /// Checked: the root is `<VTKFile type="UnstructuredGrid">` with exactly one
@@ -692,7 +692,7 @@ fn vtu_from_str(src: &str, path: &str) -> Result<VtuData> {
 // PVD reader
 // ---------------------------------------------------------------------------------
 
-/// Parses a `.pvd` collection written by [`PvdWriter::finish`] and returns its
+/// Parses a `.pvd` collection written by [`shellsph::output::PvdWriter::finish`] and returns its
 /// entries `(timestep, file)` in file order (`file` as written, relative to the
 /// `.pvd`'s directory).
 ///

@@ -145,7 +145,7 @@ impl NodalLoad {
     }
 }
 
-/// A load as the user states it; reduced to a [`NodalLoad`] by the builder.
+/// A load as the user states it; reduced to nodal forces and moments by the builder.
 #[derive(Debug, Clone)]
 #[cfg_attr(
     feature = "serde",

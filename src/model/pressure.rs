@@ -1,36 +1,5 @@
 //! Follower pressure: a pressure that acts along the *current* normal on the *current*
 //! area of the sheet.
-//!
-//! By Nanson's formula the current oriented area element of the mid-surface is
-//! `n da = J F⁻ᵀ N dA`; for a sheet it is simply the cross product of the current
-//! tangents. With the mid-surface deformation gradient `F_m` of each particle (stored in
-//! [`GeneralisedStress::fm`], global → global) and the reference tangents `e1`, `e2` of the
-//! particle's frame, the current tangents are `a_α = F_m e_α` and
-//!
-//! ```text
-//! f_i = p λ(t) s V0_i (a1 × a2),        a1 × a2 = (da/dA) n,
-//! ```
-//!
-//! `p` \[Pa\] positive along the current normal (the side `+n0` points to in the reference
-//! state), `V0_i` the reference area, `λ(t)` the load scale and `s` an optional extra scale
-//! (see below). In the reference configuration `a1 × a2 = e1 × e2 = n0`, so a follower
-//! pressure starts out equal to [`crate::model::Load::DeadPressure`] with the same `p`. The
-//! load is not conservative in general (its stiffness is non-symmetric); it is applied as a
-//! nodal force only, with no torque.
-//!
-//! **Load factor.** `λ(t)` follows the same rule as a [`crate::model::Load`]
-//! ([`StepContext::load_scale`]): in a quasi-static solve it is the load factor of the level
-//! ([`StepContext::load_factor`], set by
-//! [`crate::solve::Simulation::set_load_factor`]), in dynamic runs the time function
-//! `p(t)/p`. A follower pressure therefore follows the quasi-static load path without any
-//! side handle. The [`PressureScale`] handle (an `Arc<AtomicU64>` holding the `f64` bits,
-//! default 1) still multiplies the pressure; it is deprecated as the way to step a
-//! quasi-static load (setting it to `λ` as well would apply `λ²`).
-//!
-//! **Residual.** The pressure reports itself as an external load
-//! ([`Effect::external_load`]), so [`crate::solve::Simulation::residual`] normalises by
-//! it and a model loaded by a follower pressure alone gets a *relative* residual like any
-//! other.
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -72,7 +41,39 @@ impl PressureScale {
     }
 }
 
-/// Follower pressure `f_i = p λ(t) s V0_i (F_m e1) × (F_m e2)`; see the [module docs](self).
+/// Follower pressure `f_i = p λ(t) s V0_i (F_m e1) × (F_m e2)`, by Nanson's formula
+/// (below).
+///
+/// By Nanson's formula the current oriented area element of the mid-surface is
+/// `n da = J F⁻ᵀ N dA`; for a sheet it is simply the cross product of the current
+/// tangents. With the mid-surface deformation gradient `F_m` of each particle (stored in
+/// [`GeneralisedStress::fm`], global → global) and the reference tangents `e1`, `e2` of the
+/// particle's frame, the current tangents are `a_α = F_m e_α` and
+///
+/// ```text
+/// f_i = p λ(t) s V0_i (a1 × a2),        a1 × a2 = (da/dA) n,
+/// ```
+///
+/// `p` \[Pa\] positive along the current normal (the side `+n0` points to in the reference
+/// state), `V0_i` the reference area, `λ(t)` the load scale and `s` an optional extra scale
+/// (see below). In the reference configuration `a1 × a2 = e1 × e2 = n0`, so a follower
+/// pressure starts out equal to [`crate::model::Load::DeadPressure`] with the same `p`. The
+/// load is not conservative in general (its stiffness is non-symmetric); it is applied as a
+/// nodal force only, with no torque.
+///
+/// **Load factor.** `λ(t)` follows the same rule as a [`crate::model::Load`]
+/// ([`StepContext::load_scale`]): in a quasi-static solve it is the load factor of the level
+/// ([`StepContext::load_factor`], set by
+/// [`crate::solve::Simulation::set_load_factor`]), in dynamic runs the time function
+/// `p(t)/p`. A follower pressure therefore follows the quasi-static load path without any
+/// side handle. The [`PressureScale`] handle (an `Arc<AtomicU64>` holding the `f64` bits,
+/// default 1) still multiplies the pressure; it is deprecated as the way to step a
+/// quasi-static load (setting it to `λ` as well would apply `λ²`).
+///
+/// **Residual.** The pressure reports itself as an external load
+/// ([`Effect::external_load`]), so [`crate::solve::Simulation::residual`] normalises by
+/// it and a model loaded by a follower pressure alone gets a *relative* residual like any
+/// other.
 #[derive(Debug, Clone)]
 pub struct FollowerPressure {
     /// Pressure `p` \[Pa\] at load scale 1 and extra scale 1 (positive along `+n`).

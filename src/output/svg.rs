@@ -1,33 +1,5 @@
 //! Deformed-shape pictures as SVG (cargo feature `plot`, drawn with plotters' SVG
 //! backend).
-//!
-//! [`render_deformed_svg`] draws an orthographic projection of a particle set along a
-//! view direction: the reference particles in light grey and, on top, the deformed
-//! particles coloured by their displacement magnitude `|u| = |x − X|` (viridis colour
-//! map, dark = small, yellow = large) with a colour bar. The deformed particles are drawn
-//! at `X + m (x − X)` with the magnification `m` of [`ShapeView::magnification`]; the
-//! colours and the colour bar always show the *true* `|u|`. Both screen axes have the
-//! same scale, so shapes are not distorted; each axis is labelled with the 3-D direction
-//! it shows. Particles nearer the viewer are drawn over those further away.
-//!
-//! Lengths are in the units of the positions given (metres with SI input);
-//! [`ShapeView::length_unit`] is only the label written on the axes and colour bar.
-//!
-//! ```
-//! # #[cfg(feature = "plot")] {
-//! use shellsph::output::{ShapeView, render_deformed_svg};
-//!
-//! // three particles of a plate bending up at x = 1
-//! let reference = [[0.0, 0.0, 0.0], [0.5, 0.0, 0.0], [1.0, 0.0, 0.0]];
-//! let deformed = [[0.0, 0.0, 0.0], [0.5, 0.0, 0.01], [1.0, 0.0, 0.04]];
-//! let view = ShapeView::new([0.0, 1.0, 0.0]) // look along +y: x to the right, z up
-//!     .magnification(10.0)
-//!     .title("bent strip");
-//! let svg = render_deformed_svg(&reference, &deformed, &view)?;
-//! assert!(svg.contains("bent strip"));
-//! # }
-//! # Ok::<(), shellsph::ShellError>(())
-//! ```
 
 use std::path::Path;
 
@@ -125,8 +97,8 @@ impl Default for ShapeView {
 }
 
 /// Renders the reference particles `reference` (`X`) and the deformed particles
-/// `deformed` (`x`, same order and length) as an SVG document, see the
-/// [module docs](self).
+/// `deformed` (`x`, same order and length) as an SVG document (the picture is described
+/// below).
 ///
 /// # Errors
 /// * [`ShellError::NoParticles`] when `reference` is empty;
@@ -137,6 +109,34 @@ impl Default for ShapeView {
 ///   non-finite `up`, a negative or non-finite `magnification`, a `size` below
 ///   300 × 200 or a zero `point_radius`;
 /// * [`ShellError::Plot`] if plotters fails to draw (not expected for valid input).
+///
+/// [`render_deformed_svg`] draws an orthographic projection of a particle set along a
+/// view direction: the reference particles in light grey and, on top, the deformed
+/// particles coloured by their displacement magnitude `|u| = |x − X|` (viridis colour
+/// map, dark = small, yellow = large) with a colour bar. The deformed particles are drawn
+/// at `X + m (x − X)` with the magnification `m` of [`ShapeView::magnification`]; the
+/// colours and the colour bar always show the *true* `|u|`. Both screen axes have the
+/// same scale, so shapes are not distorted; each axis is labelled with the 3-D direction
+/// it shows. Particles nearer the viewer are drawn over those further away.
+///
+/// Lengths are in the units of the positions given (metres with SI input);
+/// [`ShapeView::length_unit`] is only the label written on the axes and colour bar.
+///
+/// ```
+/// # #[cfg(feature = "plot")] {
+/// use shellsph::output::{ShapeView, render_deformed_svg};
+///
+/// // three particles of a plate bending up at x = 1
+/// let reference = [[0.0, 0.0, 0.0], [0.5, 0.0, 0.0], [1.0, 0.0, 0.0]];
+/// let deformed = [[0.0, 0.0, 0.0], [0.5, 0.0, 0.01], [1.0, 0.0, 0.04]];
+/// let view = ShapeView::new([0.0, 1.0, 0.0]) // look along +y: x to the right, z up
+///     .magnification(10.0)
+///     .title("bent strip");
+/// let svg = render_deformed_svg(&reference, &deformed, &view)?;
+/// assert!(svg.contains("bent strip"));
+/// # }
+/// # Ok::<(), shellsph::ShellError>(())
+/// ```
 pub fn render_deformed_svg(
     reference: &[[f64; 3]],
     deformed: &[[f64; 3]],

@@ -285,10 +285,10 @@ pub fn gauss_legendre(n: usize) -> Result<&'static [(f64, f64)]> {
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[non_exhaustive]
 pub enum Integration {
-    /// Closed form, exact for Saint Venant–Kirchhoff (see [`resultants_exact`]): the same
-    /// resultants as 3 (or more) Gauss points to round-off.
+    /// Closed form, exact for Saint Venant–Kirchhoff (`resultants_exact`, docs/theory.md
+    /// §4): the same resultants as 3 (or more) Gauss points to round-off.
     Exact,
-    /// Gauss–Legendre rule, points and weights on `[-1, 1]` (see [`gauss_legendre`]).
+    /// Gauss–Legendre rule, points and weights on `[-1, 1]` (`gauss_legendre`).
     Gauss(&'static [(f64, f64)]),
 }
 
@@ -339,7 +339,8 @@ pub enum Kinematics {
     /// Small-deformation strain `ε = sym(Q0ᵀ F̂) - I` with the reference frame
     /// `Q0 = [e1 e2 n0]`, `P = Q0 S` (no quadratic term): agrees with
     /// [`Kinematics::Finite`] to first order in the displacement gradient, not invariant
-    /// under finite rotations. Resultants in closed form, [`resultants_linear`].
+    /// under finite rotations. Resultants in closed form (`resultants_linear`,
+    /// docs/theory.md §4).
     Linear,
 }
 

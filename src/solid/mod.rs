@@ -7,7 +7,7 @@
 //! [`crate::sph::Neighbours::build`], the CSPM correction of the shell in its 3 × 3 form
 //! (the same generic function), the material [`crate::shell::SaintVenantKirchhoff`] (its
 //! `E`, `ν`, `ρ` in the full 3-D law), the constraints [`crate::model::Constraint`]
-//! (resolved by [`crate::model::ResolvedConstraints`]), the selections
+//! (resolved by the model layer's `ResolvedConstraints`), the selections
 //! [`crate::model::Particles`] and the loads [`crate::model::Load`] with their
 //! [`crate::model::TimeFunction`].
 //!

@@ -71,7 +71,7 @@ pub struct SolverParams {
     /// Strain measure of the constitutive law. Default [`Kinematics::Finite`]
     /// (Green–Lagrange, `P = F̂ S`). [`Kinematics::Linear`] uses the small-deformation
     /// strain `ε = sym(Q0ᵀF̂) - I`, `P = Q0 S` with the closed-form resultants of
-    /// [`crate::shell::resultants_linear`]: `N̂ = t Q0 S0` \[N/m\],
+    /// `shell::resultants_linear`: `N̂ = t Q0 S0` \[N/m\],
     /// `M̂ = t³/12 Q0 S1` \[N\]; valid only for small displacements and rotations, and
     /// requires `gauss_points = 0` (the closed form is exact). Cost: docs/performance.md.
     pub kinematics: Kinematics,

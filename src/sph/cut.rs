@@ -1,40 +1,40 @@
 //! Cuts (slits, cracks) through the sheet: particle pairs whose connecting chord crosses
 //! a cut do not interact.
-//!
-//! A cut is one of
-//!
-//! * [`Cut::Slit`]: a straight slit from `a` to `b` on a surface whose normal at the slit
-//!   is `normal`. The cut surface is the planar strip swept by the segment `a b` along
-//!   `±normal` up to `half_depth` on either side, i.e. the part of the plane through `a`
-//!   with unit normal `m = (b - a) × normal / |(b - a) × normal|` that lies in
-//!   `0 ≤ s ≤ 1`, `|w| ≤ half_depth`, with `p = a + s (b - a) + w n̂ + 0 m` (`n̂` the part
-//!   of `normal` perpendicular to `b - a`, normalised). A pair `(X_i, X_j)` crosses it when
-//!   `X_i` and `X_j` lie on strictly different sides of the plane (`m·(X - a) > 0` against
-//!   `≤ 0`) and the point where the chord meets the plane lies in that strip. For a flat
-//!   sheet the depth only has to exceed the sheet's out-of-plane extent; for a curved
-//!   sheet choose it of the order of the kernel support so that the chord's sagitta is
-//!   covered.
-//! * [`Cut::Surface`]: an arbitrary cut surface given as triangles (e.g. a crack front
-//!   following a curved shell); a pair crosses it when its chord intersects any triangle
-//!   (Möller–Trumbore test, end points included).
-//!
-//! Several cuts combine in [`Cuts`]: a pair interacts only if it crosses none. [`Cut`] and
-//! [`Cuts`] implement [`PairFilter`], so they are passed to
-//! [`crate::solve::SimulationBuilder::pair_filter`].
-//!
-//! **Near a slit tip.** Removing the pairs across a slit leaves each particle on a slit
-//! face with a one-sided neighbourhood, which the CSPM correction handles like a free
-//! edge (first-order consistency is kept). A particle that is left with too few
-//! neighbours in some tangential direction (e.g. a row isolated between two cuts) has a
-//! singular or ill-conditioned CSPM matrix; the builder then fails with
-//! [`crate::ShellError::IllConditioned`] naming that particle, it never runs with it.
 
 use nalgebra::Vector3;
 
 use crate::error::{Result, ShellError};
 use crate::sph::PairFilter;
 
-/// One cut surface; see the [module docs](self).
+/// One cut surface (the kinds and their geometry are below).
+///
+/// A cut is one of
+///
+/// * [`Cut::Slit`]: a straight slit from `a` to `b` on a surface whose normal at the slit
+///   is `normal`. The cut surface is the planar strip swept by the segment `a b` along
+///   `±normal` up to `half_depth` on either side, i.e. the part of the plane through `a`
+///   with unit normal `m = (b - a) × normal / |(b - a) × normal|` that lies in
+///   `0 ≤ s ≤ 1`, `|w| ≤ half_depth`, with `p = a + s (b - a) + w n̂ + 0 m` (`n̂` the part
+///   of `normal` perpendicular to `b - a`, normalised). A pair `(X_i, X_j)` crosses it when
+///   `X_i` and `X_j` lie on strictly different sides of the plane (`m·(X - a) > 0` against
+///   `≤ 0`) and the point where the chord meets the plane lies in that strip. For a flat
+///   sheet the depth only has to exceed the sheet's out-of-plane extent; for a curved
+///   sheet choose it of the order of the kernel support so that the chord's sagitta is
+///   covered.
+/// * [`Cut::Surface`]: an arbitrary cut surface given as triangles (e.g. a crack front
+///   following a curved shell); a pair crosses it when its chord intersects any triangle
+///   (Möller–Trumbore test, end points included).
+///
+/// Several cuts combine in [`Cuts`]: a pair interacts only if it crosses none. [`Cut`] and
+/// [`Cuts`] implement [`PairFilter`], so they are passed to
+/// [`crate::solve::SimulationBuilder::pair_filter`].
+///
+/// **Near a slit tip.** Removing the pairs across a slit leaves each particle on a slit
+/// face with a one-sided neighbourhood, which the CSPM correction handles like a free
+/// edge (first-order consistency is kept). A particle that is left with too few
+/// neighbours in some tangential direction (e.g. a row isolated between two cuts) has a
+/// singular or ill-conditioned CSPM matrix; the builder then fails with
+/// [`crate::ShellError::IllConditioned`] naming that particle, it never runs with it.
 #[derive(Debug, Clone, PartialEq)]
 #[non_exhaustive]
 pub enum Cut {

@@ -304,8 +304,9 @@ fn main() {
             section,
             "\n### Integration consistency of the layouts\n\n`shellsph_validation::layouts::divergence_residual` on the clamped plate's layouts: the force that a constant stress \
              puts on an interior particle, `e_j = Σ_i V0_i V0_j g_ij − V0_j σ_j` (zero in the continuum: the linear patch test of the symmetric form), \
-             in units of one term of the sum. Zero on point-symmetric neighbourhoods; on the jittered layout it is about two terms, \
-             and it does not shrink under refinement (the jitter is a fixed fraction of the spacing).\n\n| layout | refinement | particles | mean | max |\n|---|---|---|---|---|"
+             in units of one term of the sum, at the defaults: round-off on every layout, since the integration-consistent weights \
+             (docs/theory.md §2) make it vanish at every interior particle. Without them it vanishes only on point-symmetric \
+             neighbourhoods: on the 25 % jittered layout it is about two terms on average and eight at most, at every refinement.\n\n| layout | refinement | particles | mean | max |\n|---|---|---|---|---|"
         );
         if let Some(plate) = cases().into_iter().find(|c| c.name == "plate_cccc_uniform") {
             for (layout, r) in Layout::ALL

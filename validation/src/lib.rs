@@ -149,7 +149,7 @@ pub struct Measurement {
     /// Wall time \[s\] for this quantity (set-up included for the first level).
     pub wall_s: f64,
     /// Energy stored by the stabilisation over the strain energy at the measured state
-    /// \[-\] ([`crate::simulation::Simulation::stabilisation_fraction`]; `0` for a
+    /// \[-\] ([`shellsph::solve::Simulation::stabilisation_fraction`]; `0` for a
     /// dynamic run, which is not measured at one state).
     pub stabilisation: f64,
     /// Where the reference comes from.

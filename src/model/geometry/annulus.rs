@@ -1,20 +1,5 @@
 //! Flat annuli, annular sectors and disks in the plane `z = 0`, normal `+z`.
 //!
-//! A point is `(r cos α, r sin α, 0)`: `r` is the distance from the origin \[m\] and `α` the
-//! polar angle \[rad\], measured from `+x` towards `+y`. Particles sit on rings at uniform
-//! radial spacing, including the inner and outer rims, and (for a sector) on the two
-//! straight radial edges. Two ring layouts are offered:
-//!
-//! * [`annulus`]: the same number of angular intervals on every ring (a polar grid; the
-//!   along-ring spacing grows with `r`);
-//! * [`annulus_uniform`]: the number of intervals on each ring proportional to its
-//!   circumference, so the spacing is near-uniform (`≈ dp`) everywhere — usually the better
-//!   choice for SPH.
-//!
-//! Each particle's area is the exact area of its dual cell `[r_a, r_b] × [α_a, α_b]`,
-//! `½ (r_b² − r_a²)(α_b − α_a)`, so the areas sum to the exact area `½ (r1² − r0²)(α1 − α0)`
-//! to round-off.
-//!
 //! This module also hosts the crate-private *ring-grid engine* shared with the cylinder and
 //! sphere generators: particles on rows `u = const` of a surface parametrised by
 //! `(u, α)`, each row with its own number of intervals in `α`, periodic or bounded in `α`,
@@ -370,7 +355,7 @@ fn radii(r0: f64, r1: f64) -> Result<(f64, bool)> {
 
 /// A flat annulus or annular sector `r0 ≤ r ≤ r1`, `angle0 ≤ α ≤ angle1` in the plane
 /// `z = 0`, normal `+z`, on a polar grid with **the same number of angular intervals on
-/// every ring** (see the [module docs](self) for the convention).
+/// every ring** (the convention is below).
 ///
 /// * `r0`, `r1`: inner and outer radius \[m\], `0 ≤ r0 < r1`. `r0 = 0` (or `r0 ≤ 1e-9 r1`)
 ///   gives a disk or circular sector with a single particle at the centre (no `inner` set).
@@ -396,6 +381,21 @@ fn radii(r0: f64, r1: f64) -> Result<(f64, bool)> {
 /// let c = annulus(1.0, 2.0, 0.0, 0.5 * PI, 4, 8).unwrap();
 /// assert!((c.total_area() - 0.5 * (4.0 - 1.0) * 0.5 * PI).abs() < 1e-12);
 /// ```
+///
+/// A point is `(r cos α, r sin α, 0)`: `r` is the distance from the origin \[m\] and `α` the
+/// polar angle \[rad\], measured from `+x` towards `+y`. Particles sit on rings at uniform
+/// radial spacing, including the inner and outer rims, and (for a sector) on the two
+/// straight radial edges. Two ring layouts are offered:
+///
+/// * [`annulus`]: the same number of angular intervals on every ring (a polar grid; the
+///   along-ring spacing grows with `r`);
+/// * [`annulus_uniform`]: the number of intervals on each ring proportional to its
+///   circumference, so the spacing is near-uniform (`≈ dp`) everywhere — usually the better
+///   choice for SPH.
+///
+/// Each particle's area is the exact area of its dual cell `[r_a, r_b] × [α_a, α_b]`,
+/// `½ (r_b² − r_a²)(α_b − α_a)`, so the areas sum to the exact area `½ (r1² − r0²)(α1 − α0)`
+/// to round-off.
 pub fn annulus(
     r0: f64,
     r1: f64,

@@ -1,22 +1,4 @@
 //! Cylindrical panels and closed cylinders with their axis along global `x`.
-//!
-//! **Convention.** A point at axial position `x` \[m\] and angle `θ` \[rad\] is
-//!
-//! ```text
-//! X(x, θ) = (x, R sin θ, R cos θ),        n(x, θ) = (0, sin θ, cos θ)  (outward radial)
-//! ```
-//!
-//! so the axis is horizontal along `x`, `θ` is measured from the vertical: the crown
-//! (top line, `z = R`) is at `θ = 0` and `θ` grows towards `+y` (`θ = 90°` is the side line
-//! `y = R, z = 0`, `θ = 180°` the bottom line `z = −R`). This is the Scordelis–Lo roof
-//! convention: with gravity along `−z`, a panel `θ ∈ [−40°, 40°]` is the roof.
-//!
-//! Particles sit on a regular `(x, θ)` grid, on the boundary included. The surface metric
-//! of a cylinder is constant (`dA = R dθ dx`), so each particle's area is the exact area
-//! `R Δθ Δx` of its dual cell (half-width cells on edges, quarter cells at corners) and the
-//! areas sum to `R (θ1 − θ0) L` to round-off.
-//!
-//! Symmetric sub-models are obtained by choosing the ranges, see [`cylindrical_panel`].
 
 use nalgebra::Vector3;
 
@@ -72,8 +54,8 @@ const CLOSED_NAMES: RingNames = RingNames {
 };
 
 /// A cylindrical panel `0 ≤ x ≤ length`, `theta0 ≤ θ ≤ theta1` of radius `radius` \[m\],
-/// axis along `x`, `θ` \[rad\] measured from the crown `z = R` towards `+y` (see the
-/// [module docs](self)), on a regular grid of `n_axial × n_arc` intervals, i.e.
+/// axis along `x`, `θ` \[rad\] measured from the crown `z = R` towards `+y` (the
+/// convention is below), on a regular grid of `n_axial × n_arc` intervals, i.e.
 /// `(n_axial + 1)(n_arc + 1)` particles. Normals are outward radial.
 ///
 /// The angular span must be less than a full turn (use [`cylinder`] for a closed tube).
@@ -120,6 +102,24 @@ const CLOSED_NAMES: RingNames = RingNames {
 /// assert!((octant.positions[k] - nalgebra::Vector3::new(300.0, 0.0, 300.0)).norm() < 1e-9);
 /// # Ok::<(), shellsph::ShellError>(())
 /// ```
+///
+/// **Convention.** A point at axial position `x` \[m\] and angle `θ` \[rad\] is
+///
+/// ```text
+/// X(x, θ) = (x, R sin θ, R cos θ),        n(x, θ) = (0, sin θ, cos θ)  (outward radial)
+/// ```
+///
+/// so the axis is horizontal along `x`, `θ` is measured from the vertical: the crown
+/// (top line, `z = R`) is at `θ = 0` and `θ` grows towards `+y` (`θ = 90°` is the side line
+/// `y = R, z = 0`, `θ = 180°` the bottom line `z = −R`). This is the Scordelis–Lo roof
+/// convention: with gravity along `−z`, a panel `θ ∈ [−40°, 40°]` is the roof.
+///
+/// Particles sit on a regular `(x, θ)` grid, on the boundary included. The surface metric
+/// of a cylinder is constant (`dA = R dθ dx`), so each particle's area is the exact area
+/// `R Δθ Δx` of its dual cell (half-width cells on edges, quarter cells at corners) and the
+/// areas sum to `R (θ1 − θ0) L` to round-off.
+///
+/// Symmetric sub-models are obtained by choosing the ranges (examples above).
 pub fn cylindrical_panel(
     radius: f64,
     length: f64,
@@ -192,7 +192,7 @@ pub fn cylindrical_panel_with_spacing(
 }
 
 /// A closed cylinder `0 ≤ x ≤ length` of radius `radius` \[m\] (axis along `x`, `θ` from the
-/// crown `z = R`, see the [module docs](self)), with `n_axial` axial intervals and
+/// crown `z = R`, see [`cylindrical_panel`]), with `n_axial` axial intervals and
 /// `n_circ ≥ 3` particles per ring at `θ_j = 2π j / n_circ` — periodic in `θ`, no
 /// duplicate seam particles: `(n_axial + 1) n_circ` particles. Normals are outward radial.
 ///

@@ -1,52 +1,4 @@
 //! Spherical zones, caps, hemispheres and sectors.
-//!
-//! **Convention.** `φ` \[rad\] is the *colatitude*, the polar angle from the `+z` axis
-//! (`φ = 0` is the north pole, `φ = π/2` the equator `z = 0`, `φ = π` the south pole) and
-//! `λ` \[rad\] the longitude, measured from `+x` towards `+y`:
-//!
-//! ```text
-//! X(φ, λ) = R (sin φ cos λ, sin φ sin λ, cos φ),      n = X / R  (outward radial)
-//! ```
-//!
-//! Particles sit on rings `φ = const` at uniform spacing in `φ`, both bounding rings
-//! included. A bounding ring at a pole (`φ0 = 0` or `φ1 = π`, to `1e-9` rad) collapses to a
-//! single particle at the pole that owns the polar cap `φ < Δφ/2` — no duplicate particles,
-//! no degenerate rows. A longitude range of a full turn (to a relative `1e-9`) is periodic
-//! with no seam duplicates; otherwise the two meridians `λ0`, `λ1` are edges.
-//!
-//! Each particle's area is the exact area of its dual cell on the sphere,
-//! `R² (cos φ_a − cos φ_b)(λ_b − λ_a)`, so the areas sum to the exact zone area
-//! `R² (cos φ0 − cos φ1)(λ1 − λ0)` to round-off.
-//!
-//! Two ring layouts:
-//! * [`spherical_zone`]: a latitude/longitude grid, the same number of longitude intervals
-//!   on every ring. Simple, but the along-ring spacing shrinks like `sin φ`, so particles
-//!   cluster at a pole.
-//! * [`spherical_zone_uniform`] / [`spherical_sector_uniform`]: the number of intervals on
-//!   each ring proportional to its length `R sin φ (λ1 − λ0)`, for a near-uniform spacing
-//!   `≈ dp` — usually much better for SPH (a well-conditioned, isotropic neighbourhood
-//!   everywhere, including near a pole).
-//!
-//! # Common sub-models
-//!
-//! | model | `φ0` | `φ1` | `λ0` | `λ1` |
-//! |---|---|---|---|---|
-//! | hemisphere (dome, pole on top) | 0 | π/2 | 0 | 2π |
-//! | pinched hemisphere (18° hole), full | 18° | π/2 | 0 | 2π |
-//! | pinched hemisphere, quarter model | 18° | π/2 | 0 | π/2 |
-//! | octant (quarter dome with pole) | 0 | π/2 | 0 | π/2 |
-//! | full sphere | 0 | π | 0 | 2π |
-//!
-//! ```
-//! use shellsph::model::spherical_sector_uniform;
-//! use std::f64::consts::FRAC_PI_2;
-//! // quarter model of the pinched hemisphere (R = 10, 18° hole): the loads act at the
-//! // equator corners `corner_phi1_lon0` (on +x) and `corner_phi1_lon1` (on +y)
-//! let c = spherical_sector_uniform(10.0, 18f64.to_radians(), FRAC_PI_2, 0.0, FRAC_PI_2, 0.5)?;
-//! let k = c.indices("corner_phi1_lon0")?[0];
-//! assert!((c.positions[k] - nalgebra::Vector3::new(10.0, 0.0, 0.0)).norm() < 1e-12);
-//! # Ok::<(), shellsph::ShellError>(())
-//! ```
 
 use std::f64::consts::PI;
 
@@ -165,8 +117,8 @@ fn build(
 
 /// A spherical zone `phi0 ≤ φ ≤ phi1`, `lon0 ≤ λ ≤ lon1` of radius `radius` \[m\] on a
 /// **latitude/longitude grid**: `n_lat` colatitude intervals and the same `n_lon`
-/// longitude intervals on every ring (see the [module docs](self) for the convention and
-/// for which ranges give a hemisphere, a pinched hemisphere, an octant).
+/// longitude intervals on every ring (the convention, and the ranges that give a
+/// hemisphere, a pinched hemisphere, an octant, are below).
 ///
 /// * `phi0`, `phi1`: colatitude range \[rad\] from `+z`, `0 ≤ φ0 < φ1 ≤ π`; `φ0 = 0`
 ///   (`φ1 = π`) puts a single particle at the north (south) pole.
@@ -190,6 +142,54 @@ fn build(
 ///
 /// `spacing` is the smaller of the meridional spacing `R Δφ` and the largest along-ring
 /// spacing.
+///
+/// **Convention.** `φ` \[rad\] is the *colatitude*, the polar angle from the `+z` axis
+/// (`φ = 0` is the north pole, `φ = π/2` the equator `z = 0`, `φ = π` the south pole) and
+/// `λ` \[rad\] the longitude, measured from `+x` towards `+y`:
+///
+/// ```text
+/// X(φ, λ) = R (sin φ cos λ, sin φ sin λ, cos φ),      n = X / R  (outward radial)
+/// ```
+///
+/// Particles sit on rings `φ = const` at uniform spacing in `φ`, both bounding rings
+/// included. A bounding ring at a pole (`φ0 = 0` or `φ1 = π`, to `1e-9` rad) collapses to a
+/// single particle at the pole that owns the polar cap `φ < Δφ/2` — no duplicate particles,
+/// no degenerate rows. A longitude range of a full turn (to a relative `1e-9`) is periodic
+/// with no seam duplicates; otherwise the two meridians `λ0`, `λ1` are edges.
+///
+/// Each particle's area is the exact area of its dual cell on the sphere,
+/// `R² (cos φ_a − cos φ_b)(λ_b − λ_a)`, so the areas sum to the exact zone area
+/// `R² (cos φ0 − cos φ1)(λ1 − λ0)` to round-off.
+///
+/// Two ring layouts:
+/// * [`spherical_zone`]: a latitude/longitude grid, the same number of longitude intervals
+///   on every ring. Simple, but the along-ring spacing shrinks like `sin φ`, so particles
+///   cluster at a pole.
+/// * [`spherical_zone_uniform`] / [`spherical_sector_uniform`]: the number of intervals on
+///   each ring proportional to its length `R sin φ (λ1 − λ0)`, for a near-uniform spacing
+///   `≈ dp` — usually much better for SPH (a well-conditioned, isotropic neighbourhood
+///   everywhere, including near a pole).
+///
+/// # Common sub-models
+///
+/// | model | `φ0` | `φ1` | `λ0` | `λ1` |
+/// |---|---|---|---|---|
+/// | hemisphere (dome, pole on top) | 0 | π/2 | 0 | 2π |
+/// | pinched hemisphere (18° hole), full | 18° | π/2 | 0 | 2π |
+/// | pinched hemisphere, quarter model | 18° | π/2 | 0 | π/2 |
+/// | octant (quarter dome with pole) | 0 | π/2 | 0 | π/2 |
+/// | full sphere | 0 | π | 0 | 2π |
+///
+/// ```
+/// use shellsph::model::spherical_sector_uniform;
+/// use std::f64::consts::FRAC_PI_2;
+/// // quarter model of the pinched hemisphere (R = 10, 18° hole): the loads act at the
+/// // equator corners `corner_phi1_lon0` (on +x) and `corner_phi1_lon1` (on +y)
+/// let c = spherical_sector_uniform(10.0, 18f64.to_radians(), FRAC_PI_2, 0.0, FRAC_PI_2, 0.5)?;
+/// let k = c.indices("corner_phi1_lon0")?[0];
+/// assert!((c.positions[k] - nalgebra::Vector3::new(10.0, 0.0, 0.0)).norm() < 1e-12);
+/// # Ok::<(), shellsph::ShellError>(())
+/// ```
 pub fn spherical_zone(
     radius: f64,
     phi0: f64,
@@ -246,7 +246,7 @@ pub fn spherical_zone_uniform(radius: f64, phi0: f64, phi1: f64, dp: f64) -> Res
 /// (at least 1, 2 for a full sphere) and on each ring `round(R sin φ (λ1 − λ0)/dp)`
 /// longitude intervals (at least 1 on a partial range, 3 on a full turn), i.e.
 /// proportional to the ring's length. See [`spherical_zone`] for the parameters and the
-/// named sets, and the [module docs](self) for the classic sub-models.
+/// named sets, and the classic sub-models.
 pub fn spherical_sector_uniform(
     radius: f64,
     phi0: f64,

@@ -1,27 +1,4 @@
 //! Pre-twisted strips (the MacNeal–Harder twisted beam): a helicoidal mid-surface.
-//!
-//! **Convention.** The strip has length `L` along `x` and width `w`, centred on the `x`
-//! axis. Its cross-section at `x` is the segment `s ∈ [−w/2, w/2]` rotated about `+x` by
-//! the angle `κ x` (right-hand rule), `κ = twist / L`, so it lies along `+y` at the root
-//! `x = 0` and is rotated by `twist` at the tip `x = L`:
-//!
-//! ```text
-//! X(x, s) = (x, s cos κx, s sin κx),     n(x, s) = (−κ s, −sin κx, cos κx) / √(1 + κ² s²)
-//! ```
-//!
-//! (`n = X_x × X_s / |X_x × X_s|`; `n = +z` at the centre of the root, but even there the
-//! normal tilts by `atan(κ s)` across the width). The surface metric is
-//! `dA = √(1 + κ² s²) dx ds`; each particle's area is the exact integral of it over its
-//! dual cell,
-//!
-//! ```text
-//! A = Δx · [F(s_b) − F(s_a)],     F(s) = ½ (s √(1 + κ² s²) + asinh(κ s) / κ),
-//! ```
-//!
-//! so the areas sum to the exact helicoid area `L (F(w/2) − F(−w/2))` to round-off.
-//!
-//! The MacNeal–Harder beam is `twisted_strip(12.0, 1.1, PI / 2.0, n_len, n_width)` (the
-//! original uses thickness 0.32), clamped at `root`, loaded at `tip` / `tip_centre`.
 
 use nalgebra::Vector3;
 
@@ -40,7 +17,7 @@ fn helicoid_width_integral(kappa: f64, s: f64) -> f64 {
 
 /// A twisted strip (helicoid) of `length` \[m\] along `x` and `width` \[m\], its cross-section
 /// rotated linearly about `+x` from 0 at `x = 0` to `twist` \[rad\] (any sign, 0 allowed:
-/// a flat strip) at `x = length` (see the [module docs](self) for the exact surface),
+/// a flat strip) at `x = length` (the surface is below),
 /// on a regular `(x, s)` grid of `n_len × n_width` intervals, i.e.
 /// `(n_len + 1)(n_width + 1)` particles.
 ///
@@ -67,6 +44,29 @@ fn helicoid_width_integral(kappa: f64, s: f64) -> f64 {
 /// assert!((c.normals[k] + nalgebra::Vector3::y()).norm() < 1e-12);
 /// # Ok::<(), shellsph::ShellError>(())
 /// ```
+///
+/// **Convention.** The strip has length `L` along `x` and width `w`, centred on the `x`
+/// axis. Its cross-section at `x` is the segment `s ∈ [−w/2, w/2]` rotated about `+x` by
+/// the angle `κ x` (right-hand rule), `κ = twist / L`, so it lies along `+y` at the root
+/// `x = 0` and is rotated by `twist` at the tip `x = L`:
+///
+/// ```text
+/// X(x, s) = (x, s cos κx, s sin κx),     n(x, s) = (−κ s, −sin κx, cos κx) / √(1 + κ² s²)
+/// ```
+///
+/// (`n = X_x × X_s / |X_x × X_s|`; `n = +z` at the centre of the root, but even there the
+/// normal tilts by `atan(κ s)` across the width). The surface metric is
+/// `dA = √(1 + κ² s²) dx ds`; each particle's area is the exact integral of it over its
+/// dual cell,
+///
+/// ```text
+/// A = Δx · [F(s_b) − F(s_a)],     F(s) = ½ (s √(1 + κ² s²) + asinh(κ s) / κ),
+/// ```
+///
+/// so the areas sum to the exact helicoid area `L (F(w/2) − F(−w/2))` to round-off.
+///
+/// The MacNeal–Harder beam is `twisted_strip(12.0, 1.1, PI / 2.0, n_len, n_width)` (the
+/// original uses thickness 0.32), clamped at `root`, loaded at `tip` / `tip_centre`.
 pub fn twisted_strip(
     length: f64,
     width: f64,

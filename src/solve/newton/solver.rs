@@ -103,7 +103,7 @@ pub struct Implicit {
     pub cost: ImplicitCost,
     /// Wall time of the symbolic analysis \[s\].
     pub symbolic_s: f64,
-    /// DOFs pinned to remove force-free rigid modes (see [`Self::factor`]).
+    /// DOFs pinned to remove force-free rigid modes (see `factor`).
     pub pinned: Vec<usize>,
     /// Value positions in the rows and columns of pinned DOFs: `(position, diagonal)`.
     pinned_entries: Vec<(usize, bool)>,
@@ -177,7 +177,7 @@ impl Implicit {
     /// Errors: [`ShellError::NoTangent`] for prescribed motions and an effect without
     /// [`crate::model::Effect::tangent`] (named). Symmetry planes by mirror particles
     /// ([`crate::solve::SimulationBuilder::symmetry_plane`]) are folded into the tangent:
-    /// every block of a ghost goes to its source ([`super::tangent::Assembly`]).
+    /// every block of a ghost goes to its source (the tangent's `Assembly`).
     pub fn new(sim: &mut Simulation) -> Result<Self> {
         let start = Instant::now();
         sim.stop_motion();
