@@ -223,6 +223,63 @@ thread_local! {
     /// The jitter amplitude of [`Layout::Jittered`] (25 % unless set by
     /// [`LayoutCase::cloud_jittered`]).
     static JITTER: std::cell::Cell<f64> = const { std::cell::Cell::new(0.25) };
+    /// Where [`Layout::Jittered`] moves its particles ([`JitterZone::All`] unless set by
+    /// [`LayoutCase::cloud_jittered_in`]).
+    static JITTER_ZONE: std::cell::Cell<JitterZone> = const { std::cell::Cell::new(JitterZone::All) };
+}
+
+/// One of the four parameter edges of a layout: the particle sets `u0` (`u = 0`, the
+/// row starts), `u1` (`u = 1`, the row ends), `v0` (the first row) and `v1` (the last).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Edge {
+    /// `u = 0`.
+    U0,
+    /// `u = 1`.
+    U1,
+    /// `v = 0`.
+    V0,
+    /// `v = 1`.
+    V1,
+}
+
+/// Which particles a jittered layout moves ([`LayoutCase::cloud_jittered_in`]). Depths
+/// count rows (across `v`) and places in a row (along `u`) from an edge: the edge rows
+/// and row ends (depth 0) never move, whatever the zone. The same random draws are used
+/// in every zone, so a particle that moves is moved by the same amount as in
+/// [`JitterZone::All`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum JitterZone {
+    /// Every particle off the edges (the layout of [`Layout::Jittered`]).
+    All,
+    /// Only the particles at depth `k` or more from every edge.
+    Inside(usize),
+    /// Only the particles at depth below `k` from some edge.
+    NearEdges(usize),
+    /// Only the particles at depth below `k` from the given edge.
+    NearEdge(Edge, usize),
+}
+
+impl JitterZone {
+    /// Whether the particle at place `i` of `n` in row `j` of `m` moves.
+    fn contains(self, i: usize, n: usize, j: usize, m: usize) -> bool {
+        let depth = |e: Edge| match e {
+            Edge::U0 => i,
+            Edge::U1 => n - 1 - i,
+            Edge::V0 => j,
+            Edge::V1 => m - 1 - j,
+        };
+        let nearest = [Edge::U0, Edge::U1, Edge::V0, Edge::V1]
+            .into_iter()
+            .map(depth)
+            .min()
+            .unwrap_or(0);
+        match self {
+            Self::All => true,
+            Self::Inside(k) => nearest >= k,
+            Self::NearEdges(k) => nearest < k,
+            Self::NearEdge(e, k) => depth(e) < k,
+        }
+    }
 }
 
 /// Rows of a layout on `surface` with about `m` intervals across the rows. `centre` asks
@@ -242,7 +299,8 @@ fn rows(layout: Layout, surface: &Surface, m: usize, centre: bool) -> Rows {
                 .map(|v| row(v, count(surface.row_length(v) / dv, centre)))
                 .collect();
             if layout == Layout::Jittered {
-                jitter(&mut out, JITTER.with(|j| j.get()), centre);
+                let (fraction, zone) = (JITTER.with(|j| j.get()), JITTER_ZONE.with(|z| z.get()));
+                jitter(&mut out, fraction, zone, centre);
             }
             out
         }
@@ -301,10 +359,11 @@ fn rows(layout: Layout, surface: &Surface, m: usize, centre: bool) -> Rows {
     }
 }
 
-/// Move every interior point by up to `fraction` of its local parameter spacing in each
-/// direction (a uniform draw in a disc); the boundary rows and row ends stay, and so does
-/// the centre `(0.5, 0.5)` when `keep_centre`.
-fn jitter(rows: &mut Rows, fraction: f64, keep_centre: bool) {
+/// Move every interior point of `zone` by up to `fraction` of its local parameter spacing
+/// in each direction (a uniform draw in a disc); the boundary rows and row ends stay, and
+/// so does the centre `(0.5, 0.5)` when `keep_centre`. Every point draws, in or out of
+/// the zone, so a point's move does not depend on the zone.
+fn jitter(rows: &mut Rows, fraction: f64, zone: JitterZone, keep_centre: bool) {
     let mut rng = Rng(0x9E37_79B9_7F4A_7C15);
     let m = rows.len();
     let vs: Vec<f64> = rows.iter().map(|r| r[0].1).collect();
@@ -320,6 +379,9 @@ fn jitter(rows: &mut Rows, fraction: f64, keep_centre: bool) {
                 }
             };
             let p = rows[j][i];
+            if !zone.contains(i, n, j, m) {
+                continue;
+            }
             if keep_centre && (p.0 - 0.5).abs() < 1e-12 && (p.1 - 0.5).abs() < 1e-12 {
                 continue;
             }
@@ -557,9 +619,23 @@ impl LayoutCase {
 
     /// The jittered layout with another amplitude (fraction of the local spacing).
     pub fn cloud_jittered(&self, refinement: f64, fraction: f64) -> Result<ParticleCloud> {
+        self.cloud_jittered_in(refinement, fraction, JitterZone::All)
+    }
+
+    /// The jittered layout with another amplitude, moving only the particles of `zone`
+    /// (the rest stay where the unjittered rows put them; `fraction = 0` gives those rows).
+    /// Areas and normals come from the layout's triangulation as for [`Layout::Jittered`].
+    pub fn cloud_jittered_in(
+        &self,
+        refinement: f64,
+        fraction: f64,
+        zone: JitterZone,
+    ) -> Result<ParticleCloud> {
         let old = JITTER.with(|j| j.replace(fraction));
+        let old_zone = JITTER_ZONE.with(|z| z.replace(zone));
         let c = self.cloud(Layout::Jittered, refinement);
         JITTER.with(|j| j.set(old));
+        JITTER_ZONE.with(|z| z.set(old_zone));
         c
     }
 

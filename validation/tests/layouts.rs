@@ -235,3 +235,64 @@ fn a_point_load_on_a_stretched_grid_reads_as_on_a_square_grid() {
         "turned {turned} vs stretched {stretched}"
     );
 }
+
+/// A zone-limited jitter moves exactly the particles of its zone, each to where the whole
+/// jittered layout puts it: inside and near the edges partition the moved particles, and
+/// a zone along the free edge (`v1`) moves only the rows next to it.
+#[test]
+fn jitter_zones_move_their_particles_as_the_whole_layout_does() {
+    use shellsph_validation::layouts::{Edge, JitterZone};
+    let roof = cases()[0];
+    let rows = roof.cloud_jittered_in(0.5, 0.0, JitterZone::All).unwrap();
+    let all = roof.cloud_jittered(0.5, 0.25).unwrap();
+    let moved = |c: &ParticleCloud| -> Vec<usize> {
+        (0..rows.positions.len())
+            .filter(|&i| (c.positions[i] - rows.positions[i]).norm() > 0.0)
+            .collect()
+    };
+    let every = moved(&all);
+    assert!(every.len() > rows.positions.len() / 2, "{}", every.len());
+    let inside = roof
+        .cloud_jittered_in(0.5, 0.25, JitterZone::Inside(3))
+        .unwrap();
+    let near = roof
+        .cloud_jittered_in(0.5, 0.25, JitterZone::NearEdges(3))
+        .unwrap();
+    let (mi, mn) = (moved(&inside), moved(&near));
+    assert!(!mi.is_empty() && !mn.is_empty());
+    let mut union: Vec<usize> = mi.iter().chain(&mn).copied().collect();
+    union.sort_unstable();
+    assert_eq!(
+        union, every,
+        "inside and near the edges partition the moved particles"
+    );
+    for (c, ids) in [(&inside, &mi), (&near, &mn)] {
+        for &i in ids {
+            assert_eq!(c.positions[i], all.positions[i], "particle {i}");
+        }
+    }
+    // near the free edge (depth < 3): only the two rows next to it move (depth 1 and 2;
+    // the edge row itself stays), all closer to the edge (largest θ) than the third
+    let theta = |p: &Vector3<f64>| p.y.atan2(p.z);
+    let free = roof
+        .cloud_jittered_in(0.5, 0.25, JitterZone::NearEdge(Edge::V1, 3))
+        .unwrap();
+    let mf = moved(&free);
+    assert!(!mf.is_empty());
+    let v1 = rows.indices("v1").unwrap();
+    let edge_theta = theta(&rows.positions[v1[0]]);
+    let mut row_thetas: Vec<f64> = rows.positions.iter().map(theta).collect();
+    row_thetas.sort_by(|a, b| b.total_cmp(a));
+    row_thetas.dedup_by(|a, b| (*a - *b).abs() < 1e-9);
+    let third = row_thetas[3];
+    for &i in &mf {
+        assert!(
+            theta(&rows.positions[i]) > third - 1e-9,
+            "particle {i} is deeper"
+        );
+        assert!(
+            theta(&rows.positions[i]) < edge_theta - 1e-9,
+            "the edge row stays"
+        );
+    }
+}
