@@ -288,7 +288,9 @@ fn main() {
          graded rows (spacing growing 1:3 across the surface); a 3:1 stretched tensor grid (on the hemisphere the latitude–longitude grid, 3.2:1 at the hole); \
          the near-uniform layout jittered by 25 % with areas from its triangulation; an equilateral triangle mesh through `from_triangles`. \
          All but the generator go through the user's path with no spacing given: the builder derives the per-particle spacing (docs/geometry.md §9). \
-         The dome (examples/dome.rs, quarter model, F = 2 scaled to a linear level) has no published value here: only the spread counts.\n",
+         The dome (examples/dome.rs, quarter model, F = 2 scaled to a linear level) has no published value here: only the spread counts. \
+         Where the jittered layouts' gaps come from (the rows along the roof's free edge, the layout under the pinched cylinder's load) \
+         is measured in docs/geometry.md §9 (`examples/jitter_zones.rs`).\n",
         if newton { " -- --solver=newton" } else { "" }
     );
     section.push_str(&table);
