@@ -199,8 +199,9 @@ pub struct SolverSpec {
     /// Strain measure: `"finite"` (default, Green–Lagrange) or `"linear"`
     /// (small-deformation strain, closed-form resultants; needs `gauss_points = 0`).
     pub kinematics: Option<String>,
-    /// Kernel-gradient correction: `"adaptive"` (default: second order away from the
-    /// constraints, CSPM next to them), `"cspm"` or `"quadratic"` (second order everywhere).
+    /// Kernel-gradient correction: `"adaptive"` (default: second order in the band along
+    /// free and cut edges, CSPM next to the constraints and inside), `"cspm"` or
+    /// `"quadratic"` (second order everywhere).
     pub gradient: Option<String>,
     /// Distribution of point forces and moments: `"smoothed"` (default: the
     /// first-order-consistent kernel weights applied twice, `f_k = Σ_j N_j N^(j)_k F`, where

@@ -84,7 +84,7 @@ pub struct SolverParams {
     /// Largest accepted CSPM condition number. Default 1e3.
     pub max_condition: f64,
     /// Kernel-gradient correction. Default [`GradientCorrection::Adaptive`] (second order
-    /// away from the constraints, CSPM next to them).
+    /// in the band along free and cut edges, CSPM next to the constraints and inside).
     pub gradient: GradientCorrection,
     /// Integration-consistent gradient weights (docs/theory.md §2, [`crate::sph::consistency`]).
     /// `true` (the default) adds to the weights `w_ij = V0_j g_ij` \[m\] chosen by
