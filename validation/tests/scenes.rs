@@ -323,7 +323,8 @@ fn scenes_match_case(name: &str, scenes: &[&str], opts: &CaseOptions) {
     }
 }
 
-/// Heavy (about 3 min in release): the curved scenes reproduce their case functions.
+/// Heavy (706 s in release on two busy cores): the curved scenes reproduce their case
+/// functions.
 #[test]
 #[ignore = "heavy: run with --ignored"]
 fn curved_scenes_match_case_functions() {
