@@ -358,18 +358,23 @@ impl Neighbours {
             let w = input.areas[j] * kernel.w(distance[p], pair_h(i, j));
             (tangential(i, j), w)
         };
-        // the particles on an edge (free, cut or constrained): Shepard sum below the threshold
+        // the particles on an edge (free, cut or constrained): Shepard sum below the
+        // threshold; only the adaptive correction reads it
         let source = |j: usize| if j < n { j } else { ghosts.of(j).0 };
-        let on_edge: Vec<bool> = (0..n)
-            .map(|i| {
-                let own = input.areas[i] * kernel.w(0.0, h[i]) * (1 + own_images[i]) as f64;
-                let sum = (offsets[i]..offsets[i + 1]).fold(own, |s, p| {
-                    let j = index[p] as usize;
-                    s + input.areas[j] * kernel.w(distance[p], pair_h(i, j))
-                });
-                sum < EDGE_SHEPARD_SUM
-            })
-            .collect();
+        let on_edge: Vec<bool> = if input.gradient == GradientCorrection::Adaptive {
+            (0..n)
+                .map(|i| {
+                    let own = input.areas[i] * kernel.w(0.0, h[i]) * (1 + own_images[i]) as f64;
+                    let sum = (offsets[i]..offsets[i + 1]).fold(own, |s, p| {
+                        let j = index[p] as usize;
+                        s + input.areas[j] * kernel.w(distance[p], pair_h(i, j))
+                    });
+                    sum < EDGE_SHEPARD_SUM
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
         let mut fit: Vec<(Vector2<f64>, f64)> = Vec::new();
         let mut second = vec![false; n];
         for i in 0..n {
