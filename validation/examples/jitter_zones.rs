@@ -26,18 +26,17 @@ fn newton() -> CaseOptions {
 }
 
 /// The measured quantity of `case` on its layout jittered by `fraction` in `zone`, and
-/// the number of particles that moved.
+/// the number of particles that moved from `rows` (the unjittered positions).
 fn measure(
     case: &LayoutCase,
+    rows: &[Vector3<f64>],
     refinement: f64,
     fraction: f64,
     zone: JitterZone,
     opts: &CaseOptions,
 ) -> Result<(f64, usize)> {
-    let rows = case.cloud_jittered_in(refinement, 0.0, JitterZone::All)?;
     let cloud = case.cloud_jittered_in(refinement, fraction, zone)?;
     let moved = rows
-        .positions
         .iter()
         .zip(&cloud.positions)
         .filter(|(a, b)| (*a - *b).norm() > 0.0)
@@ -115,11 +114,9 @@ fn main() -> Result<()> {
         .find(|c| c.name.contains(name))
         .ok_or_else(|| ShellError::Geometry(format!("no layout case matches {name}")))?;
     let opts = newton();
-    let (base, n) = {
-        let c = case.cloud_jittered_in(refinement, 0.0, JitterZone::All)?;
-        let n = c.positions.len();
-        (case.run(c, &opts)?.0, n)
-    };
+    let unjittered = case.cloud_jittered_in(refinement, 0.0, JitterZone::All)?;
+    let (rows, n) = (unjittered.positions.clone(), unjittered.positions.len());
+    let base = case.run(unjittered, &opts)?.0;
     let reference = case.reference.unwrap_or(base);
     println!(
         "# {} ({}), refinement {refinement}, {n} particles, jitter {:.0} %, Newton\n",
@@ -135,40 +132,22 @@ fn main() -> Result<()> {
         "| none (the unjittered rows) | 0 | {base:.6e} | {:+.2} % | – |",
         pct(base, reference)
     );
-    let zones: [(String, JitterZone); 12] = [
-        ("all".into(), JitterZone::All),
-        ("depth ≥ 2 from every edge".into(), JitterZone::Inside(2)),
-        ("depth ≥ 4".into(), JitterZone::Inside(4)),
-        ("depth ≥ 6".into(), JitterZone::Inside(6)),
-        ("depth < 2 from some edge".into(), JitterZone::NearEdges(2)),
-        ("depth < 4 from some edge".into(), JitterZone::NearEdges(4)),
-        (
-            "depth < 4 from u0".into(),
-            JitterZone::NearEdge(Edge::U0, 4),
-        ),
-        (
-            "depth < 4 from u1".into(),
-            JitterZone::NearEdge(Edge::U1, 4),
-        ),
-        (
-            "depth < 4 from v0".into(),
-            JitterZone::NearEdge(Edge::V0, 4),
-        ),
-        (
-            "depth < 4 from v1".into(),
-            JitterZone::NearEdge(Edge::V1, 4),
-        ),
-        (
-            "depth < 2 from v1".into(),
-            JitterZone::NearEdge(Edge::V1, 2),
-        ),
-        (
-            "depth < 3 from v1".into(),
-            JitterZone::NearEdge(Edge::V1, 3),
-        ),
+    let zones: [(&str, JitterZone); 12] = [
+        ("all", JitterZone::All),
+        ("depth ≥ 2 from every edge", JitterZone::Inside(2)),
+        ("depth ≥ 4", JitterZone::Inside(4)),
+        ("depth ≥ 6", JitterZone::Inside(6)),
+        ("depth < 2 from some edge", JitterZone::NearEdges(2)),
+        ("depth < 4 from some edge", JitterZone::NearEdges(4)),
+        ("depth < 4 from u0", JitterZone::NearEdge(Edge::U0, 4)),
+        ("depth < 4 from u1", JitterZone::NearEdge(Edge::U1, 4)),
+        ("depth < 4 from v0", JitterZone::NearEdge(Edge::V0, 4)),
+        ("depth < 4 from v1", JitterZone::NearEdge(Edge::V1, 4)),
+        ("depth < 2 from v1", JitterZone::NearEdge(Edge::V1, 2)),
+        ("depth < 3 from v1", JitterZone::NearEdge(Edge::V1, 3)),
     ];
     for (label, zone) in zones {
-        let (v, moved) = measure(&case, refinement, fraction, zone, &opts)?;
+        let (v, moved) = measure(&case, &rows, refinement, fraction, zone, &opts)?;
         println!(
             "| {label} | {moved} | {v:.6e} | {:+.2} % | {:+.2} points |",
             pct(v, reference),
@@ -203,8 +182,8 @@ fn main() -> Result<()> {
     o.params.gradient = GradientCorrection::Cspm;
     settings.push(("CSPM everywhere".into(), o));
     for (label, o) in &settings {
-        let (a, _) = measure(&case, refinement, 0.0, JitterZone::All, o)?;
-        let (b, _) = measure(&case, refinement, fraction, JitterZone::All, o)?;
+        let (a, _) = measure(&case, &rows, refinement, 0.0, JitterZone::All, o)?;
+        let (b, _) = measure(&case, &rows, refinement, fraction, JitterZone::All, o)?;
         println!(
             "| {label} | {:+.2} % | {:+.2} % | {:+.2} |",
             pct(a, reference),
