@@ -10,6 +10,7 @@
 //!   --steps S         explicit steps (default 100)
 //!   --out FILE        displacements and directors as the bits of their f64 (hex), rank 0
 //!   --no-consistency  skip the integration-consistent weights (set-up of large plates)
+//!   --strain-gradient add the membrane strain-gradient energy (`SolverParams::strain_gradient`)
 //!   --pressure-only   only the dead pressure (the timing runs: a suddenly applied point
 //!                     force and edge moment on a fine plate fail the energy check)
 //!   --viscosity       add the artificial viscosity (not distributed: the driver refuses)
@@ -42,6 +43,7 @@ struct Options {
     steps: u64,
     out: Option<String>,
     consistency: bool,
+    strain_gradient: bool,
     pressure_only: bool,
     viscosity: bool,
     symmetry: bool,
@@ -59,6 +61,7 @@ fn options() -> std::result::Result<Options, String> {
         steps: 100,
         out: None,
         consistency: true,
+        strain_gradient: false,
         pressure_only: false,
         viscosity: false,
         symmetry: false,
@@ -85,6 +88,7 @@ fn options() -> std::result::Result<Options, String> {
             }
             "--out" => o.out = Some(value("--out")?),
             "--no-consistency" => o.consistency = false,
+            "--strain-gradient" => o.strain_gradient = true,
             "--pressure-only" => o.pressure_only = true,
             "--viscosity" => o.viscosity = true,
             "--symmetry" => o.symmetry = true,
@@ -131,6 +135,7 @@ fn model(o: &Options) -> Result<Simulation> {
     let mut builder = SimulationBuilder::new()
         .params(SolverParams {
             consistency: o.consistency,
+            strain_gradient: o.strain_gradient,
             ..SolverParams::new()
         })
         .particles(cloud)

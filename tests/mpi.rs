@@ -143,6 +143,38 @@ fn one_two_and_four_ranks_are_bit_identical_to_serial() {
     }
 }
 
+/// The membrane strain-gradient energy distributed: its conjugates are one more halo
+/// exchange per step, and 2 ranks give the serial run's bits.
+#[test]
+fn strain_gradient_on_two_ranks_is_bit_identical_to_serial() {
+    let dir = out_dir();
+    let common = ["--side", "12", "--steps", "60", "--strain-gradient"];
+    let serial = dir.join("serial_sg.txt");
+    let mut cmd = Command::new(BIN);
+    cmd.arg("--serial")
+        .args(common)
+        .args(["--out", serial.to_str().unwrap()]);
+    run(cmd);
+    let reference = state(&serial);
+    assert_eq!(reference.len(), 13 * 13);
+    let moved = reference
+        .iter()
+        .filter(|l| {
+            l.split(' ')
+                .take(3)
+                .any(|h| f64::from_bits(u64::from_str_radix(h, 16).unwrap()).abs() > 1e-9)
+        })
+        .count();
+    assert!(moved > reference.len() / 2, "{moved} particles moved");
+    let path = dir.join("ranks2_sg.txt");
+    let args = [&common[..], &["--out", path.to_str().unwrap()][..]].concat();
+    let log = mpirun(2, &args);
+    let got = state(&path);
+    let differ = got.iter().zip(&reference).filter(|(a, b)| a != b).count();
+    assert_eq!(differ, 0, "{differ} particles differ\n{log}");
+    assert_eq!(log.matches("in 4 exchanges").count(), 2, "{log}");
+}
+
 /// The `displacement` arrays of the pieces of a `.pvtu` index, read by vtkio, in piece
 /// order.
 fn pvtu_displacements(index: &std::path::Path, pieces_expected: usize) -> Vec<f64> {

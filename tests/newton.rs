@@ -18,7 +18,8 @@ fn params(hourglass: f64) -> SolverParams {
 /// `cloud` clamped on the set `root`, a point force on the `first` particle of the set
 /// `tip` and a moment (without a drilling part) on the next; `extra` adds to the builder;
 /// stabilisation `0` none, `1` the default, `2` the default coefficient with the
-/// second-order gradient.
+/// second-order gradient, `3` the default with the membrane strain-gradient energy
+/// (`SolverParams::strain_gradient`).
 fn loaded_model(
     cloud: ParticleCloud,
     (root, tip, first): (&str, &str, usize),
@@ -34,7 +35,10 @@ fn loaded_model(
         SolverParams::new().hourglass
     };
     let b = SimulationBuilder::new()
-        .params(params(hourglass))
+        .params(SolverParams {
+            strain_gradient: stabilisation == 3,
+            ..params(hourglass)
+        })
         .particles(cloud.clone())
         .thickness(0.05)
         .material(SaintVenantKirchhoff::new(1e5, 0.3, 1.0).unwrap())
@@ -132,13 +136,14 @@ fn tangent_error(sim: &mut Simulation, seed: u64) -> f64 {
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(12))]
     /// The tangent is the exact derivative of the residual, flat and curved, with a
-    /// moment load, a follower pressure and the stabilisation (either gradient).
+    /// moment load, a follower pressure and the stabilisation (either gradient, or with the
+/// membrane strain-gradient energy).
     #[test]
     fn tangent_is_the_derivative_of_the_residual(
         seed in 0u64..1000,
         curved: bool,
         follower: bool,
-        stabilisation in 0u8..3,
+        stabilisation in 0u8..4,
     ) {
         let mut sim = model(curved, follower, stabilisation);
         let e = tangent_error(&mut sim, seed);
@@ -558,7 +563,7 @@ fn mirror_model(curved: bool, stabilisation: u8) -> Simulation {
 #[test]
 fn tangent_with_mirror_planes_is_the_derivative_of_the_residual() {
     for curved in [false, true] {
-        for stabilisation in 0u8..3 {
+        for stabilisation in 0u8..4 {
             for seed in [3u64, 17] {
                 let mut sim = mirror_model(curved, stabilisation);
                 assert!(sim.reference().has_ghosts());

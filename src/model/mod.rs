@@ -9,6 +9,7 @@ mod loads;
 pub mod moment;
 mod pressure;
 mod selection;
+mod strain_gradient;
 mod tangent;
 
 pub(crate) use constraints::ResolvedConstraints;
@@ -44,4 +45,5 @@ pub(crate) use loads::NodalLoad;
 pub use loads::{Load, MAX_DRILLING_FRACTION, TimeFunction};
 pub use pressure::{FollowerPressure, PressureScale};
 pub use selection::Particles;
+pub use strain_gradient::{MembraneStrainGradient, STRAIN_GRADIENT_MIN_RATIO};
 pub use tangent::{TangentSink, skew};

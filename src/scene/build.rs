@@ -262,6 +262,9 @@ impl Scene {
         if let Some(v) = s.hourglass {
             p.hourglass = v;
         }
+        if let Some(v) = s.strain_gradient {
+            p.strain_gradient = v;
+        }
         if let Some(v) = s.shear_stabilisation {
             p.shear_stabilisation = v;
         }

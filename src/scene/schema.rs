@@ -230,6 +230,9 @@ pub struct SolverSpec {
     /// [`crate::model::DEFAULT_HOURGLASS`]; 0 switches it off. An `[[effect]]` of kind
     /// `"hourglass"` replaces it.
     pub hourglass: Option<f64>,
+    /// The membrane strain-gradient energy (`SolverParams::strain_gradient`,
+    /// [`crate::model::MembraneStrainGradient`]), default `false`.
+    pub strain_gradient: Option<bool>,
     /// Transverse-shear stabilisation `α` \[-\] (`SolverParams::shear_stabilisation`),
     /// default [`crate::solve::DEFAULT_SHEAR_STABILISATION`]; 0 switches it off.
     pub shear_stabilisation: Option<f64>,

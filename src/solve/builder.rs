@@ -6,7 +6,7 @@ use nalgebra::{UnitQuaternion, Vector3};
 
 use crate::error::{Result, ShellError};
 use crate::model::{Constraint, LinkedTranslation, ResolvedConstraints, boundary_symmetry_planes};
-use crate::model::{Effect, HourglassControl, SetupContext};
+use crate::model::{Effect, HourglassControl, MembraneStrainGradient, SetupContext};
 use crate::model::{Load, NodalLoad, PointLoadDistribution, TimeFunction};
 use crate::model::{ParticleCloud, ParticleSet, Particles, Spacing};
 use crate::model::{constraint_symmetry_plane, same_symmetry_plane};
@@ -330,6 +330,11 @@ impl SimulationBuilder {
         let hg = HourglassControl::new(self.params.hourglass)?;
         if self.params.hourglass > 0.0 && !self.effects.iter().any(|e| e.name() == hg.name()) {
             effects.push(Box::new(hg));
+        }
+        // the membrane strain-gradient energy, likewise
+        let sg = MembraneStrainGradient::new(self.params.h_over_dp)?;
+        if self.params.strain_gradient && !self.effects.iter().any(|e| e.name() == sg.name()) {
+            effects.push(Box::new(sg));
         }
         effects.extend(self.effects);
         let ctx = SetupContext {

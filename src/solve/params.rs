@@ -120,6 +120,16 @@ pub struct SolverParams {
     /// flexible). A [`crate::model::HourglassControl`] given to
     /// [`crate::solve::SimulationBuilder::effect`] replaces this one.
     pub hourglass: f64,
+    /// The energy of the membrane strain's variation over each particle's cell,
+    /// [`crate::model::MembraneStrainGradient`]: `½ Σ_i V0_i m_i Σ_γ ∂_γE_i : C_m : ∂_γE_i`
+    /// with `m_i = dp_i²/12` the second moment of a square cell of the particle's spacing,
+    /// the term the nodal sum of the membrane energy leaves out (docs/theory.md §6; no
+    /// coefficient). Default `false` (the nodal sum alone): measured as a default it put
+    /// the Scordelis–Lo roof's five layouts within 1.4 % of each other (from 2.3 %) but
+    /// the dome's graded layout 2.7 % from its generator (from 1.0 %). `true` adds it. A
+    /// [`crate::model::MembraneStrainGradient`] given to
+    /// [`crate::solve::SimulationBuilder::effect`] replaces this one.
+    pub strain_gradient: bool,
     /// Transverse-shear stabilisation `α` \[-\] (≥ 0): the shear factor of particle `i` is
     /// `k t_i² / (t_i² + α h_i²)` (Lyly, Stenberg & Vihinen 1993;
     /// [`crate::shell::SaintVenantKirchhoff::shear_stabilised`]), which removes the shear
@@ -169,6 +179,7 @@ impl SolverParams {
             boundary_quadrature: true,
             damping: 0.0,
             hourglass: crate::model::DEFAULT_HOURGLASS,
+            strain_gradient: false,
             shear_stabilisation: DEFAULT_SHEAR_STABILISATION,
             point_loads: PointLoadDistribution::Smoothed,
             boundary_symmetry: BoundarySymmetry::Mirror,
