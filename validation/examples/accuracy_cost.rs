@@ -182,6 +182,21 @@ const DIMENSIONS: &[Dimension] = &[
         ],
     },
     Dimension {
+        name: "membrane strain gradient",
+        show: |o| {
+            (if o.params.strain_gradient {
+                "strain gradient on"
+            } else {
+                "strain gradient off"
+            })
+            .to_string()
+        },
+        alternatives: &[|o, _| {
+            o.params.strain_gradient = true;
+            true
+        }],
+    },
+    Dimension {
         name: "transverse-shear stabilisation α",
         show: |o| format!("α {}", o.params.shear_stabilisation),
         alternatives: &[

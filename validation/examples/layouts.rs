@@ -10,6 +10,8 @@
 //!     # symmetry edges as conditions alone, the single-pass point load
 //! cargo run --release --example layouts -- --solver=newton  # Newton instead of relaxation
 //! cargo run --release --example layouts -- 1 roof --gradient=cspm  # one gradient correction
+//! cargo run --release --example layouts -- --solver=newton --strain-gradient
+//!     # with the membrane strain-gradient energy (prints only)
 //! cargo run --release --example layouts -- --one-spacing  # also the graded layout with one
 //!     # spacing for all, the largest (how it had to be run before per-particle h; slow)
 //! ```
@@ -161,6 +163,11 @@ fn main() {
     }
     if args.iter().any(|a| a == "--point=consistent") {
         opts.params.point_loads = shellsph::model::PointLoadDistribution::Consistent;
+    }
+    // `--strain-gradient`: with the membrane strain-gradient energy (not the default;
+    // docs/theory.md §6)
+    if args.iter().any(|a| a == "--strain-gradient") {
+        opts.params.strain_gradient = true;
     }
     // `--solver=newton`: the same discrete equilibrium by Newton–Raphson (docs/quasistatic.md:
     // it agrees with relaxation to 0.1 % on every validation case, in a fraction of the
