@@ -84,28 +84,38 @@ fn state(path: &PathBuf) -> Vec<String> {
         .collect()
 }
 
-#[test]
-fn one_two_and_four_ranks_are_bit_identical_to_serial() {
-    let dir = out_dir();
-    let common = ["--side", "20", "--steps", "150"];
-    let serial = dir.join("serial.txt");
+/// The state file the serial driver writes to `path` with the options `common`.
+fn serial_state(path: &PathBuf, common: &[&str]) -> Vec<String> {
     let mut cmd = Command::new(BIN);
     cmd.arg("--serial")
         .args(common)
-        .args(["--out", serial.to_str().unwrap()]);
+        .args(["--out", path.to_str().unwrap()]);
     run(cmd);
-    let reference = state(&serial);
-    assert_eq!(reference.len(), 21 * 21);
-    // the plate has moved (a test that cannot fail would compare zeros)
-    let moved = reference
+    state(path)
+}
+
+/// More than half the particles of a state file (displacements as f64 bits, hex) moved by
+/// more than `tol` in some component.
+fn assert_most_moved(state: &[String], tol: f64) {
+    let moved = state
         .iter()
         .filter(|l| {
             l.split(' ')
                 .take(3)
-                .any(|h| f64::from_bits(u64::from_str_radix(h, 16).unwrap()).abs() > 1e-6)
+                .any(|h| f64::from_bits(u64::from_str_radix(h, 16).unwrap()).abs() > tol)
         })
         .count();
-    assert!(moved > reference.len() / 2, "{moved} particles moved");
+    assert!(moved > state.len() / 2, "{moved} particles moved");
+}
+
+#[test]
+fn one_two_and_four_ranks_are_bit_identical_to_serial() {
+    let dir = out_dir();
+    let common = ["--side", "20", "--steps", "150"];
+    let reference = serial_state(&dir.join("serial.txt"), &common);
+    assert_eq!(reference.len(), 21 * 21);
+    // the plate has moved (a test that cannot fail would compare zeros)
+    assert_most_moved(&reference, 1e-6);
     for np in [1, 2, 4] {
         let path = dir.join(format!("ranks{np}.txt"));
         let vtu = dir.join(format!("vtu{np}"));
@@ -149,23 +159,9 @@ fn one_two_and_four_ranks_are_bit_identical_to_serial() {
 fn strain_gradient_on_two_ranks_is_bit_identical_to_serial() {
     let dir = out_dir();
     let common = ["--side", "12", "--steps", "60", "--strain-gradient"];
-    let serial = dir.join("serial_sg.txt");
-    let mut cmd = Command::new(BIN);
-    cmd.arg("--serial")
-        .args(common)
-        .args(["--out", serial.to_str().unwrap()]);
-    run(cmd);
-    let reference = state(&serial);
+    let reference = serial_state(&dir.join("serial_sg.txt"), &common);
     assert_eq!(reference.len(), 13 * 13);
-    let moved = reference
-        .iter()
-        .filter(|l| {
-            l.split(' ')
-                .take(3)
-                .any(|h| f64::from_bits(u64::from_str_radix(h, 16).unwrap()).abs() > 1e-9)
-        })
-        .count();
-    assert!(moved > reference.len() / 2, "{moved} particles moved");
+    assert_most_moved(&reference, 1e-9);
     let path = dir.join("ranks2_sg.txt");
     let args = [&common[..], &["--out", path.to_str().unwrap()][..]].concat();
     let log = mpirun(2, &args);

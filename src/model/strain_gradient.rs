@@ -235,18 +235,22 @@ impl Effect for MembraneStrainGradient {
         self.skipped = 0;
         // particles without the term
         let mut held = Vec::with_capacity(n);
+        // pair p of row i: the basis (ξ1, ξ2, ½ξ1², ξ1ξ2, ½ξ2²) divided by `scale`
+        // (powers of h, for the conditioning) and the weight V0_j W_ij
+        let basis = |i: usize, p: usize, scale: &SVector<f64, 5>| {
+            let j = nb.index[p] as usize;
+            let d = g.position[j] - g.position[i];
+            let (a, b) = (g.e1[i].dot(&d), g.e2[i].dot(&d));
+            let w = g.area[j] * ctx.kernel.w(d.norm(), g.pair_smoothing(i, j));
+            let q = SVector::<f64, 5>::new(a, b, 0.5 * a * a, a * b, 0.5 * b * b);
+            (q.component_div(scale), w)
+        };
         for i in 0..n {
             let hi = g.smoothing[i];
-            // the basis (ξ1, ξ2, ½ξ1², ξ1ξ2, ½ξ2²) scaled by h, for the conditioning
             let scale = SVector::<f64, 5>::new(hi, hi, hi * hi, hi * hi, hi * hi);
             let mut mm = SMatrix::<f64, 5, 5>::zeros();
             for p in nb.range(i) {
-                let j = nb.index[p] as usize;
-                let d = g.position[j] - g.position[i];
-                let (a, b) = (g.e1[i].dot(&d), g.e2[i].dot(&d));
-                let w = g.area[j] * ctx.kernel.w(d.norm(), g.pair_smoothing(i, j));
-                let q = SVector::<f64, 5>::new(a, b, 0.5 * a * a, a * b, 0.5 * b * b)
-                    .component_div(&scale);
+                let (q, w) = basis(i, p, &scale);
                 mm += q * q.transpose() * w;
             }
             let ev = mm.symmetric_eigenvalues();
@@ -262,12 +266,7 @@ impl Effect for MembraneStrainGradient {
                 continue;
             };
             for p in nb.range(i) {
-                let j = nb.index[p] as usize;
-                let d = g.position[j] - g.position[i];
-                let (a, b) = (g.e1[i].dot(&d), g.e2[i].dot(&d));
-                let w = g.area[j] * ctx.kernel.w(d.norm(), g.pair_smoothing(i, j));
-                let q = SVector::<f64, 5>::new(a, b, 0.5 * a * a, a * b, 0.5 * b * b)
-                    .component_div(&scale);
+                let (q, w) = basis(i, p, &scale);
                 self.weight[p] = (inv * q * w).component_div(&scale);
             }
         }
