@@ -606,15 +606,7 @@ impl HourglassControl {
                 ))
             })?);
         }
-        let mut weight_rev = vec![[0.0; 2]; weight.len()];
-        for i in 0..g.len() {
-            for p in nb.range(i) {
-                let q = nb.reverse_pair(i, p).ok_or_else(|| {
-                    ShellError::Geometry("hourglass control: pairs are not symmetric".into())
-                })?;
-                weight_rev[p] = weight[q];
-            }
-        }
+        let weight_rev = nb.reversed(&weight, "hourglass control: pairs")?;
         let weight_sum = (0..g.len())
             .map(|i| {
                 nb.range(i).fold(Vector2::zeros(), |s, p| {

@@ -270,16 +270,7 @@ impl Effect for MembraneStrainGradient {
                 self.weight[p] = (inv * q * w).component_div(&scale);
             }
         }
-        let mut weight_rev = vec![SVector::zeros(); self.weight.len()];
-        for i in 0..n {
-            for p in nb.range(i) {
-                let q = nb.reverse_pair(i, p).ok_or_else(|| {
-                    ShellError::Geometry("membrane strain gradient: pairs are not symmetric".into())
-                })?;
-                weight_rev[p] = self.weight[q];
-            }
-        }
-        self.weight_rev = weight_rev;
+        self.weight_rev = nb.reversed(&self.weight, "membrane strain gradient: pairs")?;
         self.weight_sum = (0..n)
             .map(|i| {
                 nb.range(i)

@@ -198,6 +198,22 @@ impl Neighbours {
             .ok()
             .map(|k| r.start + k)
     }
+    /// For a value per pair (in row order), the value of each pair's reverse
+    /// ([`Self::reverse_pair`]): `out[p] = per_pair[reverse_pair(i, p)]`. `what` names the
+    /// caller in the error ([`ShellError::Geometry`]`("{what} is not symmetric")`) when a
+    /// pair has no reverse.
+    pub(crate) fn reversed<T: Copy>(&self, per_pair: &[T], what: &str) -> Result<Vec<T>> {
+        let mut out = Vec::with_capacity(per_pair.len());
+        for i in 0..self.len() {
+            for p in self.range(i) {
+                let q = self
+                    .reverse_pair(i, p)
+                    .ok_or_else(|| ShellError::Geometry(format!("{what} is not symmetric")))?;
+                out.push(per_pair[q]);
+            }
+        }
+        Ok(out)
+    }
     /// Bytes held by the list.
     pub fn memory_bytes(&self) -> usize {
         self.offsets.len() * 8
@@ -481,16 +497,7 @@ impl Neighbours {
             consistency,
         };
         // reverse pairs: j's row entry for i (for a ghost j = T(s): s's entry for T(i))
-        let mut grad_rev = vec![[0.0; 2]; out.index.len()];
-        for i in 0..n {
-            for p in out.range(i) {
-                let q = out
-                    .reverse_pair(i, p)
-                    .ok_or_else(|| ShellError::Geometry("pair filter is not symmetric".into()))?;
-                grad_rev[p] = out.grad[q];
-            }
-        }
-        out.grad_rev = grad_rev;
+        out.grad_rev = out.reversed(&out.grad, "pair filter")?;
         Ok(out)
     }
 }
