@@ -200,14 +200,14 @@ proptest! {
     }
 }
 
-/// The adaptive correction keeps the CSPM weights of every particle that is constrained
-/// or has a constrained neighbour, gives the second-order weights to the band along the
-/// free edges (a particle on an edge or with a neighbour on one), and keeps CSPM in the
-/// interior: on a plate clamped along `x = 0` the rows near the clamp and the interior
-/// match a CSPM build, the band along the free edges a second-order build (which differs
-/// from CSPM there).
+/// The adaptive correction gives the second-order weights to the band along the edges
+/// (a particle on an edge or with a neighbour on one) except to the free particles
+/// beside a constrained one, which keep CSPM as the interior does: on a plate clamped
+/// along `x = 0` the clamped column itself and the band along the free edges match a
+/// second-order build (which differs from CSPM there), the two columns beside the clamp
+/// and the interior a CSPM build.
 #[test]
-fn adaptive_correction_is_cspm_next_to_constraints_and_second_order_at_free_edges() {
+fn adaptive_correction_is_second_order_on_edges_and_held_rows_and_cspm_beside_them() {
     let cloud = rectangle(1.0, 0.5, 20, 10).unwrap();
     let n = cloud.len();
     let mut constrained = vec![false; n];
@@ -231,11 +231,12 @@ fn adaptive_correction_is_cspm_next_to_constraints_and_second_order_at_free_edge
     );
     let free = build(GradientCorrection::Adaptive, &[]);
     let nb = &ad.neighbours;
-    let (mut near, mut band, mut inside) = (0, 0, 0);
+    let (mut held, mut near, mut band, mut inside) = (0, 0, 0, 0);
     for i in 0..n {
         let any = |f: &[bool]| f[i] || nb.of(i).iter().any(|&j| f[j as usize]);
         let (touches, at_edge) = (any(&constrained), any(&edge));
-        let expect = if !touches && at_edge { &qu } else { &cs };
+        let beside = touches && !constrained[i];
+        let expect = if at_edge && !beside { &qu } else { &cs };
         let row = nb.range(i);
         assert_eq!(
             ad.neighbours.grad[row.clone()],
@@ -249,7 +250,14 @@ fn adaptive_correction_is_cspm_next_to_constraints_and_second_order_at_free_edge
             expect.neighbours.grad[row.clone()],
             "free, particle {i}"
         );
-        if touches {
+        if constrained[i] {
+            assert_ne!(
+                cs.neighbours.grad[row.clone()],
+                qu.neighbours.grad[row],
+                "held particle {i}"
+            );
+            held += 1;
+        } else if beside {
             near += 1;
         } else if at_edge {
             assert_ne!(
@@ -262,7 +270,7 @@ fn adaptive_correction_is_cspm_next_to_constraints_and_second_order_at_free_edge
             inside += 1;
         }
     }
-    // the clamped column and the two beside it; three rows along each free edge; the rest
-    assert_eq!(near, 3 * 11);
+    // the clamped column, the two beside it; three rows along each free edge; the rest
+    assert_eq!((held, near), (11, 2 * 11));
     assert!(band > 0 && inside > 0, "band {band}, inside {inside}");
 }

@@ -190,8 +190,13 @@ fn divergence(
 }
 
 /// Where each boundary row samples its strain (docs/theory.md §2, boundary quadrature):
-/// for a second-order particle `k` with an angular gap ([`BOUNDARY_GAP`]), the shift
-/// `s_k = −V0_k e_k / (3 |e_k|²)` \[m\] in `k`'s frame, `None` for every other particle.
+/// for a second-order particle `k` with an angular gap ([`BOUNDARY_GAP`]) and no DOF
+/// held by a constraint, the shift `s_k = −V0_k e_k / (3 |e_k|²)` \[m\] in `k`'s frame,
+/// `None` for every other particle. A held particle samples at itself: the constraint
+/// fixes its own values (a clamp its director), and a sample `h/6` inward would read
+/// the slope there against the director at the particle, a spurious transverse shear
+/// `κ h/6` (40 % more energy than `½ D κ²` in the clamped row of a plate bent to
+/// `w = ½ κ x²`, the field of tests/held_rows.rs, which checks the unshifted row).
 ///
 /// `e_k = Q_kᵀ Σ_i V0_i Q_i w_ik − V0_k σ_k` is the nodal quadrature of `∫ ∇φ_k dA =
 /// ∮ φ_k ν ds`: at a boundary particle about `ds_k ν_k`, its share of the boundary times
@@ -226,7 +231,8 @@ pub(crate) fn boundary_shifts(
     (0..n)
         .map(|k| {
             let e2 = e[k].norm_squared();
-            (r.second_order[k] && e2 > 0.0 && has_gap(r, k))
+            let held = !r.constrained.is_empty() && r.constrained[k];
+            (r.second_order[k] && e2 > 0.0 && has_gap(r, k) && !held)
                 .then(|| -e[k] * (r.areas[k] / (3.0 * e2)))
         })
         .collect()

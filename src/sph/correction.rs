@@ -54,22 +54,28 @@ pub enum GradientCorrection {
     /// [`crate::solve::SimulationBuilder::symmetry_plane`], the two corrections agree there
     /// to 0.05 %, docs/theory.md §10).
     Quadratic,
-    /// The default: [`GradientCorrection::Quadratic`] in the band along free and cut
-    /// edges, [`GradientCorrection::Cspm`] everywhere else. A particle gets the
+    /// The default: [`GradientCorrection::Quadratic`] in the band along edges and at the
+    /// held particles, [`GradientCorrection::Cspm`] everywhere else. A particle gets the
     /// second-order weights when it, or one of its neighbours, lies on an edge (its
     /// Shepard sum `Σ_j V0_j W_ij`, own term included, is below
-    /// [`crate::sph::EDGE_SHEPARD_SUM`]: the support is cut), and neither it nor one of its
-    /// neighbours has a DOF fixed by a constraint (clamped, simply supported, symmetry,
-    /// diaphragm, prescribed motion). So each boundary gets the gradient that measures
-    /// best on it: free edges the second-order one, which removes the `O(h)` error of a
-    /// one-sided neighbourhood (MacNeal–Harder in-plane +9.4 % → −2.4 %, twisted beam
-    /// in-plane +2.5 % → −0.2 %), constrained edges CSPM (clamped and simply supported
-    /// plates and the pinched cylinder), and the interior the kernel-gradient operator of
-    /// CSPM, on irregular layouts too: there the second-order weights are not CSPM's, and
-    /// they made a 25 % jittered pinched cylinder 0.7 points more flexible (docs/theory.md
-    /// §2). On a regular grid's interior both weight sets are the same. A particle whose
-    /// second-order moment matrix is ill-conditioned keeps its CSPM weights (exact for
-    /// linear fields) instead of failing. Same run-time cost as the others.
+    /// [`crate::sph::EDGE_SHEPARD_SUM`]: the support is cut), unless it is itself free
+    /// and one of its neighbours has a DOF fixed by a constraint (clamped, simply
+    /// supported, symmetry, diaphragm, prescribed motion). So free and cut edges get the
+    /// second-order band, which removes the `O(h)` error of a one-sided neighbourhood
+    /// (MacNeal–Harder in-plane +9.4 % → −2.4 %, twisted beam in-plane +2.5 % → −0.2 %);
+    /// a constrained edge gets it on its held row only, whose strains are what the
+    /// boundary condition acts on: with CSPM the one-sided gradient of a quadratic
+    /// field is off by `O(κ h)` there, which under a held rotation is a spurious
+    /// transverse shear that locks the clamped row, and under a free one a spurious
+    /// moment at a simple support (clamped plate +1.62 → +1.46 % converging to the
+    /// reference instead of to +0.5 %, simply supported plate −1.03 → +0.60 %, the
+    /// stabilisation's energy 3–4 times smaller; docs/theory.md §2); the rows beside
+    /// the held one and the interior keep the kernel-gradient operator of CSPM, on
+    /// irregular layouts too: there the second-order weights are not CSPM's, and they
+    /// made a 25 % jittered pinched cylinder 0.7 points more flexible. On a regular
+    /// grid's interior both weight sets are the same. A particle whose second-order
+    /// moment matrix is ill-conditioned keeps its CSPM weights (exact for linear
+    /// fields) instead of failing. Same run-time cost as the others.
     #[default]
     Adaptive,
 }

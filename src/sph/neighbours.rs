@@ -71,8 +71,9 @@ pub struct SearchInput<'a> {
     /// How the kernel gradient is corrected.
     pub gradient: GradientCorrection,
     /// Per particle, whether a constraint fixes one of its DOFs (read by
-    /// [`GradientCorrection::Adaptive`], which keeps CSPM next to such particles); empty
-    /// when nothing is constrained.
+    /// [`GradientCorrection::Adaptive`], which gives such particles on an edge the
+    /// second-order weights and keeps CSPM at their unheld neighbours); empty when
+    /// nothing is constrained.
     pub constrained: &'a [bool],
     /// Whether to make the weights integration-consistent at interior particles
     /// (`crate::sph::consistency`, docs/theory.md §2).
@@ -406,19 +407,21 @@ impl Neighbours {
             let second_order = match input.gradient {
                 GradientCorrection::Cspm => false,
                 GradientCorrection::Quadratic => true,
-                // second order in the band along free and cut edges; CSPM next to a
-                // constraint and in the interior
+                // second order in the band along edges, at the held particles
+                // themselves but not at their unheld neighbours; CSPM there and in the
+                // interior
                 GradientCorrection::Adaptive => {
                     let c = input.constrained;
                     // a ghost neighbour counts as its source
                     let held = |j: usize| c[source(j)];
-                    let free = c.is_empty()
-                        || !(c[i] || index[rg.clone()].iter().any(|&j| held(j as usize)));
+                    let held_i = !c.is_empty() && c[i];
+                    let beside_held =
+                        !c.is_empty() && index[rg.clone()].iter().any(|&j| held(j as usize));
                     let edge = on_edge[i]
                         || index[rg.clone()]
                             .iter()
                             .any(|&j| on_edge[source(j as usize)]);
-                    free && edge
+                    edge && (held_i || !beside_held)
                 }
             };
             if second_order {

@@ -1,0 +1,130 @@
+//! The held row of a constrained edge: its strains are what the boundary condition acts
+//! on, so the default (adaptive) gradient correction gives it the second-order weights.
+//! On an exact Kirchhoff bending field that satisfies the boundary condition, the held
+//! particles then store the energy of the field (a clamp: `½ D κ²`, no transverse shear;
+//! a simple support: nothing, the moment vanishes there). With CSPM weights the one-sided
+//! gradient of the quadratic part is off by `O(κ h)`, which is a spurious transverse
+//! shear under the held rotation of a clamp and a spurious moment at a simple support
+//! (docs/theory.md §2, "The default: adaptive").
+
+use nalgebra::Vector3;
+use shellsph::model::rectangle;
+use shellsph::prelude::*;
+use shellsph::shell::{Kinematics, Resultants};
+use shellsph::sph::GradientCorrection;
+
+const E: f64 = 1.0e6;
+const NU: f64 = 0.3;
+const T: f64 = 0.01;
+
+/// Per held particle of the edge `x = 0` of a 1 × 0.5 plate (40 × 20 intervals) with the
+/// constraint `c`, the resultants when the plate is moved to the cylindrical Kirchhoff
+/// field `w(x)` with slope `dw(x)` (directors along the deformed normal), linear
+/// kinematics, no stabilisation.
+fn held_resultants(
+    gradient: GradientCorrection,
+    constraint: fn(Vec<usize>) -> Constraint,
+    w: impl Fn(f64) -> f64,
+    dw: impl Fn(f64) -> f64,
+) -> Vec<Resultants> {
+    let cloud = rectangle(1.0, 0.5, 40, 20).unwrap();
+    let edge: Vec<usize> = cloud.indices("edge_x0").unwrap().to_vec();
+    let mut params = SolverParams::new();
+    params.gradient = gradient;
+    params.kinematics = Kinematics::Linear;
+    params.hourglass = 0.0;
+    let mut sim = SimulationBuilder::new()
+        .particles(cloud)
+        .thickness(T)
+        .material(SaintVenantKirchhoff::new(E, NU, 1.0).unwrap())
+        .params(params)
+        .constraint(constraint(edge.clone()))
+        .build()
+        .unwrap();
+    let x0: Vec<Vector3<f64>> = sim.reference().position.clone();
+    for (i, x) in x0.iter().enumerate() {
+        sim.set_position(i, x + Vector3::new(0.0, 0.0, w(x.x)))
+            .unwrap();
+        // the director along the deformed normal (−w', 0, 1)/|·|: a rotation about y
+        sim.rotate_particle(i, Vector3::new(0.0, -dw(x.x).atan(), 0.0))
+            .unwrap();
+    }
+    let r = sim.resultants();
+    edge.iter().map(|&k| r[k]).collect()
+}
+
+fn bending_stiffness() -> f64 {
+    E * T.powi(3) / (12.0 * (1.0 - NU * NU))
+}
+
+#[test]
+fn clamped_row_stores_the_bending_energy_without_spurious_shear() {
+    // w = ½ κ x²: zero deflection and slope at the clamp, uniform curvature κ
+    let kappa = 1.0e-3;
+    let exact = 0.5 * bending_stiffness() * kappa * kappa;
+    let run = |g| -> Vec<f64> {
+        held_resultants(
+            g,
+            Constraint::clamped,
+            |x| 0.5 * kappa * x * x,
+            |x| kappa * x,
+        )
+        .iter()
+        .map(|r| r.energy)
+        .collect()
+    };
+    let worst = |e: &[f64]| {
+        e.iter()
+            .map(|&e| (e / exact - 1.0).abs())
+            .fold(0.0, f64::max)
+    };
+    let adaptive = run(GradientCorrection::Adaptive);
+    assert!(
+        worst(&adaptive) < 1e-6,
+        "adaptive: held-row energy off by {:e} of ½Dκ²",
+        worst(&adaptive)
+    );
+    // the same row with CSPM weights: the one-sided slope of ½κx² is O(κh), a shear
+    // strain that the held rotation cannot follow (an energy many times the bending one)
+    let cspm = run(GradientCorrection::Cspm);
+    assert!(
+        worst(&cspm) > 1.0,
+        "CSPM: held-row energy off by only {:e} of ½Dκ²",
+        worst(&cspm)
+    );
+}
+
+#[test]
+fn simply_supported_row_carries_no_spurious_moment() {
+    // w = ε (x − x³/3): zero deflection and curvature at the support, slope ε there
+    let eps = 1.0e-3;
+    // scale: the largest bending moment of the field (x = 1, curvature 2ε) [N]
+    let scale = bending_stiffness() * 2.0 * eps;
+    let support = |edge: Vec<usize>| Constraint::new(edge, Dofs::PINNED);
+    // the in-plane block of the moment resultant M̂ (the plate's frame is the global one)
+    let run = |g| -> Vec<f64> {
+        held_resultants(
+            g,
+            support,
+            |x| eps * (x - x * x * x / 3.0),
+            |x| eps * (1.0 - x * x),
+        )
+        .iter()
+        .map(|r| r.m.fixed_view::<2, 2>(0, 0).norm())
+        .collect()
+    };
+    let worst = |m: &[f64]| m.iter().map(|&m| m / scale).fold(0.0, f64::max);
+    let adaptive = run(GradientCorrection::Adaptive);
+    assert!(
+        worst(&adaptive) < 1e-6,
+        "adaptive: held-row moment {:e} of the largest moment",
+        worst(&adaptive)
+    );
+    // CSPM: the one-sided gradient of the quadratic rotation field is off by O(h θ″)
+    let cspm = run(GradientCorrection::Cspm);
+    assert!(
+        worst(&cspm) > 1e-3,
+        "CSPM: held-row moment only {:e} of the largest moment",
+        worst(&cspm)
+    );
+}
