@@ -67,9 +67,9 @@ pub enum GradientCorrection {
     /// boundary condition acts on: with CSPM the one-sided gradient of a quadratic
     /// field is off by `O(κ h)` there, which under a held rotation is a spurious
     /// transverse shear that locks the clamped row, and under a free one a spurious
-    /// moment at a simple support (clamped plate +1.62 → +1.46 % converging to the
-    /// reference instead of to +0.5 %, simply supported plate −1.03 → +0.60 %, the
-    /// stabilisation's energy 3–4 times smaller; docs/theory.md §2); the rows beside
+    /// moment at a simple support (clamped plate +1.62 → +1.24 % converging to the
+    /// reference instead of to +0.8 %, simply supported plate −1.03 → +0.78 %, the
+    /// stabilisation's energy 2–3.5 times smaller; docs/theory.md §2); the rows beside
     /// the held one and the interior keep the kernel-gradient operator of CSPM, on
     /// irregular layouts too: there the second-order weights are not CSPM's, and they
     /// made a 25 % jittered pinched cylinder 0.7 points more flexible. On a regular
