@@ -89,6 +89,13 @@ pub(crate) struct Rows<'a> {
     pub constrained: &'a [bool],
 }
 
+impl Rows<'_> {
+    /// Whether a constraint fixes one of particle `k`'s DOFs.
+    fn held(&self, k: usize) -> bool {
+        !self.constrained.is_empty() && self.constrained[k]
+    }
+}
+
 /// What the correction did, kept in [`crate::sph::Neighbours::consistency`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ConsistencyReport {
@@ -231,8 +238,7 @@ pub(crate) fn boundary_shifts(
     (0..n)
         .map(|k| {
             let e2 = e[k].norm_squared();
-            let held = !r.constrained.is_empty() && r.constrained[k];
-            (r.second_order[k] && e2 > 0.0 && has_gap(r, k) && !held)
+            (r.second_order[k] && e2 > 0.0 && has_gap(r, k) && !r.held(k))
                 .then(|| -e[k] * (r.areas[k] / (3.0 * e2)))
         })
         .collect()
@@ -249,9 +255,8 @@ pub(crate) fn make_consistent(r: &Rows<'_>, grad: &mut [[f64; 2]]) -> Result<Con
     let n = r.offsets.len() - 1;
     let range = |i: usize| r.offsets[i]..r.offsets[i + 1];
     // boundary particles and the interior
-    let held = |k: usize| !r.constrained.is_empty() && r.constrained[k];
     let boundary: Vec<bool> = (0..n)
-        .map(|i| held(i) || r.index[range(i)].iter().any(|&j| j as usize >= n) || has_gap(r, i))
+        .map(|i| r.held(i) || r.index[range(i)].iter().any(|&j| j as usize >= n) || has_gap(r, i))
         .collect();
     let interior_all: Vec<bool> = (0..n)
         .map(|k| !boundary[k] && !r.index[range(k)].iter().any(|&j| boundary[j as usize]))

@@ -413,15 +413,13 @@ impl Neighbours {
                 GradientCorrection::Adaptive => {
                     let c = input.constrained;
                     // a ghost neighbour counts as its source
-                    let held = |j: usize| c[source(j)];
-                    let held_i = !c.is_empty() && c[i];
-                    let beside_held =
-                        !c.is_empty() && index[rg.clone()].iter().any(|&j| held(j as usize));
+                    let held = |j: usize| !c.is_empty() && c[source(j)];
+                    let beside_held = index[rg.clone()].iter().any(|&j| held(j as usize));
                     let edge = on_edge[i]
                         || index[rg.clone()]
                             .iter()
                             .any(|&j| on_edge[source(j as usize)]);
-                    edge && (held_i || !beside_held)
+                    edge && (held(i) || !beside_held)
                 }
             };
             if second_order {
