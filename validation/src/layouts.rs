@@ -563,7 +563,8 @@ pub fn cases() -> [LayoutCase; 4] {
             name: "plate_cccc_uniform",
             quantity: "w_centre D/(q a^4)",
             reference: Some(0.001_265_32),
-            tolerance: 0.03,
+            // the validation case's (a closed form)
+            tolerance: 0.02,
             intervals: 40,
             surface: Surface::Plate { a: 1.0 },
         },
