@@ -31,8 +31,6 @@ const FINE_BEGIN: &str =
     "<!-- layouts-fine:begin (written by examples/layouts.rs at refinement 2) -->";
 const FINE_END: &str = "<!-- layouts-fine:end -->";
 
-/// Cases the suite was not built against (`shellsph_validation::unseen`) and the
-/// latitude–longitude hemisphere under refinement, as a markdown table.
 /// One table row per measurement of `res` (also printed as JSON), the case and quantity
 /// columns from `label`; a failed run is one row `failed` + the error.
 fn measured_rows(
@@ -50,7 +48,7 @@ fn measured_rows(
                     s,
                     "| {case} | {quantity} | {} | {} | {:.6e} | {:+.2} % | {} | {:.1} |",
                     m.particles,
-                    m.reference,
+                    short(m.reference),
                     m.measured,
                     100.0 * m.rel_error(),
                     m.steps,
@@ -64,13 +62,22 @@ fn measured_rows(
     }
 }
 
+/// A reference value as tabulated (`0.08734`), or with six significant digits when it is
+/// computed (a closed form).
+fn short(x: f64) -> String {
+    let s = format!("{x}");
+    if s.len() <= 8 { s } else { format!("{x:.5e}") }
+}
+
+/// Cases the suite was not built against (`shellsph_validation::unseen`) and the
+/// latitude–longitude hemisphere under refinement, as a markdown table.
 fn unseen(opts: &CaseOptions) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
         "| case | quantity | particles | reference | measured | error | steps | wall [s] |\n|---|---|---|---|---|---|---|---|"
     );
-    for across in [4, 6, 8, 12] {
+    for across in [4, 6, 8, 12, 16] {
         measured_rows(
             &mut s,
             shellsph_validation::unseen::curved_beam(opts, across),
@@ -369,6 +376,9 @@ fn main() {
             section,
             "\n### Cases not in the suite\n\nMeasured with the same defaults; never tuned to. The MacNeal–Harder curved beam \
              (`shellsph_validation::unseen::curved_beam`, polar grid of `annulus`) is a curved strip a few particles wide bent in and out of its plane; \
+             its in-plane rows are also compared with the plane-stress elasticity solution of the curved bar (Timoshenko & Goodier §31, \
+             `unseen::curved_bar_tip_deflection`: 0.08857 for these dimensions, the Euler–Bernoulli curved beam 0.08854), \
+             which they approach under refinement while they move away from the tabulated 0.08734, 1.4 % below it; \
              the whole clamped plate (`unseen::clamped_plate_point_load_full`) is the model of a user who does not cut at symmetry planes, its point load on a full neighbourhood; \
              the hemisphere rows compare the near-uniform generator with the latitude–longitude grid under refinement (the classic 0.094 is a thin-shell value, \
              printed for orientation).\n"

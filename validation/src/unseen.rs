@@ -6,7 +6,10 @@
 //!   4.12, outer radius 4.32, thickness 0.1, E = 1e7, ν = 0.25, clamped at `α = 0`, a
 //!   unit force spread over the tip edge `α = 90°`, in the plane (radial at the tip,
 //!   reference 0.08734) or out of it (0.5022); displacement of the tip-edge centre along
-//!   the load. A curved strip a few particles wide, bent in and out of its plane.
+//!   the load. A curved strip a few particles wide, bent in and out of its plane. The
+//!   in-plane load is also compared with the plane-stress elasticity solution of the
+//!   curved bar ([`curved_bar_tip_deflection`], 0.08857 for these dimensions), which the
+//!   tabulated 0.08734 lies 1.4 % below.
 //! * Clamped square plate under a central point load ([`clamped_plate_point_load`]):
 //!   Kirchhoff series `w_c = 0.005612 P a²/D` (Timoshenko & Woinowsky-Krieger's
 //!   0.00560 to their three digits). As a quarter model ([`clamped_plate_point_load`]) and
@@ -25,10 +28,30 @@ use shellsph::model::rectangle;
 use shellsph::model::{Load, TimeFunction};
 use shellsph::solve::{SimulationBuilder, keep_going, solve};
 
+/// Tip deflection \[m\] along the load of the plane-stress curved bar of Timoshenko &
+/// Goodier (*Theory of Elasticity*, 3rd ed. 1970, §31): a quarter ring of inner radius `a`
+/// and outer radius `b` \[m\], thickness `t` \[m\], Young's modulus `e` \[Pa\], fixed at one
+/// end and loaded at the other by a radial force `p` \[N\] (the shear traction of the
+/// stress function `φ = (A r³ + B/r + D r ln r) sin θ`):
+///
+/// `δ = −π D / E`,   `D = −(p/t)(a² + b²)/N`,   `N = a² − b² + (a² + b²) ln(b/a)`.
+///
+/// For the MacNeal–Harder curved beam (`a` = 4.12, `b` = 4.32, `t` = 0.1, `E` = 1e7, unit
+/// load) it is 0.08857, against the Euler–Bernoulli curved beam `π p R³/(4 E I)` = 0.08854
+/// at the mid radius and the tabulated 0.08734 of MacNeal & Harder (1985), 1.4 % lower.
+pub fn curved_bar_tip_deflection(a: f64, b: f64, t: f64, e: f64, p: f64) -> f64 {
+    let n = a * a - b * b + (a * a + b * b) * (b / a).ln();
+    let d = -(p / t) * (a * a + b * b) / n;
+    -std::f64::consts::PI * d / e
+}
+
 /// MacNeal–Harder curved beam with `across` intervals over the width (the polar grid of
 /// [`annulus`], along-ring spacing matched at the mid radius), in-plane and out-of-plane
 /// tip loads, solved at `λ = 10⁻³` (linear regime: at `λ = 0.1` the in-plane row read 0.17
-/// points stiffer, geometric stiffening) and divided by it.
+/// points stiffer, geometric stiffening) and divided by it. Three measurements: in-plane
+/// against MacNeal & Harder's 0.08734, out-of-plane against their 0.5022, and the
+/// in-plane deflection again against the plane-stress elasticity solution
+/// ([`curved_bar_tip_deflection`]).
 pub fn curved_beam(opts: &CaseOptions, across: usize) -> Result<Vec<Measurement>> {
     let (r0, r1, width, t) = (4.12, 4.32, 0.2, 0.1);
     let rm = 0.5 * (r0 + r1);
@@ -72,6 +95,11 @@ pub fn curved_beam(opts: &CaseOptions, across: usize) -> Result<Vec<Measurement>
             cost,
         });
     }
+    let mut elasticity = out[0].clone();
+    elasticity.quantity = format!("in-plane (radial) tip load, {across} across, vs elasticity");
+    elasticity.reference = curved_bar_tip_deflection(r0, r1, t, 1.0e7, 1.0);
+    elasticity.source = "Timoshenko & Goodier 1970, §31 (plane-stress curved bar)";
+    out.push(elasticity);
     Ok(out)
 }
 
@@ -209,4 +237,29 @@ pub fn clamped_plate_point_load_on(
         wall,
         stabilisation,
     )])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::curved_bar_tip_deflection;
+
+    /// The elasticity solution of the curved bar tends to the Euler–Bernoulli curved beam
+    /// `π p R³/(4 E I)` as the bar gets slender (relative difference of order `(h/R)²`),
+    /// and gives 0.08857 for the MacNeal–Harder dimensions.
+    #[test]
+    fn curved_bar_tends_to_the_curved_beam() {
+        let (e, t, p) = (1.0e7, 0.1, 1.0);
+        for (r, h) in [(4.22, 0.2), (10.0, 0.1), (10.0, 1.0)] {
+            let (a, b) = (r - h / 2.0, r + h / 2.0);
+            let beam = std::f64::consts::PI * p * r * r * r / (4.0 * e * t * h * h * h / 12.0);
+            let exact = curved_bar_tip_deflection(a, b, t, e, p);
+            let rel = (exact / beam - 1.0).abs();
+            assert!(
+                rel < 2.0 * (h / r) * (h / r),
+                "R {r}, h {h}: {exact} vs {beam}"
+            );
+        }
+        let m = curved_bar_tip_deflection(4.12, 4.32, 0.1, 1.0e7, 1.0);
+        assert!((m - 0.08857).abs() < 1e-5, "{m}");
+    }
 }
