@@ -178,10 +178,10 @@ fn every_layout_within_its_case_tolerance() {
 /// layouts of each shell within 1.5 % of each other, the dome's too. Measured at the
 /// defaults (docs/validation.md, "The same layouts at refinement 2"): spreads roof 0.97,
 /// pinched cylinder 1.00, clamped plate 0.53, dome 0.28 %; the largest error the roof's
-/// jittered layout, +0.82 %. Ignored for its cost (about 15 minutes of Newton solves on
-/// one core); run it with `--ignored`.
+/// jittered layout, +0.82 %. Ignored for its cost (20 Newton solves of 5,000 to 9,400
+/// particles: 520 s on two cores); run it with `--ignored`.
 #[test]
-#[ignore = "about 15 minutes of Newton solves: run with --ignored"]
+#[ignore = "20 Newton solves of up to 9,400 particles, about 9 minutes on two cores: run with --ignored"]
 fn layouts_agree_within_one_and_a_half_percent() {
     for name in [
         "scordelis_lo",
