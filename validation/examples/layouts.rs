@@ -309,14 +309,7 @@ fn main() {
              about four times the particles; defaults of `CaseOptions::new()`, {solver_note}).\n",
             if newton { " --solver=newton" } else { "" }
         );
-        fine.push_str(&table);
-        let _ = writeln!(
-            fine,
-            "\nSpread between layouts, (max − min)/mean:\n\n| case | layouts | spread |\n|---|---|---|"
-        );
-        for s in &summary {
-            let _ = writeln!(fine, "{s}");
-        }
+        fine.push_str(&results(&table, &summary));
         let _ = writeln!(fine, "\n{FINE_END}");
         write_block(FINE_BEGIN, FINE_END, Some(END), &fine);
         return;
@@ -335,14 +328,7 @@ fn main() {
          is measured in docs/geometry.md §9 (`examples/jitter_zones.rs`).\n",
         if newton { " -- --solver=newton" } else { "" }
     );
-    section.push_str(&table);
-    let _ = writeln!(
-        section,
-        "\nSpread between layouts, (max − min)/mean:\n\n| case | layouts | spread |\n|---|---|---|"
-    );
-    for s in &summary {
-        let _ = writeln!(section, "{s}");
-    }
+    section.push_str(&results(&table, &summary));
     if filters.is_empty() || filters.iter().any(|f| "plate".contains(f.as_str())) {
         let _ = writeln!(
             section,
@@ -391,6 +377,19 @@ fn main() {
     } else {
         print!("{section}");
     }
+}
+
+/// The layout table followed by the table of spreads (one row per case in `summary`).
+fn results(table: &str, summary: &[String]) -> String {
+    let mut s = table.to_string();
+    let _ = writeln!(
+        s,
+        "\nSpread between layouts, (max − min)/mean:\n\n| case | layouts | spread |\n|---|---|---|"
+    );
+    for row in summary {
+        let _ = writeln!(s, "{row}");
+    }
+    s
 }
 
 /// Replace the block between `begin` and `end` of docs/validation.md (the workspace's,
