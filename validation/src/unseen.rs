@@ -53,7 +53,7 @@ pub fn curved_bar_tip_deflection(a: f64, b: f64, t: f64, e: f64, p: f64) -> f64 
 /// in-plane deflection again against the plane-stress elasticity solution
 /// ([`curved_bar_tip_deflection`]).
 pub fn curved_beam(opts: &CaseOptions, across: usize) -> Result<Vec<Measurement>> {
-    let (r0, r1, width, t) = (4.12, 4.32, 0.2, 0.1);
+    let (r0, r1, width, t, e) = (4.12, 4.32, 0.2, 0.1, 1.0e7);
     let rm = 0.5 * (r0 + r1);
     let n_angle = ((rm * FRAC_PI_2 / (width / across as f64)).round() as usize).max(1);
     let mut out = Vec::new();
@@ -68,7 +68,7 @@ pub fn curved_beam(opts: &CaseOptions, across: usize) -> Result<Vec<Measurement>
             let b = SimulationBuilder::new()
                 .params(opts.params.clone())
                 .thickness(t)
-                .material(opts.material(1.0e7, 0.25, 1.0)?)
+                .material(opts.material(e, 0.25, 1.0)?)
                 .constraint(Constraint::clamped(cloud.indices("edge_angle0")?.to_vec()))
                 .load(Load::LineForce {
                     set: tip,
@@ -95,9 +95,10 @@ pub fn curved_beam(opts: &CaseOptions, across: usize) -> Result<Vec<Measurement>
             cost,
         });
     }
+    // the in-plane run (the first), its unit tip force against the closed form
     let mut elasticity = out[0].clone();
     elasticity.quantity = format!("in-plane (radial) tip load, {across} across, vs elasticity");
-    elasticity.reference = curved_bar_tip_deflection(r0, r1, t, 1.0e7, 1.0);
+    elasticity.reference = curved_bar_tip_deflection(r0, r1, t, e, 1.0);
     elasticity.source = "Timoshenko & Goodier 1970, §31 (plane-stress curved bar)";
     out.push(elasticity);
     Ok(out)

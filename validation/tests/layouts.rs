@@ -234,9 +234,8 @@ fn layouts_of_the_clamped_plate_at_a_cheap_resolution() {
 /// latitude–longitude grid).
 #[test]
 fn dome_layouts_agree_within_one_and_a_half_percent() {
-    let mut opts = CaseOptions::new();
-    opts.quasi_static.solver = shellsph::solve::StaticSolver::Newton;
-    let r = run_layouts_with("dome", 1.0, opts);
+    // no published value: only the runs and their spread are checked
+    let r = layouts_within_tolerance("dome", 1.0);
     assert_eq!(r.len(), 5);
     assert!(r.iter().all(|x| x.2.is_finite() && x.2 > 0.0), "{r:?}");
     assert!(spread(&r) < 0.015, "dome: spread {:.4} ({r:?})", spread(&r));
