@@ -8,6 +8,9 @@
 //! (`solver` = `"newton"` in its JSON lines); the comparison of both solvers (answers,
 //! iterations, residual evaluations, factorisations, wall time) goes to the section of
 //! `docs/quasistatic.md` between `<!-- solvers:begin -->` and `<!-- solvers:end -->`.
+//! A quasi-static quantity whose row is not monotone is solved again by Newton at
+//! refinements 1.5 and 2, and docs/validation.md continues its row there (with a filter,
+//! that table goes to stderr).
 //!
 //! ```text
 //! cargo run --release --example validate                   # refinements 0.5, 0.75, 1
@@ -107,7 +110,7 @@ fn main() {
         None => 1,
     };
     // every (case, refinement, gradient, solver) run, in report order
-    let mut jobs: Vec<(Case, f64, GradientCorrection, StaticSolver)> = Vec::new();
+    let mut jobs: Vec<Job> = Vec::new();
     for case in cases::all() {
         if !filters.is_empty() && !filters.iter().any(|f| case.name.contains(f.as_str())) {
             continue;
@@ -124,11 +127,99 @@ fn main() {
             jobs.push((case, top, default, s));
         }
     }
-    // run them on `--jobs` threads (each run is serial and independent; the report keeps
-    // the order above whatever order they finish in)
+    let results = run_jobs(&jobs, jobs_arg);
+    let mut rows: Vec<Row> = Vec::new();
+    let mut implicit_rows: Vec<Measurement> = Vec::new();
+    let mut failures = Vec::new();
+    for (k, out) in results {
+        let (case, r, g, solver) = jobs[k];
+        match out {
+            Ok(ms) => {
+                for m in ms {
+                    if solver == StaticSolver::Relaxation {
+                        rows.push(Row {
+                            refinement: r,
+                            gradient: g,
+                            m,
+                        });
+                    } else {
+                        implicit_rows.push(m);
+                    }
+                }
+            }
+            Err(e) => {
+                let name = case.kind.solver_name(solver);
+                let what = format!("{} (refinement {r}, {}, {name}): {e}", case.name, label(g));
+                eprintln!("{what}");
+                failures.push(what);
+            }
+        }
+    }
+    if check && !failures.is_empty() {
+        eprintln!("{} run(s) failed", failures.len());
+        std::process::exit(1);
+    }
+    // the rows the refinement row leaves not monotone, continued past refinement 1 by Newton
+    // (printed when a filter keeps the documents unwritten)
+    let beyond = if !check && row == ROW && relax && implicit == Some(StaticSolver::Newton) {
+        beyond_table(&rows, &implicit_rows, default, jobs_arg)
+    } else {
+        String::new()
+    };
+    if !write_docs && !beyond.is_empty() {
+        eprintln!("{beyond}");
+    }
+    if write_docs && relax && implicit.is_some() {
+        let table = solver_table(&rows, &implicit_rows, &failures);
+        let path = cases::workspace_path("docs/quasistatic.md");
+        let (begin, end) = ("<!-- solvers:begin -->", "<!-- solvers:end -->");
+        let old = std::fs::read_to_string(&path).unwrap_or_default();
+        let md = match (old.find(begin), old.find(end)) {
+            (Some(a), Some(b)) if b > a => {
+                format!("{}{begin}\n{table}{}", &old[..a], &old[b..])
+            }
+            _ => format!("{}\n\n{begin}\n{table}{end}\n", old.trim_end()),
+        };
+        if let Err(e) = std::fs::write(&path, md) {
+            eprintln!("could not write {path}: {e}");
+            std::process::exit(1);
+        }
+        eprintln!("wrote the solver table of {path}");
+    }
+    if write_docs {
+        let mut md = report(&rows, &failures, default, &beyond);
+        // keep the sections that examples/layouts.rs writes between its markers
+        let path = validation_md();
+        if let Ok(old) = std::fs::read_to_string(&path) {
+            for (begin, end) in [
+                ("<!-- layouts:begin", "<!-- layouts:end -->"),
+                ("<!-- layouts-fine:begin", "<!-- layouts-fine:end -->"),
+            ] {
+                if let (Some(a), Some(b)) = (old.find(begin), old.find(end))
+                    && b > a
+                {
+                    md = format!("{}\n\n{}\n", md.trim_end(), &old[a..b + end.len()]);
+                }
+            }
+        }
+        if let Err(e) = std::fs::write(&path, md) {
+            eprintln!("could not write {path}: {e}");
+            std::process::exit(1);
+        }
+        eprintln!("wrote docs/validation.md");
+    }
+}
+
+/// One run: a case at a refinement with a gradient correction and a static solver.
+type Job = (Case, f64, GradientCorrection, StaticSolver);
+
+/// Runs `jobs` on `threads` threads (each run is serial and independent), printing one
+/// JSON line per measured quantity; the results come back in the order of `jobs`
+/// whatever order they finish in.
+fn run_jobs(jobs: &[Job], threads: usize) -> Vec<(usize, Result<Vec<Measurement>, String>)> {
     let next = std::sync::atomic::AtomicUsize::new(0);
-    let results: Vec<(usize, Result<Vec<Measurement>, String>)> = std::thread::scope(|scope| {
-        let workers: Vec<_> = (0..jobs_arg.min(jobs.len()).max(1))
+    std::thread::scope(|scope| {
+        let workers: Vec<_> = (0..threads.min(jobs.len()).max(1))
             .map(|_| {
                 scope.spawn(|| {
                     let mut done = Vec::new();
@@ -162,73 +253,7 @@ fn main() {
             .collect();
         all.sort_by_key(|(k, _)| *k);
         all
-    });
-    let mut rows: Vec<Row> = Vec::new();
-    let mut implicit_rows: Vec<Measurement> = Vec::new();
-    let mut failures = Vec::new();
-    for (k, out) in results {
-        let (case, r, g, solver) = jobs[k];
-        match out {
-            Ok(ms) => {
-                for m in ms {
-                    if solver == StaticSolver::Relaxation {
-                        rows.push(Row {
-                            refinement: r,
-                            gradient: g,
-                            m,
-                        });
-                    } else {
-                        implicit_rows.push(m);
-                    }
-                }
-            }
-            Err(e) => {
-                let name = case.kind.solver_name(solver);
-                let what = format!("{} (refinement {r}, {}, {name}): {e}", case.name, label(g));
-                eprintln!("{what}");
-                failures.push(what);
-            }
-        }
-    }
-    if check && !failures.is_empty() {
-        eprintln!("{} run(s) failed", failures.len());
-        std::process::exit(1);
-    }
-    if write_docs && relax && implicit.is_some() {
-        let table = solver_table(&rows, &implicit_rows, &failures);
-        let path = cases::workspace_path("docs/quasistatic.md");
-        let (begin, end) = ("<!-- solvers:begin -->", "<!-- solvers:end -->");
-        let old = std::fs::read_to_string(&path).unwrap_or_default();
-        let md = match (old.find(begin), old.find(end)) {
-            (Some(a), Some(b)) if b > a => {
-                format!("{}{begin}\n{table}{}", &old[..a], &old[b..])
-            }
-            _ => format!("{}\n\n{begin}\n{table}{end}\n", old.trim_end()),
-        };
-        if let Err(e) = std::fs::write(&path, md) {
-            eprintln!("could not write {path}: {e}");
-            std::process::exit(1);
-        }
-        eprintln!("wrote the solver table of {path}");
-    }
-    if write_docs {
-        let mut md = report(&rows, &failures, default);
-        // keep the section that examples/layouts.rs writes between its markers
-        let path = validation_md();
-        if let Ok(old) = std::fs::read_to_string(&path) {
-            let (begin, end) = ("<!-- layouts:begin", "<!-- layouts:end -->");
-            if let (Some(a), Some(b)) = (old.find(begin), old.find(end))
-                && b > a
-            {
-                md = format!("{}\n\n{}\n", md.trim_end(), &old[a..b + end.len()]);
-            }
-        }
-        if let Err(e) = std::fs::write(&path, md) {
-            eprintln!("could not write {path}: {e}");
-            std::process::exit(1);
-        }
-        eprintln!("wrote docs/validation.md");
-    }
+    })
 }
 
 /// One measured quantity of one run.
@@ -332,7 +357,145 @@ fn richardson(h: [f64; 3], f: [f64; 3]) -> Option<(f64, f64)> {
     Some((limit, p))
 }
 
-fn report(rows: &[Row], failures: &[String], default: GradientCorrection) -> String {
+/// The measured values of `(case, quantity)` at the levels of [`ROW`] with the default
+/// gradient correction (`None` where a level failed).
+fn levels<'a>(
+    rows: &'a [Row],
+    default: GradientCorrection,
+    case: &str,
+    quantity: &str,
+) -> Vec<Option<&'a Row>> {
+    ROW.iter()
+        .map(|&rf| {
+            rows.iter().find(|r| {
+                r.gradient == default
+                    && r.refinement == rf
+                    && r.m.case == case
+                    && r.m.quantity == quantity
+            })
+        })
+        .collect()
+}
+
+/// Whether three values change in one direction.
+fn monotone(f: [f64; 3]) -> bool {
+    (f[0] - f[1]) * (f[1] - f[2]) > 0.0
+}
+
+/// The refinements past [`ROW`] at which a row that is not monotone is continued.
+const BEYOND: [f64; 2] = [1.5, 2.0];
+
+/// Every quasi-static quantity whose row is not monotone on [`ROW`], solved again by
+/// Newton at the refinements of [`BEYOND`] (the same discrete equations as the
+/// relaxation, docs/quasistatic.md); with the Newton run at refinement 1 that makes a
+/// second row of three levels, tabulated with its Richardson limit. Empty when every row
+/// is monotone.
+fn beyond_table(
+    rows: &[Row],
+    implicit: &[Measurement],
+    default: GradientCorrection,
+    threads: usize,
+) -> String {
+    let mut keys: Vec<(String, String)> = Vec::new();
+    for r in rows {
+        let k = (r.m.case.clone(), r.m.quantity.clone());
+        let f: Option<Vec<f64>> = levels(rows, default, &k.0, &k.1)
+            .iter()
+            .map(|l| l.map(|r| r.m.measured))
+            .collect();
+        if !keys.contains(&k) && f.is_some_and(|f| !monotone([f[0], f[1], f[2]])) {
+            keys.push(k);
+        }
+    }
+    let mut jobs: Vec<Job> = Vec::new();
+    for case in cases::all() {
+        if case.kind == CaseKind::Static && keys.iter().any(|k| k.0 == case.name) {
+            jobs.extend(
+                BEYOND
+                    .iter()
+                    .map(|&r| (case, r, default, StaticSolver::Newton)),
+            );
+        }
+    }
+    if jobs.is_empty() {
+        return String::new();
+    }
+    let mut finer: Vec<(f64, Measurement)> = Vec::new();
+    let mut failed = Vec::new();
+    for (k, out) in run_jobs(&jobs, threads) {
+        let (case, r, ..) = jobs[k];
+        match out {
+            Ok(ms) => finer.extend(ms.into_iter().map(|m| (r, m))),
+            Err(e) => failed.push(format!("{} (refinement {r}, newton): {e}", case.name)),
+        }
+    }
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "## Rows not monotone on {ROW:?}, continued\n\n\
+         A row above whose three levels do not change in one direction is solved again by \
+         Newton–Raphson (the same discrete equations as the relaxation, docs/quasistatic.md) \
+         at refinements {BEYOND:?}; with the Newton solve at refinement 1 that is a second \
+         row of three levels, and its limit is the Richardson extrapolation of those.\n"
+    );
+    let _ = writeln!(
+        s,
+        "| case | quantity | error at 0.5 / 0.75 / 1 (relaxation) | error at 1 / {} / {} (Newton) | particles at {} | monotone | limit (order) | limit error |",
+        BEYOND[0], BEYOND[1], BEYOND[1]
+    );
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|");
+    let pct = |m: &Measurement| format!("{:+.2} %", 100.0 * m.rel_error());
+    for (case, quantity) in &keys {
+        let coarse: Vec<String> = levels(rows, default, case, quantity)
+            .iter()
+            .map(|l| l.map_or("–".into(), |r| pct(&r.m)))
+            .collect();
+        let at1 = implicit
+            .iter()
+            .find(|m| &m.case == case && &m.quantity == quantity);
+        let fine: Vec<Option<&Measurement>> = BEYOND
+            .iter()
+            .map(|&rf| {
+                finer
+                    .iter()
+                    .find(|(r, m)| *r == rf && &m.case == case && &m.quantity == quantity)
+                    .map(|(_, m)| m)
+            })
+            .collect();
+        let row: Vec<Option<&Measurement>> = std::iter::once(at1).chain(fine).collect();
+        let errs: Vec<String> = row.iter().map(|m| m.map_or("–".into(), pct)).collect();
+        let particles = row[2].map_or("–".into(), |m| m.particles.to_string());
+        let (mono, lim, lim_err) = match (row[0], row[1], row[2]) {
+            (Some(a), Some(b), Some(c)) => {
+                let f = [a.measured, b.measured, c.measured];
+                let h = [1.0, 1.0 / BEYOND[0], 1.0 / BEYOND[1]];
+                let mono = if monotone(f) { "yes" } else { "no" };
+                match richardson(h, f) {
+                    Some((l, p)) => (
+                        mono,
+                        format!("{l:.6} ({p:.2})"),
+                        format!("{:+.2} %", 100.0 * (l - c.reference) / c.reference.abs()),
+                    ),
+                    None => (mono, "–".into(), "–".into()),
+                }
+            }
+            _ => ("–", "–".into(), "–".into()),
+        };
+        let _ = writeln!(
+            s,
+            "| {case} | {} | {} | {} | {particles} | {mono} | {lim} | {lim_err} |",
+            quantity.replace('|', "\\|"),
+            coarse.join(" / "),
+            errs.join(" / ")
+        );
+    }
+    for f in failed {
+        let _ = writeln!(s, "\nRun that failed: {f}");
+    }
+    s
+}
+
+fn report(rows: &[Row], failures: &[String], default: GradientCorrection, beyond: &str) -> String {
     let mut s = String::new();
     let _ = writeln!(s, "# Validation\n");
     let _ = writeln!(
@@ -370,17 +533,7 @@ fn report(rows: &[Row], failures: &[String], default: GradientCorrection) -> Str
     }
     for (case, quantity) in &keys {
         // a level that failed (listed under "Runs that failed") leaves a gap, not the case out
-        let level: Vec<Option<&Row>> = ROW
-            .iter()
-            .map(|&rf| {
-                rows.iter().find(|r| {
-                    r.gradient == default
-                        && r.refinement == rf
-                        && &r.m.case == case
-                        && &r.m.quantity == quantity
-                })
-            })
-            .collect();
+        let level = levels(rows, default, case, quantity);
         let Some(finest) = level[ROW.len() - 1] else {
             continue;
         };
@@ -398,11 +551,7 @@ fn report(rows: &[Row], failures: &[String], default: GradientCorrection) -> Str
             Some(row) => {
                 let f = [row[0].m.measured, row[1].m.measured, row[2].m.measured];
                 let h = [1.0 / ROW[0], 1.0 / ROW[1], 1.0 / ROW[2]];
-                let monotone = if (f[0] - f[1]) * (f[1] - f[2]) > 0.0 {
-                    "yes"
-                } else {
-                    "no"
-                };
+                let monotone = if monotone(f) { "yes" } else { "no" };
                 match richardson(h, f) {
                     Some((l, p)) => (
                         monotone,
@@ -417,7 +566,8 @@ fn report(rows: &[Row], failures: &[String], default: GradientCorrection) -> Str
         let fin = &finest.m;
         let _ = writeln!(
             s,
-            "| {case} | {quantity} | {} | {:.6} | {} | {} | {lim} | {lim_err} | {} | {:.2} | {:.1e} |",
+            "| {case} | {} | {} | {:.6} | {} | {} | {lim} | {lim_err} | {} | {:.2} | {:.1e} |",
+            quantity.replace('|', "\\|"),
             fin.particles,
             reference,
             errs.join(" / "),
@@ -426,6 +576,9 @@ fn report(rows: &[Row], failures: &[String], default: GradientCorrection) -> Str
             fin.wall_s,
             fin.stabilisation
         );
+    }
+    if !beyond.is_empty() {
+        let _ = write!(s, "\n{beyond}");
     }
     let others: Vec<&Row> = rows.iter().filter(|r| r.gradient != default).collect();
     if !others.is_empty() {

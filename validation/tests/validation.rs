@@ -51,6 +51,36 @@ fn sze_3_2_roll_up_within_3_percent_and_closes_the_circle() {
     check(&ms, 0.03);
 }
 
+/// The roll-up's half-circle deflection and full-circle closure are not monotone on the
+/// validation row (−0.24 / −0.26 / −0.25 % and +0.75 / +0.96 / +0.83 % at refinement
+/// 0.5 / 0.75 / 1: four to six particles across). Past refinement 1 they converge
+/// (docs/validation.md, the continued rows): solved by Newton at 1 and 1.5 both errors
+/// fall by more than a third (measured −0.23 → −0.13 % and +0.80 → +0.43 %).
+#[test]
+fn sze_3_2_roll_up_converges_past_refinement_1() {
+    use shellsph::solve::StaticSolver;
+    let run = |r: f64| {
+        let mut opts = CaseOptions::new().refined(r);
+        opts.quasi_static.solver = StaticSolver::Newton;
+        strips::sze_roll_up(&opts).unwrap()
+    };
+    let (coarse, fine) = (run(1.0), run(1.5));
+    for q in ["W_tip@M/Mmax=0.5", "1+|x_tip-x_root|/L@M/Mmax=1"] {
+        let err = |ms: &[Measurement]| {
+            ms.iter()
+                .find(|m| m.quantity == q)
+                .map(|m| m.rel_error().abs())
+                .expect("the quantity is measured")
+        };
+        let (a, b) = (err(&coarse), err(&fine));
+        println!("{q}: {:.3} % -> {:.3} %", 100.0 * a, 100.0 * b);
+        assert!(
+            b < 2.0 / 3.0 * a,
+            "{q}: error {a} at refinement 1, {b} at 1.5"
+        );
+    }
+}
+
 #[test]
 fn cantilever_first_frequency_within_2_percent() {
     check(
