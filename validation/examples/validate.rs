@@ -511,7 +511,8 @@ fn report(rows: &[Row], failures: &[String], default: GradientCorrection, beyond
          refinements {:?} of its stated resolution (refinement 1, the one the tests check). \
          *Stab.* is the energy stored by the stabilisation over the strain energy at the \
          measured state. *Limit* is the Richardson extrapolation of the row (observed order \
-         p) — only where the row is monotone. References are external (BENCHMARKS.md) and \
+         p) — only where the row is monotone. References are external (BENCHMARKS.md, or an \
+         independent solution named under the sources) and \
          only compared against. Wall times were taken with other jobs on the two cores and \
          are indicative only; steps are deterministic.\n",
         label(default),
@@ -621,7 +622,12 @@ fn report(rows: &[Row], failures: &[String], default: GradientCorrection, beyond
              (`solve::follow`) through its limit point whatever the static solver; the \
              quantities are the first maximum of the load `P` and the centre deflection \
              there (the table's first maximum: P/Pmax = 0.7421 with Pmax = 3000, at \
-             −W = 11.293)."
+             −W = 11.293). The rows *vs shallow shell* compare the same two quantities with \
+             the limit point of an independent solution, the roof as a Marguerre shallow \
+             shell on conforming C1 elements, converged (`curved::SHALLOW_SHELL_LIMIT`, \
+             validation/scripts/shallow_shell.py): its path passes through the \
+             S4R sample (+0.03 % in P at −W = 11.293), which lies past the maximum, on the \
+             flat top of the curve (docs/quasistatic.md)."
         );
     }
     if !failures.is_empty() {

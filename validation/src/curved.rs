@@ -418,6 +418,16 @@ pub fn sze_pinched_semicylinder(opts: &CaseOptions) -> Result<Vec<Measurement>> 
     Ok(out)
 }
 
+/// The first limit point `(P, −W)` of the hinged roof of [`hinged_roof_snap_through`]
+/// solved as a Marguerre shallow shell (Kirchhoff bending, no transverse shear) on conforming
+/// C1 Argyris elements by displacement control: `validation/scripts/shallow_shell.py`
+/// at 16 × 16 squares (8 × 8 gives 2,235.95 at 10.738, 32 × 32 2,234.96 at 10.745; its
+/// `--check`, run by CI, reproduces these values). An independent solution of the same
+/// continuum problem, compared against only. Its path passes through the S4R sample the
+/// published row gives as the first maximum (`P` = 2,227.1 at `−W` = 11.293, +0.03 %): that
+/// sample lies past the maximum, on the flat top of the curve.
+pub const SHALLOW_SHELL_LIMIT: (f64, f64) = (2235.19, 10.7441);
+
 /// The hinged cylindrical roof of Sabir & Lock (1972) as tabulated by Sze, Liu & Lo
 /// (2004): `R = 2540`, straight edges of length `L = 508` hinged (translations fixed,
 /// rotations free), curved edges free, `θ ∈ [−0.1, 0.1]` rad, `t = 12.7`,
@@ -426,7 +436,8 @@ pub fn sze_pinched_semicylinder(opts: &CaseOptions) -> Result<Vec<Measurement>> 
 /// limit point, whatever `opts.quasi_static` says (load control cannot pass it); the
 /// limit load and the centre deflection there (the vertex of the parabola `P(W)` through
 /// the three highest points of the path) are compared with the first maximum of Sze's
-/// table, `P = 0.7421 × 3000 = 2226.3` at `−W = 11.293` (ABAQUS S4R). Full model, an
+/// table, `P = 0.7421 × 3000 = 2226.3` at `−W = 11.293` (ABAQUS S4R), and with the limit
+/// point of the converged shallow-shell solution [`SHALLOW_SHELL_LIMIT`]. Full model, an
 /// even number `32 × refinement` of intervals each way (1,089 particles at refinement 1).
 pub fn hinged_roof_snap_through(opts: &CaseOptions) -> Result<Vec<Measurement>> {
     let (r, l, th, t) = (2540.0, 508.0, 0.1, 12.7);
@@ -481,30 +492,37 @@ pub fn hinged_roof_snap_through(opts: &CaseOptions) -> Result<Vec<Measurement>> 
     }
     let (w, lam) = path_maximum(&path, k);
     let wall = start.elapsed().as_secs_f64();
-    let source = "ABAQUS S4R (Sze, Liu & Lo 2004, hinged roof t = 12.7, first maximum)";
+    let s4r = "ABAQUS S4R (Sze, Liu & Lo 2004, hinged roof t = 12.7, first maximum)";
+    let shallow = "Marguerre shallow shell, Argyris C1 elements, converged \
+                   (validation/scripts/shallow_shell.py)";
     let stab = sim.stabilisation_fraction();
+    let row = |quantity: &str, reference: f64, measured: f64, source| {
+        measurement(
+            "hinged_roof_snap_through",
+            quantity,
+            reference,
+            measured,
+            sim.len(),
+            cost,
+            wall,
+            stab,
+            source,
+        )
+    };
     Ok(vec![
-        measurement(
-            "hinged_roof_snap_through",
-            "P_limit",
-            0.7421 * p_ref,
+        row("P_limit", 0.7421 * p_ref, lam * p_ref, s4r),
+        row("-W_centre@P_limit", 11.293, w, s4r),
+        row(
+            "P_limit vs shallow shell",
+            SHALLOW_SHELL_LIMIT.0,
             lam * p_ref,
-            sim.len(),
-            cost,
-            wall,
-            stab,
-            source,
+            shallow,
         ),
-        measurement(
-            "hinged_roof_snap_through",
-            "-W_centre@P_limit",
-            11.293,
+        row(
+            "-W_centre@P_limit vs shallow shell",
+            SHALLOW_SHELL_LIMIT.1,
             w,
-            sim.len(),
-            cost,
-            wall,
-            stab,
-            source,
+            shallow,
         ),
     ])
 }
@@ -516,7 +534,7 @@ pub fn hinged_roof_snap_through(opts: &CaseOptions) -> Result<Vec<Measurement>> 
 /// refinement 1, and a parabola through them put `W` at the limit 0.5 points low (against
 /// the same path sampled at a fixed arc length, 4× the steps); the quartic through five
 /// is within 0.1 point of it.
-fn path_maximum(path: &[(f64, f64)], k: usize) -> (f64, f64) {
+pub(crate) fn path_maximum(path: &[(f64, f64)], k: usize) -> (f64, f64) {
     let pts = &path[k.saturating_sub(2)..(k + 3).min(path.len())];
     let eval = |x: f64| -> f64 {
         pts.iter()

@@ -15,8 +15,13 @@
 //!   0.00560 to their three digits). As a quarter model ([`clamped_plate_point_load`]) and
 //!   as the whole plate with no symmetry at all ([`clamped_plate_point_load_full`]), the
 //!   model a user who does not cut at symmetry planes builds.
+//! * Hinged spherical panel under a central point load, through its limit point
+//!   ([`spherical_panel_point_load`]): a doubly curved shell under large deflection, from
+//!   the user's own triangle mesh, against the converged shallow-shell solution
+//!   [`SPHERICAL_PANEL_SHALLOW_SHELL`].
 
 use std::f64::consts::FRAC_PI_2;
+use std::ops::ControlFlow;
 
 use nalgebra::Vector3;
 
@@ -24,8 +29,10 @@ use super::{CaseOptions, Measurement, load_point_displacement, timed};
 use shellsph::error::Result;
 use shellsph::model::Constraint;
 use shellsph::model::annulus;
+use shellsph::model::from_triangles;
 use shellsph::model::rectangle;
 use shellsph::model::{Load, TimeFunction};
+use shellsph::solve::{ArcLengthParams, Event, ImplicitCost, follow};
 use shellsph::solve::{SimulationBuilder, keep_going, solve};
 
 /// Tip deflection \[m\] along the load of the plane-stress curved bar of Timoshenko &
@@ -238,6 +245,150 @@ pub fn clamped_plate_point_load_on(
         wall,
         stabilisation,
     )])
+}
+
+/// The loads \[N\] at which [`spherical_panel_point_load`] reads the centre deflection.
+pub const SPHERICAL_PANEL_LOADS: [f64; 3] = [1000.0, 2000.0, 3000.0];
+
+/// The hinged spherical panel of [`spherical_panel_point_load`] solved as a Marguerre
+/// shallow shell (Kirchhoff bending, no transverse shear) on conforming C1 Argyris
+/// elements by displacement control (`validation/scripts/shallow_shell.py panel`, 32 × 32
+/// squares; 16 × 16 gives 1.6911 / 3.7788 / 6.6312 / 4,038.29, within 0.05 %, and its
+/// `--check`, run by CI, reproduces these values from it): the centre deflection \[mm\]
+/// at the loads of [`SPHERICAL_PANEL_LOADS`], then the first limit load \[N\] (at
+/// `−W` = 14.57). An independent solution of the same continuum problem without transverse
+/// shear, compared against only: the shell's shear adds 1.4 to 1.9 % to these deflections
+/// and takes 1 % from the limit load (measured at 32 intervals with the shear stiffness
+/// scaled by 100).
+pub const SPHERICAL_PANEL_SHALLOW_SHELL: [f64; 4] = [1.6919, 3.7804, 6.6337, 4038.04];
+
+/// A doubly curved shell through a limit point, built as a user would from a triangle
+/// mesh: the material, thickness and plan of the hinged roof
+/// ([`crate::curved::hinged_roof_snap_through`]: `E` = 3102.75, `ν` = 0.3, `t` = 12.7, plan
+/// 508 × 508) curved as a sphere of radius 2540 (rise 25.5 at the corners, 12.7 at the
+/// edge midpoints), all four edges hinged (translations held), a downward point load at
+/// the centre. The mesh has its vertices on the sphere above an `n × n` grid of the plan
+/// (`n` even; [`from_triangles`]: one particle per vertex, normals and areas from the
+/// triangles). Measured: the centre deflection (the displacement conjugate to the load)
+/// at the loads of [`SPHERICAL_PANEL_LOADS`] by load control ([`solve`] with
+/// `opts.quasi_static`), and the first maximum of the load on the path followed by arc
+/// length ([`follow`]); all against [`SPHERICAL_PANEL_SHALLOW_SHELL`]. The deflection at the limit, which the flat top makes
+/// ill-conditioned (docs/quasistatic.md), is not compared.
+pub fn spherical_panel_point_load(opts: &CaseOptions, n: usize) -> Result<Vec<Measurement>> {
+    let (radius, half, t, p_ref) = (2540.0_f64, 254.0_f64, 12.7, 5000.0);
+    let n = n.max(2) + n % 2;
+    let start = std::time::Instant::now();
+    let mut vertices = Vec::with_capacity((n + 1) * (n + 1));
+    for j in 0..=n {
+        for i in 0..=n {
+            let (x, y) = (
+                -half + 2.0 * half * i as f64 / n as f64,
+                -half + 2.0 * half * j as f64 / n as f64,
+            );
+            vertices.push([x, y, (radius * radius - x * x - y * y).sqrt() - radius]);
+        }
+    }
+    let mut triangles = Vec::with_capacity(2 * n * n);
+    for j in 0..n {
+        for i in 0..n {
+            let v = j * (n + 1) + i;
+            triangles.push([v, v + 1, v + n + 2]);
+            triangles.push([v, v + n + 2, v + n + 1]);
+        }
+    }
+    let cloud = from_triangles(&vertices, &triangles)?;
+    let centre = (n / 2) * (n + 1) + n / 2;
+    let build = || {
+        SimulationBuilder::new()
+            .params(opts.params.clone())
+            .thickness(t)
+            .material(opts.material(3102.75, 0.3, 1.0)?)
+            .constraint(Constraint::pinned("boundary"))
+            .load(Load::PointForce {
+                particle: centre,
+                force: Vector3::new(0.0, 0.0, -p_ref),
+                time_function: TimeFunction::Constant,
+            })
+            .particles(cloud.clone())
+            .build()
+    };
+    // the deflections: load control to the loads of SPHERICAL_PANEL_LOADS
+    let mut sim = build()?;
+    let levels = SPHERICAL_PANEL_LOADS.map(|p| p / p_ref);
+    let mut deflections = Vec::new();
+    let mut cost = ImplicitCost::default();
+    solve(&mut sim, &levels, &opts.quasi_static, |s, e| {
+        if let Event::Level(p) = e {
+            cost += p.cost;
+            deflections.push(-load_point_displacement(s, centre, opts).z);
+        }
+        keep_going(s, e)
+    })?;
+    // the limit load: arc length, (W, λ) along the path, stopped three samples past the
+    // first maximum (the path dips by only 6 % after it and stiffens, the panel inverted)
+    let mut sim = build()?;
+    let al = ArcLengthParams {
+        initial_increment: 0.05,
+        max_steps: 200,
+        ..ArcLengthParams::new()
+    };
+    let mut path: Vec<(f64, f64)> = vec![(0.0, 0.0)];
+    let first_maximum =
+        |path: &[(f64, f64)]| (1..path.len() - 1).find(|&i| path[i + 1].1 < path[i].1);
+    follow(&mut sim, &al, |s, e| {
+        if let Event::PathStep(p) = e {
+            cost += p.cost;
+            path.push((-load_point_displacement(s, centre, opts).z, p.load_factor));
+            let past = first_maximum(&path).is_some_and(|k| path.len() > k + 3);
+            if past || path[path.len() - 1].0 > 4.0 * t {
+                return Ok(ControlFlow::Break(()));
+            }
+        }
+        Ok(ControlFlow::Continue(()))
+    })?;
+    let k = first_maximum(&path).unwrap_or(0);
+    if k < 2 || k + 2 >= path.len() {
+        return Err(shellsph::ShellError::NotConverged {
+            load_factor: path[path.len() - 1].1,
+            steps: cost.iterations,
+            residual: f64::NAN,
+            tolerance: al.tolerance,
+        });
+    }
+    let (_, lam) = crate::curved::path_maximum(&path, k);
+    let wall = start.elapsed().as_secs_f64();
+    let source = "Marguerre shallow shell, Argyris C1 elements, converged \
+                  (validation/scripts/shallow_shell.py panel)";
+    let row = |quantity: String, reference: f64, measured: f64| Measurement {
+        case: "hinged spherical panel".into(),
+        quantity,
+        reference,
+        measured,
+        particles: sim.len(),
+        steps: cost.residual_evaluations,
+        wall_s: wall,
+        stabilisation: sim.stabilisation_fraction(),
+        source,
+        cost,
+    };
+    let mut out: Vec<Measurement> = SPHERICAL_PANEL_LOADS
+        .iter()
+        .zip(SPHERICAL_PANEL_SHALLOW_SHELL)
+        .zip(deflections)
+        .map(|((load, reference), w)| {
+            row(
+                format!("-W_centre at P = {load}, {n} intervals"),
+                reference,
+                w,
+            )
+        })
+        .collect();
+    out.push(row(
+        format!("P_limit, {n} intervals"),
+        SPHERICAL_PANEL_SHALLOW_SHELL[3],
+        lam * p_ref,
+    ));
+    Ok(out)
 }
 
 #[cfg(test)]

@@ -126,19 +126,25 @@ fn ssss_plate_converges_under_refinement() {
 
 /// The hinged cylindrical roof (Sze et al. 2004, t = 12.7) followed by arc length through
 /// its limit point: the limit load within 3 % of ABAQUS S4R, and the centre deflection at
-/// the limit within 5 %. (The path is flat there, so the deflection is the less certain
-/// of the two: with the default smoothed point load it reads −6.37 / −5.20 / −4.78 % at
-/// refinement 0.5 / 0.75 / 1, converging to −4.18 %; with the single pass +1.53 / −1.11 /
-/// −2.25 % (through the reference to −4.45 %); with the load on the one particle it read
-/// +36 / +15.6 / +7.28 %, docs/theory.md §7.)
+/// the limit within 5 % of the S4R sample given as the first maximum (the path is flat
+/// there: that sample lies past the maximum, docs/quasistatic.md; −4.94 % at refinement 1).
+/// Against the limit point of the converged shallow-shell solution
+/// (`curved::SHALLOW_SHELL_LIMIT`, an independent C1 finite-element solution) both within
+/// 3 % (measured −1.57 % and −0.08 %).
 #[test]
 fn hinged_roof_limit_load_within_3_percent() {
     let ms = curved::hinged_roof_snap_through(&CaseOptions::new()).unwrap();
     for m in &ms {
         println!("{}", m.to_json());
     }
+    assert_eq!(
+        ms.len(),
+        4,
+        "P and W at the limit, against S4R and the shallow shell"
+    );
     check(&ms[..1], 0.03);
-    check(&ms[1..], 0.05);
+    check(&ms[1..2], 0.05);
+    check(&ms[2..], 0.03);
 }
 
 /// The whole clamped plate under a central point load (no symmetry cut: the model of a
