@@ -100,6 +100,31 @@ fn unseen(opts: &CaseOptions) -> String {
             &format!("| clamped plate, central point load | whole plate at {r}"),
         );
     }
+    // a doubly curved shell through its limit point, from the user's triangle mesh, against
+    // the shallow-shell solution (Kirchhoff); then with the shear stiffness ×100, the
+    // same discretisation near its Kirchhoff limit, for the share of the transverse shear
+    for (n, shear) in [
+        (16, 1.0),
+        (24, 1.0),
+        (32, 1.0),
+        (48, 1.0),
+        (24, 100.0),
+        (32, 100.0),
+    ] {
+        let mut o = opts.clone();
+        o.shear_factor_scale = shear;
+        let tag = if shear == 1.0 {
+            ""
+        } else {
+            ", shear stiffness ×100"
+        };
+        measured_rows(
+            &mut s,
+            shellsph_validation::unseen::spherical_panel_point_load(&o, n),
+            |m| (m.case.clone(), format!("{}{tag}", m.quantity)),
+            &format!("| hinged spherical panel | {n} intervals{tag}"),
+        );
+    }
     // the pinched hemisphere on the latitude–longitude grid against the near-uniform
     // generator, against the classic 0.094 (thin-shell value, F = 2)
     let dome = cases().into_iter().find(|c| c.name == "dome");
@@ -366,6 +391,10 @@ fn main() {
              `unseen::curved_bar_tip_deflection`: 0.08857 for these dimensions, the Euler–Bernoulli curved beam 0.08854), \
              which they approach under refinement while they move away from the tabulated 0.08734, 1.4 % below it; \
              the whole clamped plate (`unseen::clamped_plate_point_load_full`) is the model of a user who does not cut at symmetry planes, its point load on a full neighbourhood; \
+             the hinged spherical panel (`unseen::spherical_panel_point_load`: the hinged roof's material, thickness and plan curved as a sphere, all four edges hinged, \
+             a central point load, built from a triangle mesh) is a doubly curved shell under large deflection through its limit point, compared with the converged \
+             shallow-shell solution of `validation/scripts/shallow_shell.py panel` (Kirchhoff, so without the transverse shear the shell has: the rows with the shear \
+             stiffness ×100 are the same discretisation near its Kirchhoff limit); \
              the hemisphere rows compare the near-uniform generator with the latitude–longitude grid under refinement (the classic 0.094 is a thin-shell value, \
              printed for orientation).\n"
         );

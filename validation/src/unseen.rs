@@ -257,9 +257,9 @@ pub const SPHERICAL_PANEL_LOADS: [f64; 3] = [1000.0, 2000.0, 3000.0];
 /// `--check`, run by CI, reproduces these values from it): the centre deflection \[mm\]
 /// at the loads of [`SPHERICAL_PANEL_LOADS`], then the first limit load \[N\] (at
 /// `−W` = 14.57). An independent solution of the same continuum problem without transverse
-/// shear, compared against only: the shell's shear adds 1.4 to 1.9 % to these deflections
-/// and takes 1 % from the limit load (measured at 32 intervals with the shear stiffness
-/// scaled by 100).
+/// shear, compared against only: the shell's shear adds 1.4 to 2.0 points to the errors of
+/// these deflections and takes 0.9 from the limit load's (measured at 32 intervals against
+/// the same run with the shear stiffness scaled by 100).
 pub const SPHERICAL_PANEL_SHALLOW_SHELL: [f64; 4] = [1.6919, 3.7804, 6.6337, 4038.04];
 
 /// A doubly curved shell through a limit point, built as a user would from a triangle

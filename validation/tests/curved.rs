@@ -265,6 +265,37 @@ fn follower_and_dead_pressure_agree_at_small_load() {
     );
 }
 
+/// The hinged spherical panel (`unseen::spherical_panel_point_load`, a case the suite was
+/// not built on: a doubly curved shell from a triangle mesh, through its limit point),
+/// Newton: at 16 and 24 intervals the path passes its first maximum, and the limit load
+/// and the deflection at 3,000 N (74 % of it) come nearer the converged shallow-shell
+/// solution (measured −5.74 → −3.44 % and +5.24 → +3.79 %; at 48 intervals −2.13 and
+/// +3.24 %, of which about 1 and 2 points are the transverse shear the Kirchhoff solution
+/// lacks: docs/validation.md, cases not in the suite).
+#[test]
+fn spherical_panel_approaches_its_limit_load_under_refinement() {
+    let mut opts = CaseOptions::new();
+    opts.quasi_static.solver = StaticSolver::Newton;
+    let err = |n: usize| {
+        let ms = shellsph_validation::unseen::spherical_panel_point_load(&opts, n).unwrap();
+        for m in &ms {
+            println!("{}", m.to_json());
+        }
+        assert_eq!(ms.len(), 4, "three deflections and the limit load");
+        assert!(
+            ms.iter()
+                .all(|m| m.measured.is_finite() && m.measured > 0.0)
+        );
+        (ms[2].rel_error(), ms[3].rel_error())
+    };
+    let ((w16, p16), (w24, p24)) = (err(16), err(24));
+    assert!(
+        p16 < 0.0 && p24.abs() < p16.abs(),
+        "limit load {p16} -> {p24}"
+    );
+    assert!(w24.abs() < w16.abs(), "deflection at 3000 N {w16} -> {w24}");
+}
+
 /// Convergence table (not part of the suite): `CURVED_CASE=<name> CURVED_REFINEMENTS=1,2
 /// cargo test --release --test curved convergence -- --ignored --nocapture`.
 #[test]
