@@ -292,7 +292,7 @@ fn solver_table(relax: &[Row], implicit: &[Measurement], failures: &[String]) ->
             s,
             "| {} | {} | {} | {} | {:+.3} % | {} | {} / {} / {} | {:.2} | {:.2} | {:.2} | {:.1}× |",
             n.case,
-            n.quantity.replace('|', "\\|"),
+            cell(&n.quantity),
             significant(r.measured),
             significant(n.measured),
             100.0 * (n.measured - r.measured) / r.measured.abs(),
@@ -382,6 +382,25 @@ fn monotone(f: [f64; 3]) -> bool {
     (f[0] - f[1]) * (f[1] - f[2]) > 0.0
 }
 
+/// The cells *monotone*, *limit (order)* and *limit error* of a row of three values `f` at
+/// spacings `h` against `reference` (dashes where [`richardson`] gives no limit).
+fn convergence_cells(h: [f64; 3], f: [f64; 3], reference: f64) -> (&'static str, String, String) {
+    let mono = if monotone(f) { "yes" } else { "no" };
+    match richardson(h, f) {
+        Some((l, p)) => (
+            mono,
+            format!("{l:.6} ({p:.2})"),
+            format!("{:+.2} %", 100.0 * (l - reference) / reference.abs()),
+        ),
+        None => (mono, "–".into(), "–".into()),
+    }
+}
+
+/// A quantity's name as a table cell (`|` escaped).
+fn cell(quantity: &str) -> String {
+    quantity.replace('|', "\\|")
+}
+
 /// The refinements past [`ROW`] at which a row that is not monotone is continued.
 const BEYOND: [f64; 2] = [1.5, 2.0];
 
@@ -469,22 +488,14 @@ fn beyond_table(
             (Some(a), Some(b), Some(c)) => {
                 let f = [a.measured, b.measured, c.measured];
                 let h = [1.0, 1.0 / BEYOND[0], 1.0 / BEYOND[1]];
-                let mono = if monotone(f) { "yes" } else { "no" };
-                match richardson(h, f) {
-                    Some((l, p)) => (
-                        mono,
-                        format!("{l:.6} ({p:.2})"),
-                        format!("{:+.2} %", 100.0 * (l - c.reference) / c.reference.abs()),
-                    ),
-                    None => (mono, "–".into(), "–".into()),
-                }
+                convergence_cells(h, f, c.reference)
             }
             _ => ("–", "–".into(), "–".into()),
         };
         let _ = writeln!(
             s,
             "| {case} | {} | {} | {} | {particles} | {mono} | {lim} | {lim_err} |",
-            quantity.replace('|', "\\|"),
+            cell(quantity),
             coarse.join(" / "),
             errs.join(" / ")
         );
@@ -552,15 +563,7 @@ fn report(rows: &[Row], failures: &[String], default: GradientCorrection, beyond
             Some(row) => {
                 let f = [row[0].m.measured, row[1].m.measured, row[2].m.measured];
                 let h = [1.0 / ROW[0], 1.0 / ROW[1], 1.0 / ROW[2]];
-                let monotone = if monotone(f) { "yes" } else { "no" };
-                match richardson(h, f) {
-                    Some((l, p)) => (
-                        monotone,
-                        format!("{l:.6} ({p:.2})"),
-                        format!("{:+.2} %", 100.0 * (l - reference) / reference.abs()),
-                    ),
-                    None => (monotone, "–".into(), "–".into()),
-                }
+                convergence_cells(h, f, reference)
             }
             None => ("–", "–".into(), "–".into()),
         };
@@ -568,7 +571,7 @@ fn report(rows: &[Row], failures: &[String], default: GradientCorrection, beyond
         let _ = writeln!(
             s,
             "| {case} | {} | {} | {:.6} | {} | {} | {lim} | {lim_err} | {} | {:.2} | {:.1e} |",
-            quantity.replace('|', "\\|"),
+            cell(quantity),
             fin.particles,
             reference,
             errs.join(" / "),

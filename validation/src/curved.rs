@@ -78,7 +78,7 @@ fn stab(sim: &Simulation) -> f64 {
 }
 
 #[allow(clippy::too_many_arguments)]
-fn measurement(
+pub(crate) fn measurement(
     case: &str,
     quantity: impl Into<String>,
     reference: f64,

@@ -359,17 +359,19 @@ pub fn spherical_panel_point_load(opts: &CaseOptions, n: usize) -> Result<Vec<Me
     let wall = start.elapsed().as_secs_f64();
     let source = "Marguerre shallow shell, Argyris C1 elements, converged \
                   (validation/scripts/shallow_shell.py panel)";
-    let row = |quantity: String, reference: f64, measured: f64| Measurement {
-        case: "hinged spherical panel".into(),
-        quantity,
-        reference,
-        measured,
-        particles: sim.len(),
-        steps: cost.residual_evaluations,
-        wall_s: wall,
-        stabilisation: sim.stabilisation_fraction(),
-        source,
-        cost,
+    let stab = sim.stabilisation_fraction();
+    let row = |quantity: String, reference: f64, measured: f64| {
+        crate::curved::measurement(
+            "hinged spherical panel",
+            quantity,
+            reference,
+            measured,
+            sim.len(),
+            cost,
+            wall,
+            stab,
+            source,
+        )
     };
     let mut out: Vec<Measurement> = SPHERICAL_PANEL_LOADS
         .iter()
