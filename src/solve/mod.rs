@@ -32,7 +32,8 @@ pub use integrator::{
     balanced_rotary_scaling, critical_time_step, tangential_mass_scaling, time_step_bounds,
 };
 pub use newton::{
-    ArcLengthParams, ArcLengthPoint, Implicit, ImplicitCost, LinearSolver, NewtonParams, follow,
+    ArcLengthParams, ArcLengthPoint, Implicit, ImplicitCost, LinearSolver, ModalParams, Mode,
+    Modes, NewtonParams, follow, natural_modes,
 };
 pub use observer::{Event, Flow, keep_going};
 pub use params::{BoundarySymmetry, DEFAULT_SHEAR_STABILISATION, SolverParams};

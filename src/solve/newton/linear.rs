@@ -328,7 +328,8 @@ impl Factor {
         matches!(self.kind, Kind::Cholesky(..))
     }
 
-    fn apply(&self, v: &mut [f64]) {
+    /// Solve in place: `v` becomes `M⁻¹ v` for this factor `M`.
+    pub(crate) fn apply(&self, v: &mut [f64]) {
         match &self.kind {
             Kind::Cholesky(llt) => {
                 llt.solve_in_place(MatMut::from_column_major_slice_mut(v, self.ndof, 1))

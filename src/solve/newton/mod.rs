@@ -18,12 +18,14 @@
 mod arc_length;
 mod dofs;
 pub(crate) mod linear;
+mod modal;
 mod solver;
 mod tangent;
 
 use std::time::Instant;
 
 pub use arc_length::{ArcLengthParams, ArcLengthPoint, follow};
+pub use modal::{ModalParams, Mode, Modes, natural_modes};
 pub use solver::{Implicit, ImplicitCost, LinearSolver, NewtonParams};
 
 use super::observer::{Event, Flow};

@@ -378,6 +378,33 @@ impl Implicit {
         &self.dofs
     }
 
+    /// The `(row, column)` of every value [`Self::assemble`] returns.
+    pub(crate) fn entries(&self) -> &[(usize, usize)] {
+        &self.entries
+    }
+
+    /// Factorise `K + diag(shift)` for tangent values `values` (from [`Self::assemble`])
+    /// and one diagonal shift per DOF: Cholesky of its symmetric part, or `None` when
+    /// that part is not positive definite. No DOF is pinned.
+    pub(crate) fn shifted_cholesky(
+        &mut self,
+        values: &[f64],
+        shift: &[f64],
+    ) -> Result<Option<Factor>> {
+        let mut v = values.to_vec();
+        let mut done = vec![false; self.dofs.ndof];
+        for (p, &(r, c)) in self.entries.iter().enumerate() {
+            if r == c && !done[r] {
+                done[r] = true;
+                v[p] += shift[r];
+            }
+        }
+        let t = self.solver.matrix(&v)?;
+        let f = self.solver.factor(&t)?;
+        self.cost.factorisations += 1;
+        Ok(f.is_cholesky().then_some(f))
+    }
+
     /// Assemble the tangent matrix at the current state. The first time, look
     /// for rigid modes of the particle graph's pieces that no constraint holds: one that
     /// the loads push on is a [`ShellError::SingularTangent`]; one they do not (e.g. the
