@@ -421,25 +421,13 @@ fn results(table: &str, summary: &[String]) -> String {
     s
 }
 
-/// Replace the block between `begin` and `end` of docs/validation.md (the workspace's,
-/// wherever the example is run from) by `block`; without the markers, insert it after the
-/// marker `after` (if given and present) or at the end.
+/// [`shellsph_validation::write_doc_block`], exiting on an error.
 fn write_block(begin: &str, end: &str, after: Option<&str>, block: &str) {
-    let path = shellsph_validation::workspace_path("docs/validation.md");
-    let old = std::fs::read_to_string(&path).unwrap_or_default();
-    let block = block.trim_end();
-    let new = match (old.find(begin), old.find(end)) {
-        (Some(a), Some(b)) if b > a => {
-            format!("{}{}{}", &old[..a], block, &old[b + end.len()..])
+    match shellsph_validation::write_doc_block(begin, end, after, block) {
+        Ok(path) => eprintln!("wrote {begin} of {path}"),
+        Err(e) => {
+            eprintln!("could not write docs/validation.md: {e}");
+            std::process::exit(1);
         }
-        _ => match after.and_then(|m| old.find(m).map(|k| k + m.len())) {
-            Some(k) => format!("{}\n\n{}{}", &old[..k], block, &old[k..]),
-            None => format!("{}\n{}\n", old.trim_end(), block),
-        },
-    };
-    if let Err(e) = std::fs::write(&path, new) {
-        eprintln!("could not write {path}: {e}");
-        std::process::exit(1);
     }
-    eprintln!("wrote {begin} of {path}");
 }

@@ -188,12 +188,14 @@ fn main() {
     }
     if write_docs {
         let mut md = report(&rows, &failures, default, &beyond);
-        // keep the sections that examples/layouts.rs writes between its markers
+        // keep the sections that examples/layouts.rs and examples/vibration.rs write between
+        // their markers
         let path = validation_md();
         if let Ok(old) = std::fs::read_to_string(&path) {
             for (begin, end) in [
                 ("<!-- layouts:begin", "<!-- layouts:end -->"),
                 ("<!-- layouts-fine:begin", "<!-- layouts-fine:end -->"),
+                ("<!-- vibration:begin", "<!-- vibration:end -->"),
             ] {
                 if let (Some(a), Some(b)) = (old.find(begin), old.find(end))
                     && b > a
@@ -328,35 +330,6 @@ fn significant(x: f64) -> String {
     }
 }
 
-/// Richardson extrapolation from three levels at spacings `h1 > h2 > h3` with values
-/// `f1, f2, f3`, assuming `f(h) = f∞ + C h^p`: the observed order `p` solves
-/// `(f1 − f2)/(f2 − f3) = (h1^p − h2^p)/(h2^p − h3^p)` (bisection on `p ∈ [0.2, 8]`), then
-/// `f∞ = f3 − (f2 − f3) h3^p/(h2^p − h3^p)`. `None` when the row is not monotone or the
-/// order falls outside that range.
-fn richardson(h: [f64; 3], f: [f64; 3]) -> Option<(f64, f64)> {
-    let (d1, d2) = (f[0] - f[1], f[1] - f[2]);
-    if d1 * d2 <= 0.0 {
-        return None;
-    }
-    let q = d1 / d2;
-    let g = |p: f64| (h[0].powf(p) - h[1].powf(p)) / (h[1].powf(p) - h[2].powf(p)) - q;
-    let (mut lo, mut hi) = (0.2, 8.0);
-    if g(lo) * g(hi) > 0.0 {
-        return None;
-    }
-    for _ in 0..100 {
-        let mid = 0.5 * (lo + hi);
-        if g(lo) * g(mid) <= 0.0 {
-            hi = mid;
-        } else {
-            lo = mid;
-        }
-    }
-    let p = 0.5 * (lo + hi);
-    let limit = f[2] - d2 * h[2].powf(p) / (h[1].powf(p) - h[2].powf(p));
-    Some((limit, p))
-}
-
 /// The measured values of `(case, quantity)` at the levels of [`ROW`] with the default
 /// gradient correction (`None` where a level failed).
 fn levels<'a>(
@@ -383,10 +356,10 @@ fn monotone(f: [f64; 3]) -> bool {
 }
 
 /// The cells *monotone*, *limit (order)* and *limit error* of a row of three values `f` at
-/// spacings `h` against `reference` (dashes where [`richardson`] gives no limit).
+/// spacings `h` against `reference` (dashes where [`shellsph_validation::richardson`] gives no limit).
 fn convergence_cells(h: [f64; 3], f: [f64; 3], reference: f64) -> (&'static str, String, String) {
     let mono = if monotone(f) { "yes" } else { "no" };
-    match richardson(h, f) {
+    match shellsph_validation::richardson(h, f) {
         Some((l, p)) => (
             mono,
             format!("{l:.6} ({p:.2})"),

@@ -20,6 +20,7 @@ pub mod plates;
 pub mod solid;
 pub mod strips;
 pub mod unseen;
+pub mod vibration;
 
 /// Options shared by all cases: resolution and numerical choices.
 #[derive(Debug, Clone, PartialEq)]
@@ -118,6 +119,34 @@ pub fn workspace_path(relative: &str) -> String {
     } else {
         format!("{root}/{relative}")
     }
+}
+
+/// Replace the block between the markers `begin` and `end` of docs/validation.md (the
+/// workspace's, [`workspace_path`]) by `block`; without the markers, insert it after the
+/// marker `after` (if given and present) or at the end. Returns the path written.
+///
+/// The examples that measure more than `validate` does (layouts, vibration) write their
+/// tables this way; `validate`, which rewrites the file, keeps their blocks.
+pub fn write_doc_block(
+    begin: &str,
+    end: &str,
+    after: Option<&str>,
+    block: &str,
+) -> std::io::Result<String> {
+    let path = workspace_path("docs/validation.md");
+    let old = std::fs::read_to_string(&path).unwrap_or_default();
+    let block = block.trim_end();
+    let new = match (old.find(begin), old.find(end)) {
+        (Some(a), Some(b)) if b > a => {
+            format!("{}{}{}", &old[..a], block, &old[b + end.len()..])
+        }
+        _ => match after.and_then(|m| old.find(m).map(|k| k + m.len())) {
+            Some(k) => format!("{}\n\n{}{}", &old[..k], block, &old[k..]),
+            None => format!("{}\n{}\n", old.trim_end(), block),
+        },
+    };
+    std::fs::write(&path, new)?;
+    Ok(path)
 }
 
 /// A memory figure of this process from Linux's `/proc/self/status` \[B\]: `key` is
@@ -318,4 +347,33 @@ pub(crate) fn timed<T>(f: impl FnOnce() -> Result<T>) -> Result<(T, f64)> {
     let t = Instant::now();
     let v = f()?;
     Ok((v, t.elapsed().as_secs_f64()))
+}
+
+/// Richardson extrapolation from three levels at spacings `h1 > h2 > h3` with values
+/// `f1, f2, f3`, assuming `f(h) = f∞ + C h^p`: the observed order `p` solves
+/// `(f1 − f2)/(f2 − f3) = (h1^p − h2^p)/(h2^p − h3^p)` (bisection on `p ∈ [0.2, 8]`), then
+/// `f∞ = f3 − (f2 − f3) h3^p/(h2^p − h3^p)`. `None` when the row is not monotone or the
+/// order falls outside that range.
+pub fn richardson(h: [f64; 3], f: [f64; 3]) -> Option<(f64, f64)> {
+    let (d1, d2) = (f[0] - f[1], f[1] - f[2]);
+    if d1 * d2 <= 0.0 {
+        return None;
+    }
+    let q = d1 / d2;
+    let g = |p: f64| (h[0].powf(p) - h[1].powf(p)) / (h[1].powf(p) - h[2].powf(p)) - q;
+    let (mut lo, mut hi) = (0.2, 8.0);
+    if g(lo) * g(hi) > 0.0 {
+        return None;
+    }
+    for _ in 0..100 {
+        let mid = 0.5 * (lo + hi);
+        if g(lo) * g(mid) <= 0.0 {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    let p = 0.5 * (lo + hi);
+    let limit = f[2] - d2 * h[2].powf(p) / (h[1].powf(p) - h[2].powf(p));
+    Some((limit, p))
 }
