@@ -1,5 +1,5 @@
-//! Natural frequencies of square plates (BENCHMARKS.md 1.5) and NAFEMS FV12 at the
-//! defaults, under refinement: the table "Natural frequencies" of docs/validation.md.
+//! Natural frequencies of square plates (BENCHMARKS.md 1.5), NAFEMS FV12 and the buckling
+//! loads of the simply supported plate at the defaults, under refinement: the table "Natural frequencies" of docs/validation.md.
 //!
 //! ```text
 //! cargo run --release --example vibration              # 16 / 24 / 32 / 48 intervals, write the table
@@ -12,7 +12,9 @@
 
 use std::fmt::Write as _;
 
-use shellsph_validation::vibration::{PlateEdges, nafems_fv12, square_plate};
+use shellsph_validation::vibration::{
+    InPlane, PlateEdges, nafems_fv12, plate_buckling, square_plate,
+};
 use shellsph_validation::{CaseOptions, Measurement, richardson, write_doc_block};
 
 const BEGIN: &str = "<!-- vibration:begin (written by examples/vibration.rs) -->";
@@ -122,6 +124,9 @@ fn main() {
         run(edges.name(), &|n| square_plate(edges, n, &opts));
     }
     run("FV12", &|n| nafems_fv12(n, &opts));
+    for loading in [InPlane::Uniaxial, InPlane::Biaxial] {
+        run(loading.name(), &|n| plate_buckling(loading, n, &opts));
+    }
     if !write {
         println!("{table}");
         return;
@@ -141,7 +146,14 @@ fn main() {
          mode below a tabulated one would show as an error rather than be skipped: the \
          only modes left out are the rigid ones (λ < 0.1). NAFEMS FV12 is the free \
          plate again (L = 10 m, t = 0.05 m, steel) in hertz, with its eight lowest \
-         frequencies. *Limit* is the Richardson extrapolation of the three finest levels \
+         frequencies. The buckling rows are the simply supported plate under in-plane \
+         edge compression, uniaxial and equal biaxial, its buckling coefficient \
+         `N_cr a²/(π² D)` from the lowest flexural `ω²` about the undeformed plate and \
+         about its equilibrium under `N₀ = D/a²` (the geometric stiffness of the flat \
+         membrane state is linear in `N`: `N_cr = N₀ ω²(0)/(ω²(0) − ω²(N₀))`, \
+         `shellsph_validation::vibration::plate_buckling`), against the thin-plate \
+         values 4 and 2 (Timoshenko & Gere §9.2); their *iterations* include the Newton \
+         solve's residual evaluations. *Limit* is the Richardson extrapolation of the three finest levels \
          in the spacing `1/n` (with its observed order); *iterations* counts subspace \
          iterations, and the wall time is the whole model (set-up, one factorisation, the \
          iterations).\n"

@@ -14,9 +14,12 @@ use nalgebra::Vector3;
 
 use super::{CaseOptions, Measurement};
 use shellsph::error::{Result, ShellError};
-use shellsph::model::Constraint;
 use shellsph::model::rectangle;
-use shellsph::solve::{ImplicitCost, ModalParams, SimulationBuilder, natural_modes};
+use shellsph::model::{Constraint, Load, TimeFunction};
+use shellsph::solve::{
+    ImplicitCost, ModalParams, QuasiStaticParams, Simulation, SimulationBuilder, StaticSolver,
+    keep_going, natural_modes, solve,
+};
 
 /// Edge conditions of a square plate.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -78,6 +81,43 @@ fn plate_lambdas(
     opts: &CaseOptions,
 ) -> Result<(Vec<f64>, usize, usize, f64)> {
     let start = std::time::Instant::now();
+    let mut sim = plate_model(edges, (a, t, e, nu, rho), n, opts, None)?;
+    let rigid = 6;
+    let found = natural_modes(&mut sim, &ModalParams::new().modes(count + rigid))?;
+    let d = e * t.powi(3) / (12.0 * (1.0 - nu * nu));
+    let scale = a * a * (rho * t / d).sqrt();
+    let lambdas: Vec<f64> = found
+        .modes
+        .iter()
+        .map(|m| m.omega * scale)
+        .filter(|&l| l > RIGID_LAMBDA)
+        .collect();
+    if lambdas.len() < count {
+        return Err(ShellError::Geometry(format!(
+            "{} plate: {} non-rigid modes among the {} lowest",
+            edges.name(),
+            lambdas.len(),
+            count + rigid
+        )));
+    }
+    Ok((
+        lambdas[..count].to_vec(),
+        sim.len(),
+        found.iterations,
+        start.elapsed().as_secs_f64(),
+    ))
+}
+
+/// The square plate with `edges` on `n × n` intervals, with in-plane edge forces
+/// `compression` \[N/m\] if given: `(N_x, N_y)` pressing on the edges across `x` and
+/// across `y`.
+fn plate_model(
+    edges: PlateEdges,
+    (a, t, e, nu, rho): (f64, f64, f64, f64, f64),
+    n: usize,
+    opts: &CaseOptions,
+    compression: Option<(f64, f64)>,
+) -> Result<Simulation> {
     let cloud = rectangle(a, a, n, n)?;
     let mut b = SimulationBuilder::new()
         .params(opts.params.clone())
@@ -114,33 +154,23 @@ fn plate_lambdas(
         PlateEdges::Cfff => b = b.constraint(Constraint::clamped(edge("edge_x0")?)),
         PlateEdges::Ffff => {}
     }
-    let mut sim = b.build()?;
-    // room for up to six rigid modes (a free plate; in-plane ones wherever the edges
-    // leave the in-plane motion free), told apart by their frequency
-    let rigid = 6;
-    let found = natural_modes(&mut sim, &ModalParams::new().modes(count + rigid))?;
-    let d = e * t.powi(3) / (12.0 * (1.0 - nu * nu));
-    let scale = a * a * (rho * t / d).sqrt();
-    let lambdas: Vec<f64> = found
-        .modes
-        .iter()
-        .map(|m| m.omega * scale)
-        .filter(|&l| l > RIGID_LAMBDA)
-        .collect();
-    if lambdas.len() < count {
-        return Err(ShellError::Geometry(format!(
-            "{} plate: {} non-rigid modes among the {} lowest",
-            edges.name(),
-            lambdas.len(),
-            count + rigid
-        )));
+    if let Some((nx, ny)) = compression {
+        for (name, f) in [
+            ("edge_x0", Vector3::new(nx, 0.0, 0.0)),
+            ("edge_x1", Vector3::new(-nx, 0.0, 0.0)),
+            ("edge_y0", Vector3::new(0.0, ny, 0.0)),
+            ("edge_y1", Vector3::new(0.0, -ny, 0.0)),
+        ] {
+            if f.norm() > 0.0 {
+                b = b.load(Load::LineForce {
+                    set: cloud.set(name)?.clone(),
+                    force_per_length: f,
+                    time_function: TimeFunction::Constant,
+                });
+            }
+        }
     }
-    Ok((
-        lambdas[..count].to_vec(),
-        sim.len(),
-        found.iterations,
-        start.elapsed().as_secs_f64(),
-    ))
+    b.build()
 }
 
 /// The six lowest frequency parameters of the square plate with `edges` on `n × n`
@@ -196,4 +226,87 @@ pub fn nafems_fv12(n: usize, opts: &CaseOptions) -> Result<Vec<Measurement>> {
             cost: ImplicitCost::default(),
         })
         .collect())
+}
+
+/// In-plane loading of [`plate_buckling`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum InPlane {
+    /// `N_x` on the two edges across `x`.
+    Uniaxial,
+    /// The same `N` on all four edges.
+    Biaxial,
+}
+
+impl InPlane {
+    /// Short name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Uniaxial => "uniaxial",
+            Self::Biaxial => "biaxial",
+        }
+    }
+    /// The buckling coefficient `k = N_cr a² / (π² D)` of the simply supported square
+    /// thin plate (Timoshenko & Gere §9.2: `k = (m b/a + a/(m b))²` uniaxially, least at
+    /// `m = 1`; `k = 2` for equal biaxial compression, `N_cr = π² D (m² + n²)/a²` at
+    /// `m = n = 1`).
+    pub fn reference(self) -> f64 {
+        match self {
+            Self::Uniaxial => 4.0,
+            Self::Biaxial => 2.0,
+        }
+    }
+}
+
+/// The buckling coefficient `N_cr a²/(π² D)` of the simply supported square plate
+/// (`t/a = 0.01`, on `n × n` intervals scaled by the refinement) under `loading`, from two
+/// modal solves: the lowest flexural `ω²` about the undeformed plate and about the
+/// equilibrium under the edge force `N₀ = D/a²` (Newton). The geometric stiffness of a
+/// flat plate's membrane state is linear in `N`, so `ω²(N) = ω²(0) (1 − N/N_cr)` and
+/// `N_cr = N₀ ω²(0)/(ω²(0) − ω²(N₀))`: the discrete linearised buckling load. `N₀` is the
+/// problem's own scale, about 2.5 % (uniaxial) or 5 % (biaxial) of the answer.
+pub fn plate_buckling(loading: InPlane, n: usize, opts: &CaseOptions) -> Result<Vec<Measurement>> {
+    let n = ((n as f64 * opts.refinement).round() as usize).max(4);
+    let start = std::time::Instant::now();
+    let (a, t, e, nu, rho): (f64, f64, f64, f64, f64) = (1.0, 0.01, 1.0e6, 0.3, 1.0);
+    let d = e * t.powi(3) / (12.0 * (1.0 - nu * nu));
+    let n0 = d / (a * a);
+    let ny = if loading == InPlane::Biaxial { n0 } else { 0.0 };
+    let mut sim = plate_model(
+        PlateEdges::Ssss,
+        (a, t, e, nu, rho),
+        n,
+        opts,
+        Some((n0, ny)),
+    )?;
+    let lowest = |sim: &mut Simulation| -> Result<(f64, usize)> {
+        let found = natural_modes(sim, &ModalParams::new().modes(7))?;
+        let scale = a.powi(4) * rho * t / d;
+        found
+            .modes
+            .iter()
+            .map(|m| m.eigenvalue)
+            .find(|&w2| w2 * scale > RIGID_LAMBDA * RIGID_LAMBDA)
+            .map(|w2| (w2, found.iterations))
+            .ok_or_else(|| ShellError::Geometry("no flexural mode among the seven lowest".into()))
+    };
+    let (w0, it0) = lowest(&mut sim)?;
+    let params = QuasiStaticParams {
+        solver: StaticSolver::Newton,
+        ..opts.quasi_static.clone()
+    };
+    let path = solve(&mut sim, &[1.0], &params, keep_going)?;
+    let (w1, it1) = lowest(&mut sim)?;
+    let ncr = n0 * w0 / (w0 - w1);
+    Ok(vec![Measurement {
+        case: format!("plate_ssss_buckling_{}", loading.name()),
+        quantity: format!("N_cr a^2/(pi^2 D) (t/a=0.01, {n} intervals)"),
+        reference: loading.reference(),
+        measured: ncr * a * a / (std::f64::consts::PI.powi(2) * d),
+        particles: sim.len(),
+        steps: (it0 + it1) as u64 + path[0].steps,
+        wall_s: start.elapsed().as_secs_f64(),
+        stabilisation: 0.0,
+        source: "Timoshenko & Gere 9.2 (thin plate)",
+        cost: path[0].cost,
+    }])
 }

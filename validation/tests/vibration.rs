@@ -1,10 +1,13 @@
-//! Natural frequencies of square plates at the defaults (BENCHMARKS.md 1.5, NAFEMS FV12):
+//! Natural frequencies of square plates at the defaults (BENCHMARKS.md 1.5, NAFEMS FV12)
+//! and the buckling loads of the simply supported one:
 //! under refinement every mode comes nearer its reference, with no spurious mode among
 //! the tabulated ones. The finer levels and the limits are in docs/validation.md
 //! (`cargo run --release --example vibration`).
 
 use shellsph_validation::CaseOptions;
-use shellsph_validation::vibration::{PlateEdges, nafems_fv12, square_plate};
+use shellsph_validation::vibration::{
+    InPlane, PlateEdges, nafems_fv12, plate_buckling, square_plate,
+};
 
 /// Errors of each mode at 16 and 24 intervals fall, and at 24 they are within `tol`.
 fn approaches(
@@ -65,5 +68,16 @@ fn nafems_fv12_frequencies_approach_the_reference() {
             m.quantity,
             100.0 * m.rel_error()
         );
+    }
+}
+
+#[test]
+fn simply_supported_buckling_loads_approach_the_thin_plate_values() {
+    // measured -2.64 % at 16 and -1.17 % at 24 intervals for both loadings (-0.29 % at 48)
+    let opts = CaseOptions::new();
+    for loading in [InPlane::Uniaxial, InPlane::Biaxial] {
+        let coarse = plate_buckling(loading, 16, &opts).unwrap();
+        let fine = plate_buckling(loading, 24, &opts).unwrap();
+        approaches(&coarse, &fine, 0.015);
     }
 }
