@@ -428,6 +428,41 @@ pub fn sze_pinched_semicylinder(opts: &CaseOptions) -> Result<Vec<Measurement>> 
 /// sample lies past the maximum, on the flat top of the curve.
 pub const SHALLOW_SHELL_LIMIT: (f64, f64) = (2235.19, 10.7441);
 
+/// The nominal centre load of [`hinged_roof_model`] \[N\] (load factor 1).
+pub const HINGED_ROOF_LOAD: f64 = 3000.0;
+
+/// The model of [`hinged_roof_snap_through`] at `opts` (the load [`HINGED_ROOF_LOAD`]
+/// at factor 1, density 1) and its centre particle.
+pub fn hinged_roof_model(opts: &CaseOptions) -> Result<(Simulation, usize)> {
+    let (r, l, th, t) = (2540.0, 508.0, 0.1, 12.7);
+    let n = ((32.0 * opts.refinement / 2.0).round() as usize).max(2) * 2;
+    let cloud = cylindrical_panel(r, l, -th, th, n, n)?;
+    let centre = cloud.indices("crown_mid")?[0];
+    let sim = SimulationBuilder::new()
+        .params(opts.params.clone())
+        .thickness(t)
+        .material(opts.material(3102.75, 0.3, 1.0)?)
+        .constraint(Constraint::pinned(cloud.indices("edge_theta0")?.to_vec()))
+        .constraint(Constraint::pinned(cloud.indices("edge_theta1")?.to_vec()))
+        .load(Load::PointForce {
+            particle: centre,
+            force: Vector3::new(0.0, 0.0, -HINGED_ROOF_LOAD),
+            time_function: TimeFunction::Constant,
+        })
+        .particles(cloud)
+        .build()?;
+    Ok((sim, centre))
+}
+
+/// The arc-length parameters [`hinged_roof_snap_through`] follows its path with.
+pub fn hinged_roof_arc_length() -> ArcLengthParams {
+    ArcLengthParams {
+        initial_increment: 0.05,
+        max_steps: 200,
+        ..ArcLengthParams::new()
+    }
+}
+
 /// The hinged cylindrical roof of Sabir & Lock (1972) as tabulated by Sze, Liu & Lo
 /// (2004): `R = 2540`, straight edges of length `L = 508` hinged (translations fixed,
 /// rotations free), curved edges free, `θ ∈ [−0.1, 0.1]` rad, `t = 12.7`,
@@ -440,30 +475,11 @@ pub const SHALLOW_SHELL_LIMIT: (f64, f64) = (2235.19, 10.7441);
 /// point of the converged shallow-shell solution [`SHALLOW_SHELL_LIMIT`]. Full model, an
 /// even number `32 × refinement` of intervals each way (1,089 particles at refinement 1).
 pub fn hinged_roof_snap_through(opts: &CaseOptions) -> Result<Vec<Measurement>> {
-    let (r, l, th, t) = (2540.0, 508.0, 0.1, 12.7);
-    let p_ref = 3000.0;
-    let n = ((32.0 * opts.refinement / 2.0).round() as usize).max(2) * 2;
+    let t = 12.7;
+    let p_ref = HINGED_ROOF_LOAD;
     let start = std::time::Instant::now();
-    let cloud = cylindrical_panel(r, l, -th, th, n, n)?;
-    let centre = cloud.indices("crown_mid")?[0];
-    let mut sim = SimulationBuilder::new()
-        .params(opts.params.clone())
-        .thickness(t)
-        .material(opts.material(3102.75, 0.3, 1.0)?)
-        .constraint(Constraint::pinned(cloud.indices("edge_theta0")?.to_vec()))
-        .constraint(Constraint::pinned(cloud.indices("edge_theta1")?.to_vec()))
-        .load(Load::PointForce {
-            particle: centre,
-            force: Vector3::new(0.0, 0.0, -p_ref),
-            time_function: TimeFunction::Constant,
-        })
-        .particles(cloud)
-        .build()?;
-    let al = ArcLengthParams {
-        initial_increment: 0.05,
-        max_steps: 200,
-        ..ArcLengthParams::new()
-    };
+    let (mut sim, centre) = hinged_roof_model(opts)?;
+    let al = hinged_roof_arc_length();
     // (W, λ) along the path; stop once it has come down to 80 % of its maximum
     let mut path: Vec<(f64, f64)> = vec![(0.0, 0.0)];
     let mut cost = ImplicitCost::default();
@@ -534,7 +550,7 @@ pub fn hinged_roof_snap_through(opts: &CaseOptions) -> Result<Vec<Measurement>> 
 /// refinement 1, and a parabola through them put `W` at the limit 0.5 points low (against
 /// the same path sampled at a fixed arc length, 4× the steps); the quartic through five
 /// is within 0.1 point of it.
-pub(crate) fn path_maximum(path: &[(f64, f64)], k: usize) -> (f64, f64) {
+pub fn path_maximum(path: &[(f64, f64)], k: usize) -> (f64, f64) {
     let pts = &path[k.saturating_sub(2)..(k + 3).min(path.len())];
     let eval = |x: f64| -> f64 {
         pts.iter()

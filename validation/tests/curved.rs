@@ -317,3 +317,65 @@ fn convergence() {
         }
     }
 }
+
+/// The hinged roof's lowest `ω²` (`solve::natural_modes` about each equilibrium of the
+/// arc-length path, restored from a checkpoint) is positive up to the limit load and
+/// negative after it: the tangent becomes singular where the load peaks, with no
+/// bifurcation before, and the modal solve handles the unstable states. Refinement 0.5.
+#[test]
+fn hinged_roof_lowest_frequency_vanishes_at_its_limit_point() {
+    use shellsph::solve::{Event, ModalParams, follow, natural_modes};
+    use std::ops::ControlFlow;
+    let opts = CaseOptions::new().refined(0.5);
+    let (mut sim, centre) = curved::hinged_roof_model(&opts).unwrap();
+    let mut path: Vec<(f64, shellsph::solve::Checkpoint)> = Vec::new();
+    let mut w: Vec<(f64, f64)> = vec![(0.0, 0.0)];
+    follow(&mut sim, &curved::hinged_roof_arc_length(), |s, e| {
+        if let Event::PathStep(p) = e {
+            path.push((p.load_factor, s.checkpoint()));
+            let wc = -shellsph_validation::load_point_displacement(s, centre, &opts).z;
+            w.push((wc, p.load_factor));
+            let top = path.iter().map(|q| q.0).fold(f64::MIN, f64::max);
+            if p.load_factor < 0.9 * top {
+                return Ok(ControlFlow::Break(()));
+            }
+        }
+        Ok(ControlFlow::Continue(()))
+    })
+    .unwrap();
+    let k = (0..path.len())
+        .max_by(|&a, &b| path[a].0.total_cmp(&path[b].0))
+        .unwrap();
+    assert!(k >= 2 && k + 1 < path.len(), "the path passes its maximum");
+    let lowest: Vec<f64> = path
+        .iter()
+        .map(|(_, c)| {
+            let (mut s, _) = curved::hinged_roof_model(&opts).unwrap();
+            s.restore(c).unwrap();
+            natural_modes(&mut s, &ModalParams::new().modes(1))
+                .unwrap()
+                .modes[0]
+                .eigenvalue
+        })
+        .collect();
+    for (i, (&(lf, _), w2)) in path.iter().zip(&lowest).enumerate() {
+        println!("step {i}: load factor {lf:.5}, lowest ω² {w2:e}");
+    }
+    // stable before the maximum, unstable after it
+    assert!(lowest[..k].iter().all(|&w2| w2 > 0.0), "{lowest:?}");
+    assert!(lowest[k + 1..].iter().all(|&w2| w2 < 0.0), "{lowest:?}");
+    // where ω² crosses zero (linear in the centre deflection between the two samples
+    // around it) is the limit point the load path gives (`curved::path_maximum`, the
+    // maximum of the polynomial through the highest points)
+    let j = (0..lowest.len() - 1)
+        .find(|&i| lowest[i] > 0.0 && lowest[i + 1] <= 0.0)
+        .unwrap();
+    let (wa, wb) = (w[j + 1].0, w[j + 2].0);
+    let cross = wa + (wb - wa) * lowest[j] / (lowest[j] - lowest[j + 1]);
+    let (w_max, _) = curved::path_maximum(&w, k + 1);
+    println!("ω² = 0 at -W = {cross:.4}, the load's maximum at -W = {w_max:.4}");
+    assert!(
+        (cross / w_max - 1.0).abs() < 0.005,
+        "ω² = 0 at -W = {cross}, the maximum at {w_max}"
+    );
+}
