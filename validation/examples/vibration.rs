@@ -13,7 +13,7 @@
 use std::fmt::Write as _;
 
 use shellsph_validation::vibration::{
-    InPlane, PlateEdges, nafems_fv12, plate_buckling, square_plate,
+    InPlane, PlateEdges, nafems_fv12, plate_buckling, plate_layouts, square_plate,
 };
 use shellsph_validation::{CaseOptions, Measurement, richardson, write_doc_block};
 
@@ -127,8 +127,50 @@ fn main() {
     for loading in [InPlane::Uniaxial, InPlane::Biaxial] {
         run(loading.name(), &|n| plate_buckling(loading, n, &opts));
     }
+    // the clamped and the free plate on the five layouts of the layout table
+    let mut lay = String::from(
+        "| plate | layout | particles | error of λ1 / λ2 / λ3 / λ4 / λ5 / λ6 | wall [s] |\n|---|---|---|---|---|\n",
+    );
+    let mut spreads = String::new();
+    for edges in [PlateEdges::Cccc, PlateEdges::Ffff] {
+        match plate_layouts(edges, 1.0, &opts) {
+            Ok(rows) => {
+                for (layout, ms) in &rows {
+                    let errs: Vec<String> = ms
+                        .iter()
+                        .map(|m| format!("{:+.2} %", 100.0 * m.rel_error()))
+                        .collect();
+                    println!("{} {}: {}", edges.name(), layout.name(), errs.join(" "));
+                    let _ = writeln!(
+                        lay,
+                        "| {} | {} | {} | {} | {:.1} |",
+                        edges.name(),
+                        layout.name(),
+                        ms[0].particles,
+                        errs.join(" / "),
+                        ms[0].wall_s
+                    );
+                }
+                let spread: Vec<String> = (0..6)
+                    .map(|k| {
+                        let v: Vec<f64> = rows.iter().map(|(_, ms)| ms[k].measured).collect();
+                        let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
+                        let hi = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                        let mean = v.iter().sum::<f64>() / v.len() as f64;
+                        format!("{:.2} %", 100.0 * (hi - lo) / mean)
+                    })
+                    .collect();
+                let _ = writeln!(spreads, "| {} | {} |", edges.name(), spread.join(" / "));
+            }
+            Err(e) => {
+                println!("{} layouts failed: {e}", edges.name());
+                let _ = writeln!(lay, "| {} | failed: {e} | | | |", edges.name());
+                failed = true;
+            }
+        }
+    }
     if !write {
-        println!("{table}");
+        println!("{table}\n{lay}\n{spreads}");
         return;
     }
     let mut block = String::new();
@@ -159,6 +201,21 @@ fn main() {
          iterations).\n"
     );
     block.push_str(&table);
+    let _ = writeln!(
+        block,
+        "\n### The same plates on other particle layouts\n\n\
+         The clamped and the free plate on the five layouts of the layout table (refinement \
+         1, 40 intervals: `shellsph_validation::layouts`, the clamped plate's clouds; \
+         `vibration::plate_layouts`), their six lowest frequency parameters against \
+         BENCHMARKS.md 1.5. The free plate exposes every layout's edge.\n"
+    );
+    block.push_str(&lay);
+    let _ = writeln!(
+        block,
+        "\nSpread between the five layouts, (max − min)/mean, per mode:\n\n\
+         | plate | λ1 / λ2 / λ3 / λ4 / λ5 / λ6 |\n|---|---|"
+    );
+    block.push_str(&spreads);
     let _ = writeln!(block, "\n{END}");
     match write_doc_block(BEGIN, END, Some(AFTER), &block) {
         Ok(path) => eprintln!("wrote the natural frequencies of {path}"),

@@ -14,8 +14,8 @@ use nalgebra::Vector3;
 
 use super::{CaseOptions, Measurement};
 use shellsph::error::{Result, ShellError};
-use shellsph::model::rectangle;
 use shellsph::model::{Constraint, Load, TimeFunction};
+use shellsph::model::{ParticleCloud, rectangle};
 use shellsph::solve::{
     ImplicitCost, ModalParams, QuasiStaticParams, Simulation, SimulationBuilder, StaticSolver,
     keep_going, natural_modes, solve,
@@ -80,8 +80,32 @@ fn plate_lambdas(
     count: usize,
     opts: &CaseOptions,
 ) -> Result<(Vec<f64>, usize, usize, f64)> {
+    let cloud = rectangle(a, a, n, n)?;
+    lambdas_of(
+        edges,
+        (a, t, e, nu, rho),
+        cloud,
+        GENERATOR_EDGES,
+        count,
+        opts,
+    )
+}
+
+/// The edge sets of the `rectangle` generator: `x = 0`, `x = a`, `y = 0`, `y = a`.
+const GENERATOR_EDGES: [&str; 4] = ["edge_x0", "edge_x1", "edge_y0", "edge_y1"];
+
+/// [`plate_lambdas`] on the particles `cloud` of the square with the edge sets `names`
+/// (`x = 0`, `x = a`, `y = 0`, `y = a`).
+fn lambdas_of(
+    edges: PlateEdges,
+    (a, t, e, nu, rho): (f64, f64, f64, f64, f64),
+    cloud: ParticleCloud,
+    names: [&str; 4],
+    count: usize,
+    opts: &CaseOptions,
+) -> Result<(Vec<f64>, usize, usize, f64)> {
     let start = std::time::Instant::now();
-    let mut sim = plate_model(edges, (a, t, e, nu, rho), n, opts, None)?;
+    let mut sim = plate_model(edges, (t, e, nu, rho), cloud, names, opts, None)?;
     let rigid = 6;
     let found = natural_modes(&mut sim, &ModalParams::new().modes(count + rigid))?;
     let d = e * t.powi(3) / (12.0 * (1.0 - nu * nu));
@@ -108,17 +132,17 @@ fn plate_lambdas(
     ))
 }
 
-/// The square plate with `edges` on `n × n` intervals, with in-plane edge forces
-/// `compression` \[N/m\] if given: `(N_x, N_y)` pressing on the edges across `x` and
-/// across `y`.
+/// The square plate with `edges` on the particles `cloud` whose edge sets are `names`
+/// (`x = 0`, `x = a`, `y = 0`, `y = a`), with in-plane edge forces `compression`
+/// \[N/m\] if given: `(N_x, N_y)` pressing on the edges across `x` and across `y`.
 fn plate_model(
     edges: PlateEdges,
-    (a, t, e, nu, rho): (f64, f64, f64, f64, f64),
-    n: usize,
+    (t, e, nu, rho): (f64, f64, f64, f64),
+    cloud: ParticleCloud,
+    names: [&str; 4],
     opts: &CaseOptions,
     compression: Option<(f64, f64)>,
 ) -> Result<Simulation> {
-    let cloud = rectangle(a, a, n, n)?;
     let mut b = SimulationBuilder::new()
         .params(opts.params.clone())
         .particles(cloud.clone())
@@ -128,10 +152,10 @@ fn plate_model(
     match edges {
         PlateEdges::Ssss => {
             for (name, dir) in [
-                ("edge_x0", Vector3::y()),
-                ("edge_x1", Vector3::y()),
-                ("edge_y0", Vector3::x()),
-                ("edge_y1", Vector3::x()),
+                (names[0], Vector3::y()),
+                (names[1], Vector3::y()),
+                (names[2], Vector3::x()),
+                (names[3], Vector3::x()),
             ] {
                 b = b.constraint(Constraint::simply_supported(
                     edge(name)?,
@@ -142,7 +166,7 @@ fn plate_model(
             }
         }
         PlateEdges::Cccc => {
-            let mut all: Vec<usize> = ["edge_x0", "edge_x1", "edge_y0", "edge_y1"]
+            let mut all: Vec<usize> = names
                 .iter()
                 .map(|s| edge(s))
                 .collect::<Result<Vec<_>>>()?
@@ -151,15 +175,15 @@ fn plate_model(
             all.dedup();
             b = b.constraint(Constraint::clamped(all));
         }
-        PlateEdges::Cfff => b = b.constraint(Constraint::clamped(edge("edge_x0")?)),
+        PlateEdges::Cfff => b = b.constraint(Constraint::clamped(edge(names[0])?)),
         PlateEdges::Ffff => {}
     }
     if let Some((nx, ny)) = compression {
         for (name, f) in [
-            ("edge_x0", Vector3::new(nx, 0.0, 0.0)),
-            ("edge_x1", Vector3::new(-nx, 0.0, 0.0)),
-            ("edge_y0", Vector3::new(0.0, ny, 0.0)),
-            ("edge_y1", Vector3::new(0.0, -ny, 0.0)),
+            (names[0], Vector3::new(nx, 0.0, 0.0)),
+            (names[1], Vector3::new(-nx, 0.0, 0.0)),
+            (names[2], Vector3::new(0.0, ny, 0.0)),
+            (names[3], Vector3::new(0.0, -ny, 0.0)),
         ] {
             if f.norm() > 0.0 {
                 b = b.load(Load::LineForce {
@@ -271,10 +295,12 @@ pub fn plate_buckling(loading: InPlane, n: usize, opts: &CaseOptions) -> Result<
     let d = e * t.powi(3) / (12.0 * (1.0 - nu * nu));
     let n0 = d / (a * a);
     let ny = if loading == InPlane::Biaxial { n0 } else { 0.0 };
+    let cloud = rectangle(a, a, n, n)?;
     let mut sim = plate_model(
         PlateEdges::Ssss,
-        (a, t, e, nu, rho),
-        n,
+        (t, e, nu, rho),
+        cloud,
+        GENERATOR_EDGES,
         opts,
         Some((n0, ny)),
     )?;
@@ -309,4 +335,50 @@ pub fn plate_buckling(loading: InPlane, n: usize, opts: &CaseOptions) -> Result<
         source: "Timoshenko & Gere 9.2 (thin plate)",
         cost: path[0].cost,
     }])
+}
+
+/// The six lowest frequency parameters of the square plate with `edges` (`t/a = 0.01`) on
+/// each particle layout of [`crate::layouts`] (the clamped plate's layouts of the layout
+/// table, at `refinement`), against BENCHMARKS.md 1.5: one row per layout and mode.
+pub fn plate_layouts(
+    edges: PlateEdges,
+    refinement: f64,
+    opts: &CaseOptions,
+) -> Result<Vec<(crate::layouts::Layout, Vec<Measurement>)>> {
+    use crate::layouts::{Layout, cases};
+    let case = cases()
+        .into_iter()
+        .find(|c| c.name == "plate_cccc_uniform")
+        .ok_or_else(|| ShellError::Geometry("no plate among the layout cases".into()))?;
+    let mut out = Vec::new();
+    for layout in Layout::ALL {
+        let cloud = case.cloud(layout, refinement)?;
+        let (lambdas, particles, iterations, wall) = lambdas_of(
+            edges,
+            (1.0, 0.01, 1.0e6, 0.3, 1.0),
+            cloud,
+            ["u0", "u1", "v0", "v1"],
+            6,
+            opts,
+        )?;
+        let rows = lambdas
+            .iter()
+            .zip(edges.reference())
+            .enumerate()
+            .map(|(k, (&l, r))| Measurement {
+                case: format!("plate_{}_modes", edges.name().to_lowercase()),
+                quantity: format!("lambda_{} ({})", k + 1, layout.name()),
+                reference: r,
+                measured: l,
+                particles,
+                steps: iterations as u64,
+                wall_s: wall,
+                stabilisation: 0.0,
+                source: "BENCHMARKS 1.5 (Ritz, thin plate)",
+                cost: ImplicitCost::default(),
+            })
+            .collect();
+        out.push((layout, rows));
+    }
+    Ok(out)
 }

@@ -6,7 +6,7 @@
 
 use shellsph_validation::CaseOptions;
 use shellsph_validation::vibration::{
-    InPlane, PlateEdges, nafems_fv12, plate_buckling, square_plate,
+    InPlane, PlateEdges, nafems_fv12, plate_buckling, plate_layouts, square_plate,
 };
 
 /// Errors of each mode at 16 and 24 intervals fall, and at 24 they are within `tol`.
@@ -79,5 +79,48 @@ fn simply_supported_buckling_loads_approach_the_thin_plate_values() {
         let coarse = plate_buckling(loading, 16, &opts).unwrap();
         let fine = plate_buckling(loading, 24, &opts).unwrap();
         approaches(&coarse, &fine, 0.015);
+    }
+}
+
+#[test]
+fn no_layout_has_a_spurious_low_mode() {
+    // the clamped and the free plate on the five layouts at refinement 0.5 (20
+    // intervals): a spurious low-energy mode of an irregular layout would take the place
+    // of one of the generator's modes and read far below it. Measured against the
+    // generator: the first mode within 1.89 %, the six within 10.01 % (the graded clamped
+    // plate's fifth, whose coarse end has 1.5 times the mean spacing)
+    let opts = CaseOptions::new();
+    for edges in [PlateEdges::Cccc, PlateEdges::Ffff] {
+        let layouts = plate_layouts(edges, 0.5, &opts).unwrap();
+        let generator = &layouts[0].1;
+        for (layout, rows) in &layouts {
+            for (m, g) in rows.iter().zip(generator) {
+                println!(
+                    "{} {}: {:+.2} % (generator {:+.2} %), against the generator {:+.2} %",
+                    edges.name(),
+                    m.quantity,
+                    100.0 * m.rel_error(),
+                    100.0 * g.rel_error(),
+                    100.0 * (m.measured / g.measured - 1.0)
+                );
+            }
+            let against = |k: usize| rows[k].measured / generator[k].measured - 1.0;
+            assert!(
+                against(0).abs() < 0.03,
+                "{} {}: first mode {:+.2} % from the generator's",
+                edges.name(),
+                layout.name(),
+                100.0 * against(0)
+            );
+            for (k, m) in rows.iter().enumerate() {
+                assert!(
+                    against(k).abs() < 0.15,
+                    "{} {}: {:+.2} % from the generator's",
+                    edges.name(),
+                    m.quantity,
+                    100.0 * against(k)
+                );
+            }
+        }
     }
 }
