@@ -266,6 +266,22 @@ pub enum ShellError {
         /// Tolerance asked for.
         tolerance: f64,
     },
+    /// [`crate::solve::natural_modes`] did not reach its tolerances within
+    /// `ModalParams::max_iterations` subspace iterations.
+    #[error(
+        "natural modes did not converge in {iterations} subspace iterations (last eigenvalue \
+         change or mode residual {residual:e}, tolerance {tolerance:e}): raise \
+         ModalParams::max_iterations"
+    )]
+    ModesNotConverged {
+        /// Subspace iterations spent.
+        iterations: usize,
+        /// The last relative eigenvalue change, or the worst mode residual once the
+        /// eigenvalues had settled.
+        residual: f64,
+        /// The tolerance it missed.
+        tolerance: f64,
+    },
     /// The tangent stiffness of a static solve is singular: a rigid-body mode is not held
     /// by any constraint while the loads push on it, or the factorisation met a zero
     /// pivot (a mechanism).

@@ -146,6 +146,58 @@ fn a_free_plate_has_six_rigid_modes_below_its_first_flexural_one() {
 }
 
 #[test]
+fn thin_plates_neither_lock_nor_stall() {
+    // the fully clamped plate's first frequency parameter `λ = ω a² √(ρt/D)` at
+    // t/a = 1e-2, 1e-3, 1e-4 on 12 × 12 intervals: the stabilised transverse shear keeps
+    // it from locking (a locked plate's λ grows like a/t), and the shift-invert iteration
+    // converges although `ω²` spans (a/t)² more
+    let mut lambdas = Vec::new();
+    for t in [1e-2, 1e-3, 1e-4] {
+        let cloud = rectangle(1.0, 1.0, 12, 12).unwrap();
+        let mut edge: Vec<usize> = ["edge_x0", "edge_x1", "edge_y0", "edge_y1"]
+            .iter()
+            .flat_map(|s| cloud.indices(s).unwrap().to_vec())
+            .collect();
+        edge.sort_unstable();
+        edge.dedup();
+        let mut sim = SimulationBuilder::new()
+            .particles(cloud)
+            .thickness(t)
+            .material(SaintVenantKirchhoff::new(E, NU, RHO).unwrap())
+            .constraint(Constraint::clamped(edge))
+            .build()
+            .unwrap();
+        let found = natural_modes(&mut sim, &ModalParams::new().modes(1)).unwrap();
+        let d = E * t * t * t / (12.0 * (1.0 - NU * NU));
+        let lambda = found.modes[0].omega * (RHO * t / d).sqrt();
+        println!(
+            "t/a = {t:e}: λ1 = {lambda:.4}, {} iterations",
+            found.iterations
+        );
+        lambdas.push(lambda);
+    }
+    for l in &lambdas[1..] {
+        assert!((l / lambdas[0] - 1.0).abs() < 0.005, "{lambdas:?}");
+    }
+}
+
+#[test]
+fn a_modal_solve_out_of_iterations_says_so() {
+    let mut sim = plate(6, true);
+    let r = natural_modes(
+        &mut sim,
+        &ModalParams {
+            max_iterations: 1,
+            ..ModalParams::new()
+        },
+    );
+    assert!(
+        matches!(r, Err(ShellError::ModesNotConverged { iterations: 1, .. })),
+        "{r:?}"
+    );
+}
+
+#[test]
 fn bad_modal_input_is_a_typed_error() {
     let mut sim = plate(4, true);
     let is_param = |r: Result<_>, name: &str| match r {

@@ -129,8 +129,8 @@ pub struct Modes {
 ///
 /// Errors: [`ShellError::InvalidParameter`] for bad parameters or more modes than free
 /// DOFs; [`ShellError::NoTangent`] for a model without a tangent (an effect without one,
-/// prescribed motions); [`ShellError::NotConverged`] (with `load_factor` the current
-/// one) when the iteration or a mode's residual misses its tolerance.
+/// prescribed motions); [`ShellError::ModesNotConverged`] when the iteration or a mode's
+/// residual misses its tolerance within `params.max_iterations`.
 pub fn natural_modes(sim: &mut Simulation, params: &ModalParams) -> Result<Modes> {
     params.validate()?;
     let mut imp = Implicit::new(sim)?;
@@ -236,12 +236,19 @@ pub fn natural_modes(sim: &mut Simulation, params: &ModalParams) -> Result<Modes
         }
     }
     if !converged {
-        let worst = residuals.iter().copied().fold(change, f64::max);
-        return Err(ShellError::NotConverged {
-            load_factor: sim.load_factor.unwrap_or(0.0),
-            steps: iterations as u64,
-            residual: worst,
-            tolerance: params.max_residual.max(params.tolerance),
+        let settled = residuals.iter().all(|r| r.is_finite());
+        let (residual, tolerance) = if settled {
+            (
+                residuals.iter().copied().fold(0.0, f64::max),
+                params.max_residual,
+            )
+        } else {
+            (change, params.tolerance)
+        };
+        return Err(ShellError::ModesNotConverged {
+            iterations,
+            residual,
+            tolerance,
         });
     }
     let dofs = imp.dofs();
