@@ -205,13 +205,29 @@ pub fn square_plate(edges: PlateEdges, n: usize, opts: &CaseOptions) -> Result<V
     let (a, t, e, nu, rho) = (1.0, 0.01, 1.0e6, 0.3, 1.0);
     let (lambdas, particles, iterations, wall) =
         plate_lambdas(edges, (a, t, e, nu, rho), n, 6, opts)?;
-    Ok(lambdas
+    Ok(mode_rows(
+        edges,
+        &lambdas,
+        &format!("t/a=0.01, {n} intervals"),
+        (particles, iterations, wall),
+    ))
+}
+
+/// One row per frequency parameter of `lambdas` against [`PlateEdges::reference`], the
+/// quantity `lambda_k (what)`.
+fn mode_rows(
+    edges: PlateEdges,
+    lambdas: &[f64],
+    what: &str,
+    (particles, iterations, wall): (usize, usize, f64),
+) -> Vec<Measurement> {
+    lambdas
         .iter()
         .zip(edges.reference())
         .enumerate()
         .map(|(k, (&l, r))| Measurement {
             case: format!("plate_{}_modes", edges.name().to_lowercase()),
-            quantity: format!("lambda_{} (t/a=0.01, {n} intervals)", k + 1),
+            quantity: format!("lambda_{} ({what})", k + 1),
             reference: r,
             measured: l,
             particles,
@@ -221,7 +237,7 @@ pub fn square_plate(edges: PlateEdges, n: usize, opts: &CaseOptions) -> Result<V
             source: "BENCHMARKS 1.5 (Ritz, thin plate)",
             cost: ImplicitCost::default(),
         })
-        .collect())
+        .collect()
 }
 
 /// NAFEMS FV12 on `n × n` intervals (scaled by the refinement): the eight lowest
@@ -361,23 +377,12 @@ pub fn plate_layouts(
             6,
             opts,
         )?;
-        let rows = lambdas
-            .iter()
-            .zip(edges.reference())
-            .enumerate()
-            .map(|(k, (&l, r))| Measurement {
-                case: format!("plate_{}_modes", edges.name().to_lowercase()),
-                quantity: format!("lambda_{} ({})", k + 1, layout.name()),
-                reference: r,
-                measured: l,
-                particles,
-                steps: iterations as u64,
-                wall_s: wall,
-                stabilisation: 0.0,
-                source: "BENCHMARKS 1.5 (Ritz, thin plate)",
-                cost: ImplicitCost::default(),
-            })
-            .collect();
+        let rows = mode_rows(
+            edges,
+            &lambdas,
+            layout.name(),
+            (particles, iterations, wall),
+        );
         out.push((layout, rows));
     }
     Ok(out)
