@@ -182,6 +182,80 @@ fn thin_plates_neither_lock_nor_stall() {
 }
 
 #[test]
+fn a_quarter_plate_on_mirror_planes_has_the_whole_plates_symmetric_modes() {
+    // the simply supported plate: its first mode (1, 1) is even about both middle lines,
+    // so the quarter model with mirror particles there is the same discrete system (with
+    // one gradient correction for every row and no consistency correction, as in
+    // tests/mirror.rs: the defaults' adaptive rows and integration-consistent weights
+    // see the plane's half-area rows differently, 0.06 % in ω² here)
+    let params = || SolverParams {
+        gradient: GradientCorrection::Cspm,
+        consistency: false,
+        ..SolverParams::new()
+    };
+    let ss = |b: SimulationBuilder, cloud: &ParticleCloud, edges: &[(&str, Vector3<f64>)]| {
+        edges.iter().fold(b, |b, (name, dir)| {
+            b.constraint(Constraint::simply_supported(
+                cloud.indices(name).unwrap().to_vec(),
+                *dir,
+                Vector3::z(),
+                [false, false],
+            ))
+        })
+    };
+    let material = || SaintVenantKirchhoff::new(E, NU, RHO).unwrap();
+    let whole = rectangle(1.0, 1.0, 16, 16).unwrap();
+    let b = SimulationBuilder::new()
+        .params(params())
+        .particles(whole.clone())
+        .thickness(T)
+        .material(material());
+    let mut sim = ss(
+        b,
+        &whole,
+        &[
+            ("edge_x0", Vector3::y()),
+            ("edge_x1", Vector3::y()),
+            ("edge_y0", Vector3::x()),
+            ("edge_y1", Vector3::x()),
+        ],
+    )
+    .build()
+    .unwrap();
+    let quarter = rectangle(0.5, 0.5, 8, 8).unwrap();
+    let b = SimulationBuilder::new()
+        .params(params())
+        .particles(quarter.clone())
+        .thickness(T)
+        .material(material())
+        .symmetry_plane(Vector3::new(0.5, 0.0, 0.0), Vector3::x())
+        .symmetry_plane(Vector3::new(0.0, 0.5, 0.0), Vector3::y());
+    let mut part = ss(
+        b,
+        &quarter,
+        &[("edge_x0", Vector3::y()), ("edge_y0", Vector3::x())],
+    )
+    .build()
+    .unwrap();
+    // the whole plate's lowest non-rigid mode (simple supports leave the in-plane
+    // motion free) against the quarter's
+    let first = |s: &mut Simulation| {
+        natural_modes(s, &ModalParams::new().modes(4))
+            .unwrap()
+            .modes
+            .iter()
+            .map(|m| m.eigenvalue)
+            .find(|&w2| w2 > 1.0)
+            .unwrap()
+    };
+    let (w_whole, w_part) = (first(&mut sim), first(&mut part));
+    assert!(
+        (w_part / w_whole - 1.0).abs() < 1e-8,
+        "ω² {w_part:e} (quarter) against {w_whole:e} (whole)"
+    );
+}
+
+#[test]
 fn a_modal_solve_out_of_iterations_says_so() {
     let mut sim = plate(6, true);
     let r = natural_modes(
