@@ -181,7 +181,8 @@ pub fn natural_modes(sim: &mut Simulation, params: &ModalParams) -> Result<Modes
             });
         }
     };
-    // deterministic start: the mass-weighted diagonal plus a pseudo-random fill
+    // deterministic start: a pseudo-random block (a linear congruential sequence), so
+    // that every mode has a part in it
     let mut x = DMatrix::<f64>::zeros(ndof, p);
     let mut seed: u64 = 0x9E37_79B9_7F4A_7C15;
     for c in 0..p {
