@@ -231,6 +231,15 @@ impl SparseSolver {
 
     /// Factorise: Cholesky of the symmetric part if it is positive definite, else LU.
     pub fn factor(&mut self, t: &Tangent) -> Result<Factor> {
+        match self.cholesky(t)? {
+            Some(f) => Ok(f),
+            None => self.lu(t),
+        }
+    }
+
+    /// Cholesky of the symmetric part `(K + Kᵀ)/2`, or `None` if it is not positive
+    /// definite.
+    pub fn cholesky(&mut self, t: &Tangent) -> Result<Option<Factor>> {
         if self.llt_symbolic.is_none() {
             self.llt_symbolic = Some(
                 SymbolicLlt::try_new(self.lower.as_ref(), Side::Lower)
@@ -240,13 +249,12 @@ impl SparseSolver {
         let sym = self.symmetric_lower(t);
         let lower = SparseColMatRef::new(self.lower.as_ref(), &sym);
         let symbolic = self.llt_symbolic.clone().expect("set above");
-        if let Ok(llt) = Llt::try_new_with_symbolic(symbolic, lower, Side::Lower) {
-            return Ok(Factor {
+        Ok(Llt::try_new_with_symbolic(symbolic, lower, Side::Lower)
+            .ok()
+            .map(|llt| Factor {
                 kind: Kind::Cholesky(llt),
                 ndof: self.ndof,
-            });
-        }
-        self.lu(t)
+            }))
     }
 
     /// The lower triangle of the symmetric part `(K + Kᵀ)/2`, in the order of `lower`.

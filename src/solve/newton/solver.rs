@@ -400,9 +400,8 @@ impl Implicit {
             }
         }
         let t = self.solver.matrix(&v)?;
-        let f = self.solver.factor(&t)?;
         self.cost.factorisations += 1;
-        Ok(f.is_cholesky().then_some(f))
+        self.solver.cholesky(&t)
     }
 
     /// Assemble the tangent matrix at the current state. The first time, look
