@@ -9,21 +9,10 @@ use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_m
 use shellsph::prelude::*;
 use shellsph::solve::{ModalParams, natural_modes};
 
+mod common;
+
 fn build(side: usize) -> Simulation {
-    let cloud = shellsph::model::rectangle(1.0, 1.0, side, side).expect("plate geometry");
-    let clamped = cloud.indices("edge_x0").expect("edge set").to_vec();
-    SimulationBuilder::new()
-        .particles(cloud)
-        .thickness(0.01)
-        .material(
-            SaintVenantKirchhoff::builder()
-                .youngs_modulus(1.0e6)
-                .poisson_ratio(0.3)
-                .density(1.0)
-                .build()
-                .expect("material"),
-        )
-        .constraint(Constraint::clamped(clamped))
+    common::cantilever_plate(side)
         .build()
         .expect("plate simulation")
 }

@@ -8,6 +8,8 @@
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use shellsph::prelude::*;
 
+mod common;
+
 /// A `side × side`-interval clamped square plate (`(side+1)²` particles) under a dead
 /// pressure, with the default solver and the given parallelism.
 fn plate(side: usize, par: Parallelism) -> Simulation {
@@ -22,21 +24,8 @@ fn plate(side: usize, par: Parallelism) -> Simulation {
 
 /// The plate of [`plate`] with the given solver parameters.
 fn plate_with(side: usize, params: SolverParams) -> Simulation {
-    let cloud = shellsph::model::rectangle(1.0, 1.0, side, side).expect("plate geometry");
-    let clamped = cloud.indices("edge_x0").expect("edge set").to_vec();
-    let mut sim = SimulationBuilder::new()
+    let mut sim = common::cantilever_plate(side)
         .params(params)
-        .particles(cloud)
-        .thickness(0.01)
-        .material(
-            SaintVenantKirchhoff::builder()
-                .youngs_modulus(1.0e6)
-                .poisson_ratio(0.3)
-                .density(1.0)
-                .build()
-                .expect("material"),
-        )
-        .constraint(Constraint::clamped(clamped))
         .load(Load::DeadPressure {
             pressure: -1.0,
             particles: Particles::All,

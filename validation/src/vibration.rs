@@ -72,7 +72,6 @@ const RIGID_LAMBDA: f64 = 0.1;
 /// The lowest `count` non-rigid frequency parameters `λ = ω a² √(ρ t / D)` of a square
 /// plate of side `a`, thickness `t`, on `n × n` intervals, with the particle count, the
 /// subspace iterations and the wall time \[s\].
-#[allow(clippy::too_many_arguments)]
 fn plate_lambdas(
     edges: PlateEdges,
     (a, t, e, nu, rho): (f64, f64, f64, f64, f64),
