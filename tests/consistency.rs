@@ -86,6 +86,48 @@ fn jittered_layout_passes_the_patch_test_only_with_the_correction() {
     }
 }
 
+/// The patch test reaches the boundary: on a 25 % jittered plate every particle that is
+/// not on an edge is in equilibrium under a constant stress, the two rows next to the
+/// edges included (their rows contain edge particles; the earlier releases left them
+/// unbalanced, docs/theory.md §2), and the report says the conditions reached the edges.
+#[test]
+fn the_patch_test_holds_up_to_the_edge_rows() {
+    let mut cloud = rectangle(1.0, 1.0, 16, 16).unwrap();
+    cloud.jitter(0.25, 11).unwrap();
+    let force_ratio = |consistency: bool| {
+        let mut sim = build(&cloud, GradientCorrection::Adaptive, consistency);
+        let h = Matrix3::new(2e-3, 5e-4, 0.0, -3e-4, -1e-3, 0.0, 0.0, 0.0, 0.0);
+        for i in 0..sim.len() {
+            let x = sim.reference().position[i];
+            sim.set_position(i, x + h * x).unwrap();
+        }
+        sim.evaluate_forces_now();
+        let (f, _) = sim.generalised_forces();
+        let scale = f.iter().map(|v| v.norm()).fold(0.0, f64::max);
+        let edge = cloud.indices("boundary").unwrap();
+        let inner = interior(&sim, &cloud);
+        let off: Vec<usize> = (0..cloud.len()).filter(|k| !edge.contains(k)).collect();
+        assert!(
+            off.len() > inner.len() + 100,
+            "{} / {}",
+            off.len(),
+            inner.len()
+        );
+        if consistency {
+            let report = sim.reference().neighbours.consistency.unwrap();
+            assert!(
+                report.boundary && report.interior == off.len(),
+                "{report:?}"
+            );
+        }
+        off.iter().map(|&k| f[k].norm()).fold(0.0, f64::max) / scale
+    };
+    let with = force_ratio(true);
+    let without = force_ratio(false);
+    assert!(with < 1e-9, "with the correction: {with:e}");
+    assert!(without > 1e-2, "without the correction: {without:e}");
+}
+
 /// On the generator's regular grid the interior is point-symmetric and passes, but the
 /// particles one and two rings in from the edges do not: the rows that contain them are
 /// one-sided (measured: up to 0.36 terms of the sum, docs/theory.md §2). With the
@@ -103,10 +145,11 @@ fn regular_grid_fails_near_the_edges_without_the_correction() {
 /// the edges, so only the band (`ACTIVE_RINGS` hops around the failing conditions) is
 /// solved for and the rows farther in keep their weights bit-for-bit, while the patch
 /// test passes everywhere (this is what lets a 1M-particle plate build in 26 s and
-/// 2.4 GB; the global solve ran out of 24 GB).
+/// 2.4 GB; the global solve ran out of 24 GB). The conditions now fail from the first
+/// row in, so the band is about ten rows deep: an 80 × 80 plate shows it.
 #[test]
 fn the_correction_stays_in_the_band_where_the_conditions_fail() {
-    let cloud = rectangle(1.0, 1.0, 40, 40).unwrap();
+    let cloud = rectangle(1.0, 1.0, 80, 80).unwrap();
     let with = build(&cloud, GradientCorrection::Adaptive, true);
     let without = build(&cloud, GradientCorrection::Adaptive, false);
     let report = with.reference().neighbours.consistency.unwrap();

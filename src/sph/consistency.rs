@@ -1,5 +1,5 @@
 //! Integration-consistent gradient weights: the smallest change of the corrected weights
-//! that makes the discrete divergence theorem hold at interior particles (the linear patch
+//! that makes the discrete divergence theorem hold off the boundary (the linear patch
 //! test of the symmetric force form), computed once on the reference configuration.
 //!
 //! With the weights `w_ij = V0_j g_ij` (in `i`'s tangent frame, `Q_i = [e1_i e2_i]`) and
@@ -18,25 +18,30 @@
 //!   linear monomials `p = (ξ1, ξ2)/h` (all rows) and the quadratic ones
 //!   `(ξ1², ξ1ξ2, ξ2²)/h²` (the rows with second-order weights), so that
 //!   `Σ_j ξ_ij ⊗ w_ij = I` (and the quadratic exactness) is untouched;
-//! * makes `e_k = 0` at every interior particle `k`.
+//! * makes `e_k = 0` at every particle `k` off the boundary.
 //!
-//! Interior means: not a boundary particle and no boundary particle among its neighbours
-//! (a boundary particle's row contains `k`, so `φ_k ≠ 0` on the boundary and `e_k` is the
-//! boundary integral `∮ φ_k ν ds`, not zero). Boundary particles are those with an angular
-//! gap of more than [`BOUNDARY_GAP`] between consecutive neighbours (edges, corners, cut
-//! faces), constrained particles, and particles with mirror neighbours; their `e_k` is left
-//! free, which is consistent since `Σ_k e_k = 0` for any weights.
+//! That is the boundary integral `∮ φ_k ν ds` of nodal integration, in which only the
+//! particles whose cells touch the boundary carry one (as in stabilised conforming nodal
+//! integration): a particle off the boundary has none, however near the edge it lies.
+//! Boundary particles are those with an angular gap of more than [`BOUNDARY_GAP`]
+//! between consecutive neighbours (edges, corners, cut faces), constrained particles, and
+//! particles with mirror neighbours; their `e_k` is left free, which is consistent since
+//! `Σ_k e_k = 0` for any weights. (The earlier releases imposed `e_k = 0` only at the
+//! particles with no boundary particle among their neighbours, leaving the two rows next
+//! to every edge unbalanced: docs/theory.md §2 measures the difference.) Where the free
+//! weights cannot meet these conditions the correction falls back to that earlier set
+//! ([`ConsistencyReport::boundary`]).
 //!
 //! With `Π_i` the `μ`-orthogonal projector on the null space of row `i`'s reproducing
 //! conditions and `D` the linear map `c ↦ (e_k)_{k interior}`, the solution is
 //! `c = Π μ Dᵀ λ` with `(D Π μ Dᵀ) λ = −e⁰`, a sparse symmetric positive (semi-)definite
-//! system of two unknowns per interior particle (its blocks couple particles two
+//! system of two unknowns per particle off the boundary (its blocks couple particles two
 //! neighbour rings apart), assembled row by row and solved by faer's sparse Cholesky
 //! factorisation with one step of iterative refinement. Where `e⁰` is already zero to round-off (point-
 //! symmetric layouts: the library's generators) the weights are left bit-for-bit.
 //!
 //! The system is solved only where it has to be: the conditions imposed are those within
-//! [`ACTIVE_RINGS`] neighbour hops of an interior particle whose `e⁰_k` exceeds the
+//! [`ACTIVE_RINGS`] neighbour hops of a conditioned particle whose `e⁰_k` exceeds the
 //! tolerance, and only the rows whose whole neighbourhood lies in that region are varied,
 //! so no condition outside it changes. On a generator's grid the conditions fail only
 //! in a band where CSPM rows next to edges and constraints meet second-order rows, and the
@@ -99,8 +104,12 @@ impl Rows<'_> {
 /// What the correction did, kept in [`crate::sph::Neighbours::consistency`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ConsistencyReport {
-    /// Interior particles whose divergence condition `e_k = 0` was imposed.
+    /// Particles whose divergence condition `e_k = 0` was imposed.
     pub interior: usize,
+    /// Whether the conditions reach the boundary (`e_k = 0` at every particle off it, the
+    /// default); `false` when the free weights could not meet them and only the particles
+    /// with no boundary particle among their neighbours were conditioned (module docs).
+    pub boundary: bool,
     /// `max_k |e_k|` over the interior before the correction, in units of the mean
     /// magnitude of one term `|V0_i w_ik|` \[-\].
     pub before: f64,
@@ -152,7 +161,8 @@ fn has_gap(r: &Rows<'_>, i: usize) -> bool {
 /// neighbourhood is within them, so nothing outside changes). The conditions couple
 /// particles two hops apart; three hops leave every failing condition a full ring of
 /// varied rows around the rows it needs. Measured against the global least-norm solution
-/// (every interior condition, every row): the Scordelis–Lo roof's deflection on its five
+/// (every condition, every row; with the conditions of the earlier release, before they
+/// reached the boundary): the Scordelis–Lo roof's deflection on its five
 /// layouts moves by 0 to 2.3e-5 relative, and the set-up of a clamped 40k-particle plate
 /// (conditions failing only where CSPM rows next to the edge meet second-order ones)
 /// takes 0.8 s instead of 15.7 s.
@@ -248,10 +258,23 @@ pub(crate) fn boundary_shifts(
 ///
 /// A row whose reproducing conditions cannot be kept with a change (its moment matrix in
 /// the `μ` norm is singular: fewer neighbours than conditions) is held fixed. Errors with
-/// [`ShellError::Geometry`] when the system is singular (interior conditions that the free
-/// weights cannot satisfy, or dependent ones) or the residual after the solve exceeds
+/// [`ShellError::Geometry`] when the system is singular (conditions that the free weights
+/// cannot satisfy, or dependent ones, also with the earlier set alone) or the residual
+/// after the solve exceeds
 /// [`CONSISTENCY_TOLERANCE`].
 pub(crate) fn make_consistent(r: &Rows<'_>, grad: &mut [[f64; 2]]) -> Result<ConsistencyReport> {
+    let start = grad.to_vec();
+    solve_conditions(r, grad, true).or_else(|_| {
+        // conditions next to the boundary that the free weights cannot meet: the
+        // particles with no boundary particle among their neighbours alone
+        grad.copy_from_slice(&start);
+        solve_conditions(r, grad, false)
+    })
+}
+
+/// [`make_consistent`] with the conditions at every particle off the boundary (`reach`)
+/// or only at those with no boundary particle among their neighbours.
+fn solve_conditions(r: &Rows<'_>, grad: &mut [[f64; 2]], reach: bool) -> Result<ConsistencyReport> {
     let n = r.offsets.len() - 1;
     let range = |i: usize| r.offsets[i]..r.offsets[i + 1];
     // boundary particles and the interior
@@ -259,7 +282,9 @@ pub(crate) fn make_consistent(r: &Rows<'_>, grad: &mut [[f64; 2]]) -> Result<Con
         .map(|i| r.held(i) || r.index[range(i)].iter().any(|&j| j as usize >= n) || has_gap(r, i))
         .collect();
     let interior_all: Vec<bool> = (0..n)
-        .map(|k| !boundary[k] && !r.index[range(k)].iter().any(|&j| boundary[j as usize]))
+        .map(|k| {
+            !boundary[k] && (reach || !r.index[range(k)].iter().any(|&j| boundary[j as usize]))
+        })
         .collect();
     let (mut terms, mut count) = (0.0, 0usize);
     for i in 0..n {
@@ -270,12 +295,12 @@ pub(crate) fn make_consistent(r: &Rows<'_>, grad: &mut [[f64; 2]]) -> Result<Con
     }
     let scale = if count > 0 { terms / count as f64 } else { 1.0 };
     let max_norm = |v: &[Vector2<f64>]| v.iter().map(|x| x.norm()).fold(0.0, f64::max);
-    // the divergence residual at every interior particle, to find where it is not zero
+    // the divergence residual at every conditioned particle, to find where it is not zero
     let (slot_all, m_all) = slots(&interior_all);
     let mut e_all = vec![Vector2::zeros(); m_all];
     divergence(r, &interior_all, &slot_all, grad, &mut e_all);
     let before = max_norm(&e_all) / scale;
-    // the active region: ACTIVE_RINGS neighbour hops around every interior particle whose
+    // the active region: ACTIVE_RINGS neighbour hops around every conditioned particle whose
     // condition fails; only its conditions are imposed and only the rows whose whole
     // neighbourhood lies in it are varied, so that nothing outside changes
     let source: Vec<bool> = (0..n)
@@ -349,6 +374,7 @@ pub(crate) fn make_consistent(r: &Rows<'_>, grad: &mut [[f64; 2]]) -> Result<Con
     drop(e_all);
     let untouched = ConsistencyReport {
         interior: m,
+        boundary: reach,
         before,
         after: before,
         iterations: 0,
@@ -498,7 +524,7 @@ pub(crate) fn make_consistent(r: &Rows<'_>, grad: &mut [[f64; 2]]) -> Result<Con
     drop(blocks);
     let singular = |what: &str| {
         ShellError::Geometry(format!(
-            "integration consistency: the divergence conditions of the interior particles \
+            "integration consistency: the divergence conditions \
              are dependent or cannot be met by the free weights ({what})"
         ))
     };
@@ -550,6 +576,7 @@ pub(crate) fn make_consistent(r: &Rows<'_>, grad: &mut [[f64; 2]]) -> Result<Con
     }
     Ok(ConsistencyReport {
         interior: m,
+        boundary: reach,
         before,
         after,
         iterations,
