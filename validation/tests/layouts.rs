@@ -154,22 +154,29 @@ fn layouts_within_tolerance(name: &str, refinement: f64) -> Vec<(Layout, usize, 
 
 /// Issue 14 at the layouts' stated resolution (refinement 1, 1,500 to 2,400 particles per
 /// layout): every layout of the roof, the pinched cylinder and the clamped plate within
-/// its case's tolerance, 2 %, of the published value. Measured at the defaults
-/// (docs/validation.md, "Layout robustness"; generator / graded / stretched / jittered /
-/// mesh):
+/// its case's tolerance, 2 %, of the published value, and the roof's and the plate's five
+/// layouts within 1.5 % of each other. Measured at the defaults (docs/validation.md,
+/// "Layout robustness"; generator / graded / stretched / jittered / mesh):
 ///
-/// - roof −0.06 / +0.47 / +0.15 / +1.80 / +0.14 %;
-/// - pinched cylinder −1.11 / +0.32 / −1.76 / +0.01 / −0.86 %;
-/// - clamped plate +1.24 / +1.88 / +0.04 / +1.28 / +0.74 %.
+/// - roof −0.22 / +0.20 / −0.05 / +0.32 / −0.02 % (spread 0.54 %);
+/// - pinched cylinder −1.11 / +0.32 / −1.76 / −0.36 / −0.91 % (2.10 %);
+/// - clamped plate +0.94 / +1.45 / +0.17 / +0.89 / +0.76 % (1.27 %).
 ///
-/// Their spreads (1.84 / 2.10 / 1.82 %) are above the 1.5 % asked: at this resolution the
-/// layouts' discretisation errors differ by that much. At refinement 2 they agree within
-/// it ([`layouts_agree_within_one_and_a_half_percent`]).
+/// The pinched cylinder's spread is above the 1.5 % asked: at this resolution its graded
+/// and stretched layouts resolve the point load's field that differently. At refinement 2
+/// it is within it ([`layouts_agree_within_one_and_a_half_percent`]).
 #[test]
 fn every_layout_within_its_case_tolerance() {
     for name in ["scordelis_lo", "pinched_cylinder", "plate_cccc_uniform"] {
         let r = layouts_within_tolerance(name, 1.0);
         println!("{name}: spread {:.2} %", 100.0 * spread(&r));
+        if name != "pinched_cylinder" {
+            assert!(
+                spread(&r) < 0.015,
+                "{name}: spread {:.2} % ({r:?})",
+                100.0 * spread(&r)
+            );
+        }
     }
 }
 

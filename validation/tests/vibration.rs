@@ -58,22 +58,31 @@ fn nafems_fv12_frequencies_approach_the_reference() {
     let opts = CaseOptions::new();
     let coarse = nafems_fv12(16, &opts).unwrap();
     let fine = nafems_fv12(24, &opts).unwrap();
+    let finer = nafems_fv12(32, &opts).unwrap();
+    let finest = nafems_fv12(48, &opts).unwrap();
     assert_eq!(fine.len(), 8);
     approaches(&coarse, &fine, 0.05);
-    // the lowest three (measured -1.54 / -1.42 / -1.66 % at 24 intervals) within 2 %
-    for m in &fine[..3] {
+    // the lowest three converge to NAFEMS: their Richardson limits from 24 / 32 / 48
+    // intervals within 0.5 % (measured -0.12 / -0.12 / +0.13 %; at 24 intervals they read
+    // -1.53 / -0.99 / -2.11 %, and 16 intervals are not yet in the asymptotic range)
+    for ((a, b), c) in fine.iter().zip(&finer).zip(&finest).take(3) {
+        let h = [1.0 / 24.0, 1.0 / 32.0, 1.0 / 48.0];
+        let (limit, order) =
+            shellsph_validation::richardson(h, [a.measured, b.measured, c.measured])
+                .unwrap_or_else(|| panic!("{}: not monotone", c.quantity));
+        let e = limit / c.reference - 1.0;
         assert!(
-            m.rel_error().abs() < 0.02,
-            "{}: {:+.2} %",
-            m.quantity,
-            100.0 * m.rel_error()
+            e.abs() < 0.005 && order > 1.0,
+            "{}: limit {:+.2} % (order {order:.2})",
+            c.quantity,
+            100.0 * e
         );
     }
 }
 
 #[test]
 fn simply_supported_buckling_loads_approach_the_thin_plate_values() {
-    // measured -2.64 % at 16 and -1.17 % at 24 intervals for both loadings (-0.29 % at 48)
+    // measured -2.85 % at 16 and -1.33 % at 24 intervals for both loadings (-0.38 % at 48)
     let opts = CaseOptions::new();
     for loading in [InPlane::Uniaxial, InPlane::Biaxial] {
         let coarse = plate_buckling(loading, 16, &opts).unwrap();
