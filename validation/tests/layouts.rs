@@ -183,9 +183,9 @@ fn every_layout_within_its_case_tolerance() {
 /// The goal of issue 14 in full, at refinement 2 (twice the intervals each way: 5,000 to
 /// 9,400 particles per layout): every layout within its case's tolerance and the five
 /// layouts of each shell within 1.5 % of each other, the dome's too. Measured at the
-/// defaults (docs/validation.md, "The same layouts at refinement 2"): spreads roof 0.97,
-/// pinched cylinder 1.00, clamped plate 0.53, dome 0.28 %; the largest error the roof's
-/// jittered layout, +0.82 %. Ignored for its cost (20 Newton solves of 5,000 to 9,400
+/// defaults (docs/validation.md, "The same layouts at refinement 2"): spreads roof 0.26,
+/// pinched cylinder 1.00, clamped plate 0.38, dome 0.21 %; the largest error the pinched
+/// cylinder's graded layout, +0.77 %. Ignored for its cost (20 Newton solves of 5,000 to 9,400
 /// particles: 520 s on two cores); run it with `--ignored`.
 #[test]
 #[ignore = "20 Newton solves of up to 9,400 particles, about 9 minutes on two cores: run with --ignored"]
