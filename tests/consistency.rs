@@ -35,9 +35,13 @@ fn interior(sim: &Simulation, cloud: &ParticleCloud) -> Vec<usize> {
         .collect()
 }
 
-/// Largest interior force over the largest force, under the linear in-plane field
-/// `x = X + H X` (constant strain, constant stress).
-fn patch_test(cloud: &ParticleCloud, gradient: GradientCorrection, consistency: bool) -> f64 {
+/// The model under the linear in-plane field `x = X + H X` (constant strain, constant
+/// stress), its forces and the largest of them.
+fn under_constant_stress(
+    cloud: &ParticleCloud,
+    gradient: GradientCorrection,
+    consistency: bool,
+) -> (Simulation, Vec<Vector3<f64>>, f64) {
     let mut sim = build(cloud, gradient, consistency);
     let h = Matrix3::new(2e-3, 5e-4, 0.0, -3e-4, -1e-3, 0.0, 0.0, 0.0, 0.0);
     for i in 0..sim.len() {
@@ -45,9 +49,16 @@ fn patch_test(cloud: &ParticleCloud, gradient: GradientCorrection, consistency: 
         sim.set_position(i, x + h * x).unwrap();
     }
     sim.evaluate_forces_now();
-    let (f, _) = sim.generalised_forces();
+    let f = sim.generalised_forces().0.to_vec();
     let scale = f.iter().map(|v| v.norm()).fold(0.0, f64::max);
     assert!(scale > 0.0);
+    (sim, f, scale)
+}
+
+/// Largest interior force over the largest force under a constant stress
+/// ([`under_constant_stress`]).
+fn patch_test(cloud: &ParticleCloud, gradient: GradientCorrection, consistency: bool) -> f64 {
+    let (sim, f, scale) = under_constant_stress(cloud, gradient, consistency);
     let ids = interior(&sim, cloud);
     assert!(ids.len() > 50, "{} interior particles", ids.len());
     ids.iter().map(|&k| f[k].norm()).fold(0.0, f64::max) / scale
@@ -95,15 +106,8 @@ fn the_patch_test_holds_up_to_the_edge_rows() {
     let mut cloud = rectangle(1.0, 1.0, 16, 16).unwrap();
     cloud.jitter(0.25, 11).unwrap();
     let force_ratio = |consistency: bool| {
-        let mut sim = build(&cloud, GradientCorrection::Adaptive, consistency);
-        let h = Matrix3::new(2e-3, 5e-4, 0.0, -3e-4, -1e-3, 0.0, 0.0, 0.0, 0.0);
-        for i in 0..sim.len() {
-            let x = sim.reference().position[i];
-            sim.set_position(i, x + h * x).unwrap();
-        }
-        sim.evaluate_forces_now();
-        let (f, _) = sim.generalised_forces();
-        let scale = f.iter().map(|v| v.norm()).fold(0.0, f64::max);
+        let (sim, f, scale) =
+            under_constant_stress(&cloud, GradientCorrection::Adaptive, consistency);
         let edge = cloud.indices("boundary").unwrap();
         let inner = interior(&sim, &cloud);
         let off: Vec<usize> = (0..cloud.len()).filter(|k| !edge.contains(k)).collect();
