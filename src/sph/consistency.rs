@@ -33,7 +33,7 @@
 //! ([`ConsistencyReport::boundary`]).
 //!
 //! With `Π_i` the `μ`-orthogonal projector on the null space of row `i`'s reproducing
-//! conditions and `D` the linear map `c ↦ (e_k)_{k interior}`, the solution is
+//! conditions and `D` the linear map `c ↦ (e_k)_{k conditioned}`, the solution is
 //! `c = Π μ Dᵀ λ` with `(D Π μ Dᵀ) λ = −e⁰`, a sparse symmetric positive (semi-)definite
 //! system of two unknowns per particle off the boundary (its blocks couple particles two
 //! neighbour rings apart), assembled row by row and solved by faer's sparse Cholesky
@@ -110,7 +110,7 @@ pub struct ConsistencyReport {
     /// default); `false` when the free weights could not meet them and only the particles
     /// with no boundary particle among their neighbours were conditioned (module docs).
     pub boundary: bool,
-    /// `max_k |e_k|` over the interior before the correction, in units of the mean
+    /// `max_k |e_k|` over the conditioned particles before the correction, in units of the mean
     /// magnitude of one term `|V0_i w_ik|` \[-\].
     pub before: f64,
     /// The same after (equal to `before` if nothing was changed) \[-\].
