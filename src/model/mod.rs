@@ -11,6 +11,7 @@ mod pressure;
 mod selection;
 mod strain_gradient;
 mod tangent;
+mod traction;
 
 pub(crate) use constraints::ResolvedConstraints;
 pub use constraints::{
@@ -47,3 +48,6 @@ pub use pressure::{FollowerPressure, PressureScale};
 pub use selection::Particles;
 pub use strain_gradient::{MembraneStrainGradient, STRAIN_GRADIENT_MIN_RATIO};
 pub use tangent::{TangentSink, skew};
+pub use traction::{
+    CORNER_GAP, LineLoadDistribution, MAX_LENGTH_DEFECT, SAME_EDGE_COSINE, line_load_weights,
+};

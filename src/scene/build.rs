@@ -10,8 +10,8 @@ use super::schema::*;
 use crate::error::{Result, ShellError};
 use crate::model::{
     self, ArtificialViscosity, Constraint, ConstraintFrame, Dofs, FollowerPressure,
-    HourglassControl, KelvinVoigtDamping, LinkedTranslation, Load, ParticleCloud, ParticleSet,
-    PointLoadDistribution, PrescribedMotion,
+    HourglassControl, KelvinVoigtDamping, LineLoadDistribution, LinkedTranslation, Load,
+    ParticleCloud, ParticleSet, PointLoadDistribution, PrescribedMotion,
 };
 use crate::parallel::Parallelism;
 use crate::shell::Kinematics;
@@ -229,6 +229,13 @@ impl Scene {
                 "smoothed" => PointLoadDistribution::Smoothed,
                 "nodal" => PointLoadDistribution::Nodal,
                 _ => return Err(word("point_loads (smoothed | consistent | nodal)")),
+            };
+        }
+        if let Some(d) = &s.line_loads {
+            p.line_loads = match d.as_str() {
+                "consistent" => LineLoadDistribution::Consistent,
+                "tributary" => LineLoadDistribution::Tributary,
+                _ => return Err(word("line_loads (consistent | tributary)")),
             };
         }
         if let Some(b) = &s.boundary_symmetry {

@@ -209,6 +209,11 @@ pub struct SolverSpec {
     /// boundary condition alone, `boundary_symmetry = "condition"`; docs/theory.md §7), `"consistent"` (once: `f_j = N_j F`) or
     /// `"nodal"` (all on the particle; for a load given at a point, as `"consistent"`).
     pub point_loads: Option<String>,
+    /// Distribution of line forces and moments: `"consistent"` (default: through the
+    /// discrete boundary vectors, so that a uniform traction is balanced by a uniform
+    /// stress; `model::line_load_weights`, docs/theory.md §7) or `"tributary"` (the edge
+    /// set's tributary lengths).
+    pub line_loads: Option<String>,
     /// Symmetry edges given as boundary conditions: `"mirror"` (default: mirror particles
     /// across the plane, full neighbourhoods at the edge) or `"condition"` (the condition
     /// alone; `SolverParams::boundary_symmetry`).

@@ -7,7 +7,9 @@ use nalgebra::{UnitQuaternion, Vector3};
 use crate::error::{Result, ShellError};
 use crate::model::{Constraint, LinkedTranslation, ResolvedConstraints, boundary_symmetry_planes};
 use crate::model::{Effect, HourglassControl, MembraneStrainGradient, SetupContext};
-use crate::model::{Load, NodalLoad, PointLoadDistribution, TimeFunction};
+use crate::model::{
+    LineLoadDistribution, Load, NodalLoad, PointLoadDistribution, TimeFunction, line_load_weights,
+};
 use crate::model::{ParticleCloud, ParticleSet, Particles, Spacing};
 use crate::model::{constraint_symmetry_plane, same_symmetry_plane};
 use crate::shell::{Integration, SaintVenantKirchhoff};
@@ -15,6 +17,7 @@ use crate::shell::{ReferenceGeometry, ReferenceInput};
 use crate::solve::{BoundarySymmetry, Simulation, SolverParams, State, Work};
 use crate::sph::local_spacing;
 use crate::sph::{AllPairs, Ghosts, Kernel, ON_PLANE_TOLERANCE, PairFilter, SymmetryPlane};
+use std::cell::OnceCell;
 
 /// Thickness of the shell: one value or one per particle.
 #[derive(Debug, Clone, PartialEq)]
@@ -315,6 +318,8 @@ impl SimulationBuilder {
             &mass,
         )?;
         let mut loads = Vec::with_capacity(self.loads.len());
+        // the discrete boundary vectors, for the line loads (computed on first use)
+        let boundary = std::cell::OnceCell::new();
         for (name, l) in self.loads {
             loads.push(resolve_load(
                 name,
@@ -323,6 +328,7 @@ impl SimulationBuilder {
                 &cloud.sets,
                 &material,
                 (&kernel, self.params.point_loads),
+                (self.params.line_loads, &boundary),
             )?);
         }
         // the default stabilisation, unless switched off or given by the user
@@ -549,32 +555,6 @@ fn check_vec(v: &Vector3<f64>, name: &'static str) -> Result<()> {
     }
 }
 
-fn edge_weights(set: &ParticleSet) -> Result<&[f64]> {
-    let l = set
-        .tributary_lengths
-        .as_deref()
-        .ok_or(ShellError::InvalidParameter {
-            name: "line load set",
-            value: f64::NAN,
-            reason: "a line load needs an edge set with tributary lengths",
-        })?;
-    if l.len() != set.indices.len() {
-        return Err(ShellError::LengthMismatch {
-            field: "tributary_lengths",
-            found: l.len(),
-            expected: set.indices.len(),
-        });
-    }
-    if let Some(&bad) = l.iter().find(|w| !(w.is_finite() && **w >= 0.0)) {
-        return Err(ShellError::InvalidParameter {
-            name: "tributary length",
-            value: bad,
-            reason: "must be finite and >= 0",
-        });
-    }
-    Ok(l)
-}
-
 fn check_tf(tf: &TimeFunction) -> Result<()> {
     match tf {
         TimeFunction::Ramp { duration } | TimeFunction::SmoothRamp { duration }
@@ -597,7 +577,15 @@ fn resolve_load(
     sets: &BTreeMap<String, ParticleSet>,
     mat: &SaintVenantKirchhoff,
     (kernel, point_loads): (&dyn Kernel, PointLoadDistribution),
+    (line_loads, boundary): (LineLoadDistribution, &OnceCell<Vec<Vector3<f64>>>),
 ) -> Result<NodalLoad> {
+    let edge_weights = |set: &ParticleSet| -> Result<(Vec<u32>, Vec<f64>)> {
+        let b =
+            boundary.get_or_init(|| geo.neighbours.boundary_vectors(&geo.area, &geo.e1, &geo.e2));
+        Ok(line_load_weights(line_loads, geo, b, set)?
+            .into_iter()
+            .unzip())
+    };
     let n = geo.len();
     let all = |p: Particles| p.resolve(n, sets);
     let mk = |particles: Vec<u32>,
@@ -677,8 +665,7 @@ fn resolve_load(
             time_function,
         } => {
             check_vec(&force_per_length, "force_per_length")?;
-            let l = edge_weights(&set)?;
-            let p = check_particles(&set.indices, n)?;
+            let (p, l) = edge_weights(&set)?;
             mk(
                 p,
                 l.iter().map(|w| force_per_length * *w).collect(),
@@ -692,8 +679,7 @@ fn resolve_load(
             time_function,
         } => {
             check_vec(&moment_per_length, "moment_per_length")?;
-            let l = edge_weights(&set)?;
-            let p = check_particles(&set.indices, n)?;
+            let (p, l) = edge_weights(&set)?;
             mk(
                 p,
                 vec![Vector3::zeros(); l.len()],

@@ -1,7 +1,7 @@
 //! The solver's numerical parameters and their validation.
 
 use crate::error::{Result, ShellError};
-use crate::model::PointLoadDistribution;
+use crate::model::{LineLoadDistribution, PointLoadDistribution};
 use crate::parallel::Parallelism;
 use crate::shell::Kinematics;
 use crate::sph::{GradientCorrection, KernelKind};
@@ -149,6 +149,12 @@ pub struct SolverParams {
     /// ([`crate::solve::Simulation::point_load_displacement`]; docs/theory.md §7 gives the
     /// measurements that chose the default).
     pub point_loads: PointLoadDistribution,
+    /// How a line force or moment is reduced to nodal loads. Default
+    /// [`LineLoadDistribution::Consistent`]: through the discrete boundary vectors, so
+    /// that a uniform traction on an edge is balanced by a uniform stress (the traction
+    /// patch test; [`crate::model::line_load_weights`], docs/theory.md §7);
+    /// [`LineLoadDistribution::Tributary`] the edge set's tributary lengths alone.
+    pub line_loads: LineLoadDistribution,
     /// How a symmetry edge given as a boundary condition is discretised. Default
     /// [`BoundarySymmetry::Mirror`] (mirror particles across the plane, full
     /// neighbourhoods at the edge); [`BoundarySymmetry::Condition`] the condition alone.
@@ -182,6 +188,7 @@ impl SolverParams {
             strain_gradient: false,
             shear_stabilisation: DEFAULT_SHEAR_STABILISATION,
             point_loads: PointLoadDistribution::Smoothed,
+            line_loads: LineLoadDistribution::Consistent,
             boundary_symmetry: BoundarySymmetry::Mirror,
             parallelism: Parallelism::Serial,
         }

@@ -215,6 +215,42 @@ impl Neighbours {
         }
         Ok(out)
     }
+    /// The discrete boundary vector of every real particle \[m\], in global coordinates:
+    ///
+    /// `b_k = Q_k Q_kᵀ Σ_{i: k ∈ N(i)} V0_i Q_i w_ik − V0_k Q_k σ_k`,  `σ_k = Σ_j w_kj`,
+    ///
+    /// with `w_ij = V0_j g_ij` the stored weights ([`Self::grad`]) and `Q_i = [e1_i e2_i]`.
+    /// It is the nodal quadrature of `∫ ∇φ_k dA = ∮ φ_k ν ds`, so a constant membrane
+    /// stress `P` puts the force `−P b_k` on particle `k` ([`crate::sph::consistency`]
+    /// makes it zero off the boundary): on an edge `b_k` is the particle's discrete share
+    /// of the boundary times its outward normal, `≈ ds_k ν_k`, which is the length a
+    /// traction on that edge must be weighted by for a uniform traction to be balanced by a
+    /// uniform stress. A mirror neighbour's term goes to its source, in the image frame, as
+    /// in the correction, so a particle on a mirror plane gets the full model's vector.
+    /// `areas`, `e1`, `e2` are per particle, real ones first, mirror particles after.
+    pub fn boundary_vectors(
+        &self,
+        areas: &[f64],
+        e1: &[Vector3<f64>],
+        e2: &[Vector3<f64>],
+    ) -> Vec<Vector3<f64>> {
+        let n = self.len();
+        let mut b = vec![Vector3::zeros(); n];
+        for i in 0..n {
+            for p in self.range(i) {
+                let k = self.index[p] as usize;
+                let [g1, g2] = self.grad[p];
+                let w = (e1[i] * g1 + e2[i] * g2) * areas[i];
+                // the term in k's tangent frame, then in global coordinates of the
+                // particle it belongs to (a ghost's source, frames reflected alike)
+                let (c1, c2) = (e1[k].dot(&w), e2[k].dot(&w));
+                let t = if k < n { k } else { self.ghosts.of(k).0 };
+                b[t] += e1[t] * c1 + e2[t] * c2;
+                b[i] -= w;
+            }
+        }
+        b
+    }
     /// Bytes held by the list.
     pub fn memory_bytes(&self) -> usize {
         self.offsets.len() * 8
