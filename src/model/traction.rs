@@ -71,8 +71,12 @@ pub enum LineLoadDistribution {
 }
 
 /// The edge weights \[m\] of a line load on `set`: particles and the length each stands
-/// for, summing to the set's edge length (module docs). `boundary` holds
-/// [`crate::sph::Neighbours::boundary_vectors`] of `geo` (computed once per build).
+/// for (module docs), `f_k = q w_k`. They sum to the edge's discrete length `Σ ν·b`,
+/// within [`MAX_LENGTH_DEFECT`] of the set's tributary length, or are the tributary
+/// lengths themselves where those are kept. `boundary` holds
+/// [`crate::sph::Neighbours::boundary_vectors`] of `geo` (computed once per build). Cost,
+/// at build: two breadth-first sweeps over the neighbour graph and one angular-gap scan
+/// of every particle per load.
 ///
 /// Errors: a set without tributary lengths, with a length per particle that does not match,
 /// or with a negative or non-finite length ([`ShellError::InvalidParameter`],
