@@ -51,6 +51,7 @@ use nalgebra::{Matrix3, SymmetricEigen, Vector3};
 use crate::error::{Result, ShellError};
 use crate::model::ParticleSet;
 use crate::shell::ReferenceGeometry;
+use crate::sph::consistency::{BOUNDARY_GAP, widest_gap};
 
 /// How a line force or line moment ([`crate::model::Load::LineForce`],
 /// [`crate::model::Load::LineMoment`]) is distributed on its edge set.
@@ -268,18 +269,8 @@ fn largest_gap(geo: &ReferenceGeometry, k: usize) -> Option<(f64, Vector3<f64>)>
     if ang.len() < 2 {
         return None;
     }
-    ang.sort_unstable_by(f64::total_cmp);
-    let tau = std::f64::consts::TAU;
-    let (mut gap, mut mid) = (ang[0] + tau - ang[ang.len() - 1], ang[ang.len() - 1]);
-    for w in ang.windows(2) {
-        if w[1] - w[0] > gap {
-            (gap, mid) = (w[1] - w[0], w[0]);
-        }
-    }
-    (gap > crate::sph::consistency::BOUNDARY_GAP).then(|| {
-        let a = mid + 0.5 * gap;
-        (gap, e1 * a.cos() + e2 * a.sin())
-    })
+    let (gap, a) = widest_gap(&mut ang);
+    (gap > BOUNDARY_GAP).then(|| (gap, e1 * a.cos() + e2 * a.sin()))
 }
 
 /// The set's tributary lengths, checked.

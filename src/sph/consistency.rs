@@ -137,11 +137,22 @@ fn basis(xi: &Vector2<f64>, h: f64, quadratic: bool) -> V5 {
 
 /// `R_kᵢ v = Q_kᵀ Q_i v`: a tangent vector of `i`'s frame expressed in `k`'s.
 fn transfer(r: &Rows<'_>, k: usize, i: usize, v: &Vector2<f64>) -> Vector2<f64> {
+    transfer_in(r.e1, r.e2, k, i, v)
+}
+
+/// [`transfer`] with the frames `e1`, `e2` given.
+fn transfer_in(
+    e1: &[Vector3<f64>],
+    e2: &[Vector3<f64>],
+    k: usize,
+    i: usize,
+    v: &Vector2<f64>,
+) -> Vector2<f64> {
     if k == i {
         return *v;
     }
-    let g = r.e1[i] * v.x + r.e2[i] * v.y;
-    Vector2::new(r.e1[k].dot(&g), r.e2[k].dot(&g))
+    let g = e1[i] * v.x + e2[i] * v.y;
+    Vector2::new(e1[k].dot(&g), e2[k].dot(&g))
 }
 
 /// Whether particle `i` has an angular gap above [`BOUNDARY_GAP`] among its neighbours.
@@ -151,9 +162,21 @@ fn has_gap(r: &Rows<'_>, i: usize) -> bool {
         return true;
     }
     let mut ang: Vec<f64> = r.xi[rg].iter().map(|x| x.y.atan2(x.x)).collect();
+    widest_gap(&mut ang).0 > BOUNDARY_GAP
+}
+
+/// The widest gap \[rad\] between the directions `ang` (angles in a tangent plane, at
+/// least one; sorted in place) and the angle of its bisector \[rad\].
+pub(crate) fn widest_gap(ang: &mut [f64]) -> (f64, f64) {
     ang.sort_unstable_by(f64::total_cmp);
-    let wrap = ang[0] + std::f64::consts::TAU - ang[ang.len() - 1];
-    ang.windows(2).map(|w| w[1] - w[0]).fold(wrap, f64::max) > BOUNDARY_GAP
+    let last = ang[ang.len() - 1];
+    let (mut gap, mut from) = (ang[0] + std::f64::consts::TAU - last, last);
+    for w in ang.windows(2) {
+        if w[1] - w[0] > gap {
+            (gap, from) = (w[1] - w[0], w[0]);
+        }
+    }
+    (gap, from + 0.5 * gap)
 }
 
 /// Neighbour hops around a particle whose divergence condition fails within which the
@@ -234,17 +257,7 @@ pub(crate) fn boundary_shifts(
     source: impl Fn(usize) -> usize,
 ) -> Vec<Option<Vector2<f64>>> {
     let n = r.offsets.len() - 1;
-    let mut e = vec![Vector2::zeros(); n];
-    for i in 0..n {
-        let rg = r.offsets[i]..r.offsets[i + 1];
-        for (&k, g) in r.index[rg.clone()].iter().zip(&grad[rg]) {
-            let k = k as usize;
-            let w = Vector2::new(g[0], g[1]);
-            let target = if k < n { k } else { source(k) };
-            e[target] += transfer(r, k, i, &w) * r.areas[i];
-            e[i] -= w * r.areas[i];
-        }
-    }
+    let e = divergence_all(r.offsets, r.index, grad, r.areas, (r.e1, r.e2), source);
     (0..n)
         .map(|k| {
             let e2 = e[k].norm_squared();
@@ -252,6 +265,35 @@ pub(crate) fn boundary_shifts(
                 .then(|| -e[k] * (r.areas[k] / (3.0 * e2)))
         })
         .collect()
+}
+
+/// `e_k` of every real particle, in its own tangent frame \[m²\] (module docs): the
+/// weights `grad` per pair of the CSR rows `offsets`, `index`, areas and frames real
+/// particles first, mirror particles after. A mirror neighbour `k` (index `>= n`) of row
+/// `i` stands for the image row `T(i)` holding its source `source(k)`, so its term goes to
+/// the source, in the image frame (the frames are reflected with the particles): the
+/// source's `e` is the full model's.
+pub(crate) fn divergence_all(
+    offsets: &[usize],
+    index: &[u32],
+    grad: &[[f64; 2]],
+    areas: &[f64],
+    (e1, e2): (&[Vector3<f64>], &[Vector3<f64>]),
+    source: impl Fn(usize) -> usize,
+) -> Vec<Vector2<f64>> {
+    let n = offsets.len() - 1;
+    let mut e = vec![Vector2::zeros(); n];
+    for i in 0..n {
+        let rg = offsets[i]..offsets[i + 1];
+        for (&k, g) in index[rg.clone()].iter().zip(&grad[rg]) {
+            let k = k as usize;
+            let w = Vector2::new(g[0], g[1]);
+            let target = if k < n { k } else { source(k) };
+            e[target] += transfer_in(e1, e2, k, i, &w) * areas[i];
+            e[i] -= w * areas[i];
+        }
+    }
+    e
 }
 
 /// Correct `grad` (`w_ij` per pair, in the row's frame) in place; see the module docs.

@@ -18,7 +18,9 @@ use nalgebra::{Matrix2, Vector2, Vector3};
 use crate::error::{Result, ShellError};
 use crate::sph::Ghosts;
 use crate::sph::Kernel;
-use crate::sph::consistency::{ConsistencyReport, Rows, boundary_shifts, make_consistent};
+use crate::sph::consistency::{
+    ConsistencyReport, Rows, boundary_shifts, divergence_all, make_consistent,
+};
 use crate::sph::{
     GradientCorrection, correction_matrix, quadratic_max_condition, quadratic_weights,
     quadratic_weights_at,
@@ -234,22 +236,18 @@ impl Neighbours {
         e1: &[Vector3<f64>],
         e2: &[Vector3<f64>],
     ) -> Vec<Vector3<f64>> {
-        let n = self.len();
-        let mut b = vec![Vector3::zeros(); n];
-        for i in 0..n {
-            for p in self.range(i) {
-                let k = self.index[p] as usize;
-                let [g1, g2] = self.grad[p];
-                let w = (e1[i] * g1 + e2[i] * g2) * areas[i];
-                // the term in k's tangent frame, then in global coordinates of the
-                // particle it belongs to (a ghost's source, frames reflected alike)
-                let (c1, c2) = (e1[k].dot(&w), e2[k].dot(&w));
-                let t = if k < n { k } else { self.ghosts.of(k).0 };
-                b[t] += e1[t] * c1 + e2[t] * c2;
-                b[i] -= w;
-            }
-        }
-        b
+        let e = divergence_all(
+            &self.offsets,
+            &self.index,
+            &self.grad,
+            areas,
+            (e1, e2),
+            |k| self.ghosts.of(k).0,
+        );
+        e.iter()
+            .enumerate()
+            .map(|(k, v)| e1[k] * v.x + e2[k] * v.y)
+            .collect()
     }
     /// Bytes held by the list.
     pub fn memory_bytes(&self) -> usize {
