@@ -9,11 +9,11 @@
 //! * the mirror particles appear in no count or output;
 //! * bad planes are typed errors.
 //!
-//! All with the integration-consistency correction of the weights switched off
-//! (`SolverParams::consistency = false`): it treats particles with mirror neighbours as
-//! boundary particles (their divergence condition is left free), so the mirror model's
-//! weights near a plane differ from the full model's, whose particles there are interior
-//! (docs/theory.md §2, §10).
+//! The force comparisons run with the integration-consistency correction of the weights
+//! (the default) and without it: the correction imposes the full model's divergence
+//! conditions beside and on the planes (folded through the mirror particles, the
+//! component along the plane on it) and weighs each row by its copies in the full model,
+//! so the mirror model's corrected weights are the full model's (docs/theory.md §2, §10).
 
 use nalgebra::Vector3;
 use shellsph::ShellError;
@@ -25,17 +25,26 @@ use shellsph::solve::{BoundarySymmetry, QuasiStaticParams, Simulation, Simulatio
 use shellsph::solve::{keep_going, solve};
 use shellsph::sph::GradientCorrection;
 
-fn params(gradient: GradientCorrection) -> SolverParams {
+fn params(gradient: GradientCorrection, consistency: bool) -> SolverParams {
     SolverParams {
         gradient,
-        consistency: false,
+        consistency,
         ..SolverParams::new()
     }
 }
 
+/// The builder of the comparisons, with the consistency correction off.
 fn builder(cloud: ParticleCloud, gradient: GradientCorrection) -> SimulationBuilder {
+    builder_with(cloud, gradient, false)
+}
+
+fn builder_with(
+    cloud: ParticleCloud,
+    gradient: GradientCorrection,
+    consistency: bool,
+) -> SimulationBuilder {
     SimulationBuilder::new()
-        .params(params(gradient))
+        .params(params(gradient, consistency))
         .thickness(0.02)
         .material(SaintVenantKirchhoff::new(1.0e7, 0.3, 1.0).unwrap())
         .particles(cloud)
@@ -73,11 +82,20 @@ fn find(full: &Simulation, x: &Vector3<f64>) -> usize {
 
 /// The quarter plate `[0, 0.5]²` with planes `x = 0.5`, `y = 0.5` against the full plate
 /// `[0, 1]²`, at a symmetric state: forces and torques to 1e-10 of the largest.
-fn quarter_forces_match_full(gradient: GradientCorrection) {
-    let mut full = builder(rectangle(1.0, 1.0, 12, 12).unwrap(), gradient)
-        .build()
-        .unwrap();
-    let mut quarter = builder(rectangle(0.5, 0.5, 6, 6).unwrap(), gradient)
+fn quarter_forces_match_full(gradient: GradientCorrection, consistency: bool) {
+    let (full, quarter) = (rectangle(1.0, 1.0, 12, 12), rectangle(0.5, 0.5, 6, 6));
+    forces_match((full.unwrap(), quarter.unwrap()), gradient, consistency);
+}
+
+/// The quarter `quarter` of `[0, 1]²` with planes `x = 0.5`, `y = 0.5` against the whole
+/// `full`, at a symmetric state: forces and torques to 1e-10 of the largest.
+fn forces_match(
+    (full, quarter): (ParticleCloud, ParticleCloud),
+    gradient: GradientCorrection,
+    consistency: bool,
+) {
+    let mut full = builder_with(full, gradient, consistency).build().unwrap();
+    let mut quarter = builder_with(quarter, gradient, consistency)
         .symmetry_plane(Vector3::new(0.5, 0.0, 0.0), Vector3::x())
         .symmetry_plane(Vector3::new(0.0, 0.5, 0.0), -Vector3::y() * 3.0)
         .build()
@@ -132,6 +150,67 @@ fn quarter_forces_match_full(gradient: GradientCorrection) {
     assert_eq!(checked, 49);
 }
 
+/// A 25 % jittered quarter plate `[0, 0.5]²` (6 × 6 intervals; the particles on a plane
+/// moved along it only, the free edges' particles not at all) and the whole plate made of
+/// it and its three images (the particles on a plane merged with their images, their
+/// areas summed).
+fn jittered_quarter_and_whole() -> (ParticleCloud, ParticleCloud) {
+    let mut quarter = rectangle(0.5, 0.5, 6, 6).unwrap();
+    let dp = 0.5 / 6.0;
+    let mut seed = 0x2545_f491_4f6c_dd1du64;
+    let mut random = || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    };
+    let on = |c: f64, at: f64| (c - at).abs() < 1e-12;
+    for x in &mut quarter.positions {
+        let (jx, jy) = (0.25 * dp * random(), 0.25 * dp * random());
+        let edge = on(x.x, 0.0) || on(x.y, 0.0);
+        if !edge && !on(x.x, 0.5) {
+            x.x += jx;
+        }
+        if !edge && !on(x.y, 0.5) {
+            x.y += jy;
+        }
+    }
+    let mut whole = quarter.clone();
+    whole.sets.clear();
+    whole.triangles.clear();
+    (whole.positions, whole.normals, whole.areas) = (Vec::new(), Vec::new(), Vec::new());
+    for (x, &a) in quarter.positions.iter().zip(&quarter.areas) {
+        let mut images: Vec<Vector3<f64>> = Vec::new();
+        for (fx, fy) in [(false, false), (true, false), (false, true), (true, true)] {
+            let y = Vector3::new(
+                if fx { 1.0 - x.x } else { x.x },
+                if fy { 1.0 - x.y } else { x.y },
+                0.0,
+            );
+            if !images.iter().any(|z| (z - y).norm() < 1e-12) {
+                images.push(y);
+            }
+        }
+        let share = 4.0 / images.len() as f64;
+        for y in images {
+            whole.positions.push(y);
+            whole.normals.push(Vector3::z());
+            whole.areas.push(a * share);
+        }
+    }
+    (whole, quarter)
+}
+
+/// The jittered quarter against its whole plate, with the default corrections: there the
+/// divergence conditions fail everywhere before the correction, so every particle beside
+/// and on the planes is conditioned, and the quarter's weights are still the whole's.
+#[test]
+fn jittered_quarter_plate_forces_equal_the_whole_plate() {
+    let defaults = SolverParams::new();
+    assert!(defaults.consistency);
+    forces_match(jittered_quarter_and_whole(), defaults.gradient, true);
+}
+
 /// Symmetry edges given as boundary conditions become mirror planes by default
 /// ([`BoundarySymmetry::Mirror`]): the quarter plate with symmetry constraints on
 /// `x = 0.5` and `y = 0.5` has the ghosts and, at a symmetric state, the forces of the one
@@ -182,7 +261,7 @@ fn symmetry_conditions_become_mirror_planes() {
         }
         let params = SolverParams {
             boundary_symmetry: BoundarySymmetry::Condition,
-            ..params(gradient)
+            ..params(gradient, false)
         };
         let mut held = conditions(builder(cloud.clone(), gradient).params(params))
             .build()
@@ -211,12 +290,22 @@ fn symmetry_conditions_become_mirror_planes() {
 
 #[test]
 fn quarter_plate_forces_equal_the_full_plate_cspm() {
-    quarter_forces_match_full(GradientCorrection::Cspm);
+    quarter_forces_match_full(GradientCorrection::Cspm, false);
+    quarter_forces_match_full(GradientCorrection::Cspm, true);
 }
 
 #[test]
 fn quarter_plate_forces_equal_the_full_plate_quadratic() {
-    quarter_forces_match_full(GradientCorrection::Quadratic);
+    quarter_forces_match_full(GradientCorrection::Quadratic, false);
+    quarter_forces_match_full(GradientCorrection::Quadratic, true);
+}
+
+/// The default gradient correction and the consistency correction: the quarter plate's
+/// forces are the full plate's.
+#[test]
+fn quarter_plate_forces_equal_the_full_plate_defaults() {
+    let defaults = SolverParams::new();
+    quarter_forces_match_full(defaults.gradient, defaults.consistency);
 }
 
 /// The clamped plate under uniform pressure: quarter with two mirror planes against the
@@ -283,13 +372,21 @@ fn quarter_clamped_plate_deflects_like_the_full_plate() {
 /// against the full panel `θ ∈ [-40°, 40°]` at a state symmetric about `y = 0`.
 #[test]
 fn half_cylindrical_panel_forces_equal_the_full_panel() {
-    for gradient in [GradientCorrection::Cspm, GradientCorrection::Quadratic] {
+    let defaults = SolverParams::new().gradient;
+    let cases = [
+        (GradientCorrection::Cspm, false),
+        (GradientCorrection::Quadratic, false),
+        (defaults, true),
+    ];
+    for (gradient, consistency) in cases {
         let (r, l) = (1.0, 0.8);
         let t40 = 40f64.to_radians();
-        let mut full = builder(cylindrical_panel(r, l, -t40, t40, 8, 16).unwrap(), gradient)
+        let full_cloud = cylindrical_panel(r, l, -t40, t40, 8, 16).unwrap();
+        let mut full = builder_with(full_cloud, gradient, consistency)
             .build()
             .unwrap();
-        let mut half = builder(cylindrical_panel(r, l, 0.0, t40, 8, 8).unwrap(), gradient)
+        let half_cloud = cylindrical_panel(r, l, 0.0, t40, 8, 8).unwrap();
+        let mut half = builder_with(half_cloud, gradient, consistency)
             .symmetry_plane(Vector3::zeros(), Vector3::y())
             .build()
             .unwrap();
@@ -362,7 +459,7 @@ fn forces_with_mirror_planes_are_the_exact_variation_of_the_energy() {
         let mut sim = SimulationBuilder::new()
             .params(SolverParams {
                 hourglass: 1.0,
-                ..params(gradient)
+                ..params(gradient, false)
             })
             .particles(cloud)
             .thickness(0.05)

@@ -25,12 +25,25 @@
 //! integration): a particle off the boundary has none, however near the edge it lies.
 //! Boundary particles are those with an angular gap of more than [`BOUNDARY_GAP`]
 //! between consecutive neighbours (edges, corners, cut faces), constrained particles, and
-//! particles with mirror neighbours; their `e_k` is left free, which is consistent since
-//! `Σ_k e_k = 0` for any weights. (The earlier releases imposed `e_k = 0` only at the
+//! particles on two mirror planes or more; their `e_k` is left free, which is consistent
+//! since `Σ_k e_k = 0` for any weights. (The earlier releases imposed `e_k = 0` only at the
 //! particles with no boundary particle among their neighbours, leaving the two rows next
 //! to every edge unbalanced: docs/theory.md §2 measures the difference.) Where the free
 //! weights cannot meet these conditions the correction falls back to that earlier set
 //! ([`ConsistencyReport::boundary`]).
+//!
+//! *Mirror planes.* A model given as one part of a symmetric whole (mirror particles,
+//! [`crate::sph::Ghosts`]) gets the whole model's conditions. A mirror neighbour `T(s)` of
+//! row `i` stands for the image row `T(i)` holding `s`, so its term is folded onto `e_s`
+//! (in the image frame) and `e_k` is the whole model's at every real particle. Beside a
+//! plane both components are conditioned; on one plane only the component along it,
+//! `(I − m mᵀ) e_k` (`m` the plane's normal in the particle's frame), the other being
+//! balanced by the symmetry condition's reaction; a unit diagonal (scaled to the block)
+//! there keeps the system definite with that multiplier zero. The weights towards mirror
+//! particles are varied like the others, and row `i`'s metric is multiplied by its copies
+//! in the whole model (`2^planes` of the planes it lies on), so the least-norm change is
+//! the whole model's restricted to symmetric changes: the mirror model's weights are the
+//! whole model's (tests/mirror.rs, to 1e-10 of the largest force).
 //!
 //! With `Π_i` the `μ`-orthogonal projector on the null space of row `i`'s reproducing
 //! conditions and `D` the linear map `c ↦ (e_k)_{k conditioned}`, the solution is
@@ -92,12 +105,63 @@ pub(crate) struct Rows<'a> {
     pub second_order: &'a [bool],
     /// Per real particle: a constraint holds one of its DOFs (may be empty).
     pub constrained: &'a [bool],
+    /// Source (real particle) of every mirror particle `n + g` (empty without planes).
+    pub sources: &'a [u32],
+    /// Per real particle: how it lies on the mirror planes (empty without planes: every
+    /// particle [`OnPlane::Off`]).
+    pub planes: &'a [OnPlane],
+}
+
+/// How a real particle lies on the mirror planes, for its divergence condition (module
+/// docs, mirror planes).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum OnPlane {
+    /// On no plane: both components of `e_k` are conditioned.
+    Off,
+    /// On one plane whose normal lies in the tangent plane, given as the unit vector `m_k`
+    /// in the particle's frame: only the component of `e_k` along the plane,
+    /// `(I − m_k m_kᵀ) e_k`, is conditioned; the one along `m_k` is balanced by the
+    /// symmetry condition's reaction (and zero for symmetric weights).
+    Along(Vector2<f64>),
+    /// On two planes or more, or on a plane that cuts the tangent plane obliquely: both
+    /// components are held by the symmetry conditions (a boundary particle). The number is
+    /// the particle's copies in the full model, `2^planes`.
+    Held(f64),
 }
 
 impl Rows<'_> {
     /// Whether a constraint fixes one of particle `k`'s DOFs.
     fn held(&self, k: usize) -> bool {
         !self.constrained.is_empty() && self.constrained[k]
+    }
+    /// The real particle a neighbour index stands for (its source for a mirror particle).
+    fn real(&self, j: usize) -> usize {
+        let n = self.offsets.len() - 1;
+        if j < n {
+            j
+        } else {
+            self.sources[j - n] as usize
+        }
+    }
+    /// How real particle `k` lies on the mirror planes.
+    fn plane(&self, k: usize) -> OnPlane {
+        self.planes.get(k).copied().unwrap_or(OnPlane::Off)
+    }
+    /// The copies of real particle `k` in the full model: 1 off the planes, 2 on one.
+    fn copies(&self, k: usize) -> f64 {
+        match self.plane(k) {
+            OnPlane::Off => 1.0,
+            OnPlane::Along(_) => 2.0,
+            OnPlane::Held(c) => c,
+        }
+    }
+    /// The part of a divergence residual (or a multiplier) at particle `k` that is
+    /// conditioned: all of it off the planes, the component along the plane on one.
+    fn conditioned(&self, k: usize, v: Vector2<f64>) -> Vector2<f64> {
+        match self.plane(k) {
+            OnPlane::Along(m) => v - m * m.dot(&v),
+            _ => v,
+        }
     }
 }
 
@@ -219,13 +283,18 @@ fn divergence(
         for (&k, g) in r.index[rg.clone()].iter().zip(&grad[rg]) {
             let k = k as usize;
             let w = Vector2::new(g[0], g[1]);
-            if k < n && interior[k] {
-                out[slot[k]] += transfer(r, k, i, &w) * r.areas[i];
+            // a mirror neighbour's term is its source's, in the image frame
+            let s = r.real(k);
+            if interior[s] {
+                out[slot[s]] += transfer(r, k, i, &w) * r.areas[i];
             }
             if interior[i] {
                 out[slot[i]] -= w * r.areas[i];
             }
         }
+    }
+    for (k, _) in interior.iter().enumerate().filter(|(_, c)| **c) {
+        out[slot[k]] = r.conditioned(k, out[slot[k]]);
     }
 }
 
@@ -321,11 +390,15 @@ fn solve_conditions(r: &Rows<'_>, grad: &mut [[f64; 2]], reach: bool) -> Result<
     let range = |i: usize| r.offsets[i]..r.offsets[i + 1];
     // boundary particles and the interior
     let boundary: Vec<bool> = (0..n)
-        .map(|i| r.held(i) || r.index[range(i)].iter().any(|&j| j as usize >= n) || has_gap(r, i))
+        .map(|i| r.held(i) || matches!(r.plane(i), OnPlane::Held(_)) || has_gap(r, i))
         .collect();
     let interior_all: Vec<bool> = (0..n)
         .map(|k| {
-            !boundary[k] && (reach || !r.index[range(k)].iter().any(|&j| boundary[j as usize]))
+            !boundary[k]
+                && (reach
+                    || !r.index[range(k)]
+                        .iter()
+                        .any(|&j| boundary[r.real(j as usize)]))
         })
         .collect();
     let (mut terms, mut count) = (0.0, 0usize);
@@ -353,9 +426,7 @@ fn solve_conditions(r: &Rows<'_>, grad: &mut [[f64; 2]], reach: bool) -> Result<
         let prev = active.clone();
         for (i, _) in prev.iter().enumerate().filter(|(_, a)| **a) {
             for &j in &r.index[range(i)] {
-                if (j as usize) < n {
-                    active[j as usize] = true;
-                }
+                active[r.real(j as usize)] = true;
             }
         }
     }
@@ -364,21 +435,18 @@ fn solve_conditions(r: &Rows<'_>, grad: &mut [[f64; 2]], reach: bool) -> Result<
             active[i]
                 && r.index[range(i)]
                     .iter()
-                    .all(|&j| (j as usize) < n && active[j as usize])
+                    .all(|&j| active[r.real(j as usize)])
         })
         .collect();
     let interior: Vec<bool> = (0..n).map(|k| interior_all[k] && active[k]).collect();
     let (slot, m) = slots(&interior);
-    // metric μ_ij = V0_j W_ij / h_i² per pair (zero for mirror neighbours: not varied)
+    // metric μ_ij = c_i V0_j W_ij / h_i² per pair, with c_i the row's copies in the full
+    // model (so that a mirror model's least-norm change is the full model's)
     let mu: Vec<f64> = (0..n)
         .flat_map(|i| {
             range(i).map(move |p| {
                 let j = r.index[p] as usize;
-                if j >= n {
-                    0.0
-                } else {
-                    r.areas[j] * r.kernel[p] / (r.smoothing[i] * r.smoothing[i])
-                }
+                r.copies(i) * r.areas[j] * r.kernel[p] / (r.smoothing[i] * r.smoothing[i])
             })
         })
         .collect();
@@ -445,8 +513,9 @@ fn solve_conditions(r: &Rows<'_>, grad: &mut [[f64; 2]], reach: bool) -> Result<
             for p in rg.clone() {
                 let j = r.index[p] as usize;
                 let mut y = -li;
-                if j < n && interior[j] {
-                    y += transfer(r, i, j, &lambda[slot[j]]);
+                let s = r.real(j);
+                if interior[s] {
+                    y += transfer(r, i, j, &lambda[slot[s]]);
                 }
                 let t = y * (r.areas[i] * mu[p]);
                 c[p] = [t.x, t.y];
@@ -466,7 +535,8 @@ fn solve_conditions(r: &Rows<'_>, grad: &mut [[f64; 2]], reach: bool) -> Result<
     // variables, S_i = G_i μ G_iᵀ − (G_i μ Bᵀ) M⁻¹ (B μ G_iᵀ), per 2 × 2 block (k, l ≤ k)
     let mut blocks: Vec<std::collections::HashMap<usize, [[f64; 2]; 2]>> =
         vec![std::collections::HashMap::new(); m];
-    let mut local: Vec<(usize, usize)> = Vec::new(); // (interior slot, pair or usize::MAX)
+    // (interior slot, pair or usize::MAX, the conditioned particle)
+    let mut local: Vec<(usize, usize, usize)> = Vec::new();
     for i in 0..n {
         let Some(minv) = projectors[i].minv.as_ref() else {
             continue;
@@ -476,12 +546,12 @@ fn solve_conditions(r: &Rows<'_>, grad: &mut [[f64; 2]], reach: bool) -> Result<
         // the constraints row i's variables enter: i itself, and its interior neighbours
         local.clear();
         if interior[i] {
-            local.push((slot[i], usize::MAX));
+            local.push((slot[i], usize::MAX, i));
         }
         for p in rg.clone() {
-            let j = r.index[p] as usize;
-            if j < n && interior[j] {
-                local.push((slot[j], p));
+            let s = r.real(r.index[p] as usize);
+            if interior[s] {
+                local.push((slot[s], p, s));
             }
         }
         let nl = local.len();
@@ -489,20 +559,24 @@ fn solve_conditions(r: &Rows<'_>, grad: &mut [[f64; 2]], reach: bool) -> Result<
             continue;
         }
         // column of D for variable (p, component a), restricted to the local constraints:
-        // V0_i R_ji e_a at j's slot, −V0_i e_a at i's
+        // V0_i R_ji e_a at j's slot (its source's for a mirror particle), −V0_i e_a at
+        // i's, each projected on what is conditioned there
         let col = |p: usize, a: usize, out: &mut [f64]| {
             out.iter_mut().for_each(|v| *v = 0.0);
             let j = r.index[p] as usize;
             let mut e = Vector2::zeros();
             e[a] = r.areas[i];
-            for (l, &(_, lp)) in local.iter().enumerate() {
-                if lp == usize::MAX {
-                    out[2 * l + a] -= r.areas[i];
+            for (l, &(_, lp, k)) in local.iter().enumerate() {
+                let t = if lp == usize::MAX {
+                    -e
                 } else if lp == p {
-                    let t = transfer(r, j, i, &e);
-                    out[2 * l] += t.x;
-                    out[2 * l + 1] += t.y;
-                }
+                    transfer(r, j, i, &e)
+                } else {
+                    continue;
+                };
+                let t = r.conditioned(k, t);
+                out[2 * l] += t.x;
+                out[2 * l + 1] += t.y;
             }
         };
         let mut sl = nalgebra::DMatrix::<f64>::zeros(2 * nl, 2 * nl);
@@ -535,8 +609,8 @@ fn solve_conditions(r: &Rows<'_>, grad: &mut [[f64; 2]], reach: bool) -> Result<
         for ya in &y {
             sl -= ya * &minv * ya.transpose();
         }
-        for (lk, &(k, _)) in local.iter().enumerate() {
-            for (ll, &(l, _)) in local.iter().enumerate() {
+        for (lk, &(k, _, _)) in local.iter().enumerate() {
+            for (ll, &(l, _, _)) in local.iter().enumerate() {
                 if l > k {
                     continue;
                 }
@@ -545,6 +619,21 @@ fn solve_conditions(r: &Rows<'_>, grad: &mut [[f64; 2]], reach: bool) -> Result<
                     for (b, v) in row.iter_mut().enumerate() {
                         *v += sl[(2 * lk + a, 2 * ll + b)];
                     }
+                }
+            }
+        }
+    }
+    // on a plane only the component along it is conditioned: the normal one's row and
+    // column are zero, and a unit diagonal (scaled to the block) there makes the system
+    // definite with that multiplier zero
+    for k in (0..n).filter(|&k| interior[k]) {
+        if let OnPlane::Along(m) = r.plane(k) {
+            let blk = blocks[slot[k]].entry(slot[k]).or_insert([[0.0; 2]; 2]);
+            let d = blk[0][0] + blk[1][1];
+            let d = if d > 0.0 { d } else { 1.0 };
+            for (a, row) in blk.iter_mut().enumerate() {
+                for (b, v) in row.iter_mut().enumerate() {
+                    *v += d * m[a] * m[b];
                 }
             }
         }
@@ -580,9 +669,14 @@ fn solve_conditions(r: &Rows<'_>, grad: &mut [[f64; 2]], reach: bool) -> Result<
     let solve = |e: &[Vector2<f64>]| -> Vec<Vector2<f64>> {
         let mut v: Vec<f64> = e.iter().flat_map(|x| [-x.x, -x.y]).collect();
         llt.solve_in_place(MatMut::from_column_major_slice_mut(&mut v, 2 * m, 1));
-        v.chunks_exact(2)
+        let mut out: Vec<Vector2<f64>> = v
+            .chunks_exact(2)
             .map(|c| Vector2::new(c[0], c[1]))
-            .collect()
+            .collect();
+        for k in (0..n).filter(|&k| interior[k]) {
+            out[slot[k]] = r.conditioned(k, out[slot[k]]);
+        }
+        out
     };
     let mut c = vec![[0.0; 2]; grad.len()];
     let mut lambda = solve(&e0);
@@ -676,6 +770,8 @@ mod tests {
             e2: &e2,
             second_order: &vec![false; n],
             constrained: &[],
+            sources: &[],
+            planes: &[],
         };
         let before = grad.clone();
         let e = make_consistent(&rows, &mut grad).unwrap_err();

@@ -342,6 +342,18 @@ impl Ghosts {
     pub fn planes_of(&self, i: usize) -> u32 {
         self.on_plane.get(i).copied().unwrap_or(0)
     }
+    /// The unit normal of the plane real particle `i` lies on, when it lies on exactly
+    /// one (from its reflection `T = I − 2 m mᵀ`: `m mᵀ = (I − T)/2`).
+    pub(crate) fn single_plane_normal(&self, i: usize) -> Option<Vector3<f64>> {
+        let bits = self.planes_of(i);
+        if bits.count_ones() != 1 {
+            return None;
+        }
+        let im = &self.images[self.image_with_planes(bits)?];
+        let mm = (Matrix3::identity() - im.matrix) * 0.5;
+        let c = (0..3).max_by(|&a, &b| mm[(a, a)].total_cmp(&mm[(b, b)]))?;
+        Some(mm.column(c) / mm[(c, c)].sqrt())
+    }
     /// Whether `j` is a ghost of real particle `i` that coincides with it (`i` on every
     /// plane of the image): such a pair has zero gradient and is skipped.
     #[inline]

@@ -19,7 +19,7 @@ use crate::error::{Result, ShellError};
 use crate::sph::Ghosts;
 use crate::sph::Kernel;
 use crate::sph::consistency::{
-    ConsistencyReport, Rows, boundary_shifts, divergence_all, make_consistent,
+    ConsistencyReport, OnPlane, Rows, boundary_shifts, divergence_all, make_consistent,
 };
 use crate::sph::{
     GradientCorrection, correction_matrix, quadratic_max_condition, quadratic_weights,
@@ -495,6 +495,8 @@ impl Neighbours {
                 e2: input.e2,
                 second_order: &second,
                 constrained: input.constrained,
+                sources: &ghosts.source,
+                planes: &on_planes(ghosts, input.e1, input.e2),
             };
             if input.boundary_quadrature {
                 // boundary rows sample their gradient inward (docs/theory.md §2)
@@ -536,6 +538,38 @@ impl Neighbours {
         Ok(out)
     }
 }
+
+/// How every real particle lies on the mirror planes of `ghosts`, for the divergence
+/// conditions (empty without planes): on one plane whose normal `m` lies in the tangent
+/// plane (`|Q_kᵀ m| ≥` [`PLANE_IN_TANGENT`]), the in-frame normal; on two planes or more,
+/// or on an oblique one, held.
+fn on_planes(ghosts: &Ghosts, e1: &[Vector3<f64>], e2: &[Vector3<f64>]) -> Vec<OnPlane> {
+    if ghosts.is_empty() {
+        return Vec::new();
+    }
+    (0..ghosts.real)
+        .map(|k| {
+            let bits = ghosts.planes_of(k);
+            if bits == 0 {
+                return OnPlane::Off;
+            }
+            let along = ghosts.single_plane_normal(k).and_then(|m| {
+                let t = Vector2::new(e1[k].dot(&m), e2[k].dot(&m));
+                (t.norm() >= PLANE_IN_TANGENT).then(|| t.normalize())
+            });
+            match along {
+                Some(t) => OnPlane::Along(t),
+                None => OnPlane::Held(f64::from(1u32 << bits.count_ones())),
+            }
+        })
+        .collect()
+}
+
+/// Length of a mirror plane's normal projected on the tangent plane of a particle on it
+/// above which the plane counts as meeting the shell at right angles (the symmetry
+/// condition then holds only the normal component of the particle's divergence residual,
+/// [`crate::sph::ConsistencyReport`]) \[-\]: the cosine of 2.6°.
+const PLANE_IN_TANGENT: f64 = 0.999;
 
 /// The Shepard sum `S_i = V0_i W(0, h_i) + Σ_{j ∈ N(i)} V0_j W(|X_i − X_j|, h_ij)` below
 /// which [`GradientCorrection::Adaptive`] counts a particle as on an edge. `S_i` is a
