@@ -263,14 +263,13 @@ fn parts_of_edges_and_interior_lines_keep_the_tributary_weights() {
     assert_eq!(c, t);
 }
 
-/// Next to a mirror plane the divergence conditions are not imposed (particles with mirror
-/// neighbours are boundary particles of `sph::consistency`), so an edge that crosses one
-/// keeps its tributary weights. Measured on the half of a plate 16 × 16 intervals pulled at
-/// both ends, mirrored at `y = 0.5`: the whole plate stretches uniformly (to 7e-13), the half
-/// does not with either weights (0.20 of the end displacement at most, the rows next to the
-/// plane where free-edge bands meet it).
+/// An edge that crosses a mirror plane: the half of a plate 16 × 16 intervals pulled at
+/// both ends, mirrored at `y = 0.5`, stretches uniformly as the whole plate does (the
+/// divergence conditions are the full model's beside and on the plane, and so are the
+/// boundary vectors, folded through the mirror particles); with the tributary weights it
+/// does not.
 #[test]
-fn an_edge_across_a_mirror_plane_keeps_the_tributary_weights() {
+fn an_edge_across_a_mirror_plane_is_loaded_as_the_whole_plate() {
     let (a, b) = (Vector3::new(0.0, 0.5, 0.0), Vector3::new(1.0, 0.5, 0.0));
     let full = pulled(
         rectangle(1.0, 1.0, 16, 16).unwrap(),
@@ -284,20 +283,20 @@ fn an_edge_across_a_mirror_plane_keeps_the_tributary_weights() {
         None,
     );
     assert!(off_uniform(&full, 1.0, 0.5) < 1e-7);
-    let cloud = rectangle(1.0, 0.5, 16, 8).unwrap();
-    let half = pulled(
-        cloud.clone(),
-        LineLoadDistribution::Consistent,
-        ALONG_X,
-        &[(a, [true, false, true]), (b, [false, false, true])],
-        Some((a, Vector3::y())),
+    let half = |w| {
+        pulled(
+            rectangle(1.0, 0.5, 16, 8).unwrap(),
+            w,
+            ALONG_X,
+            &[(a, [true, false, true]), (b, [false, false, true])],
+            Some((a, Vector3::y())),
+        )
+    };
+    let consistent = off_uniform(&half(LineLoadDistribution::Consistent), 1.0, 0.5);
+    let tributary = off_uniform(&half(LineLoadDistribution::Tributary), 1.0, 0.5);
+    println!(
+        "half plate off the uniform stretch: consistent {consistent:e}, tributary {tributary:e}"
     );
-    let g = half.reference();
-    let bv = g.neighbours.boundary_vectors(&g.area, &g.e1, &g.e2);
-    for end in ["edge_x0", "edge_x1"] {
-        let set = cloud.set(end).unwrap();
-        let c = line_load_weights(LineLoadDistribution::Consistent, g, &bv, set).unwrap();
-        let t = line_load_weights(LineLoadDistribution::Tributary, g, &bv, set).unwrap();
-        assert_eq!(c, t, "{end}");
-    }
+    assert!(consistent < 1e-7, "{consistent:e}");
+    assert!(tributary > 1e-3, "{tributary:e}");
 }

@@ -190,11 +190,6 @@ pub fn line_load_weights(
             }
             part * nu.dot(&(b - own * own.dot(&b)))
         };
-        if nb.of(r).iter().any(|&j| j as usize >= n) {
-            // next to a mirror plane, where the divergence conditions are not imposed
-            // (their boundary vectors are not the boundary's)
-            return Ok(tributary());
-        }
         weights.push((r as u32, l));
     }
     let sum: f64 = weights.iter().map(|w| w.1).sum();
