@@ -41,8 +41,9 @@
 //! among a particle's neighbours, for a part of an edge (a boundary particle beside it
 //! whose own normal is within 45° of the edge's, [`SAME_EDGE_COSINE`]), for an interior line
 //! (`Σ |ν·b|` over the set below half its length), where the discrete length is more than
-//! [`MAX_LENGTH_DEFECT`] from `L`, and next to a mirror plane (a weighted particle with a
-//! mirror neighbour: the divergence conditions are not imposed there).
+//! [`MAX_LENGTH_DEFECT`] from `L`. An edge that meets a mirror plane needs no exception:
+//! the divergence conditions there are the whole model's, and `b_k` is folded through the
+//! mirror particles (so a mirrored half plate pulled at both ends stretches uniformly).
 
 use std::collections::BTreeMap;
 
