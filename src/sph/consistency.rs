@@ -268,7 +268,9 @@ fn slots(flag: &[bool]) -> (Vec<usize>, usize) {
     (slot, m)
 }
 
-/// The divergence residual `e_k` at the flagged (`interior`) particles, into `out` by slot.
+/// The divergence residual `e_k` at the flagged (`interior`) particles, into `out` by slot:
+/// [`divergence_all`]'s, mirror terms folded onto their sources, and of it the part that
+/// is conditioned ([`OnPlane`]).
 fn divergence(
     r: &Rows<'_>,
     interior: &[bool],
@@ -276,25 +278,11 @@ fn divergence(
     grad: &[[f64; 2]],
     out: &mut [Vector2<f64>],
 ) {
-    let n = r.offsets.len() - 1;
-    out.iter_mut().for_each(|v| *v = Vector2::zeros());
-    for i in 0..n {
-        let rg = r.offsets[i]..r.offsets[i + 1];
-        for (&k, g) in r.index[rg.clone()].iter().zip(&grad[rg]) {
-            let k = k as usize;
-            let w = Vector2::new(g[0], g[1]);
-            // a mirror neighbour's term is its source's, in the image frame
-            let s = r.real(k);
-            if interior[s] {
-                out[slot[s]] += transfer(r, k, i, &w) * r.areas[i];
-            }
-            if interior[i] {
-                out[slot[i]] -= w * r.areas[i];
-            }
-        }
-    }
-    for (k, _) in interior.iter().enumerate().filter(|(_, c)| **c) {
-        out[slot[k]] = r.conditioned(k, out[slot[k]]);
+    let e = divergence_all(r.offsets, r.index, grad, r.areas, (r.e1, r.e2), |k| {
+        r.real(k)
+    });
+    for (k, ek) in e.into_iter().enumerate().filter(|(k, _)| interior[*k]) {
+        out[slot[k]] = r.conditioned(k, ek);
     }
 }
 
@@ -317,16 +305,14 @@ fn divergence(
 /// generators' grids `s = h/6` exactly; at a corner, where `e_k` is the sum of two
 /// edges' shares, it is half of the two edges' shifts.
 ///
-/// A mirror neighbour `k = T(s)` (index `>= n`, `source(k) = s`) in row `i` stands for
+/// A mirror neighbour `k = T(s)` (index `>= n`, its source `s`) in row `i` stands for
 /// the image row `T(i)` holding `s`: its term goes to `e_s`, in the image frame (the
 /// frames are reflected with the particles), so that `e_s` is that of the full model.
-pub(crate) fn boundary_shifts(
-    r: &Rows<'_>,
-    grad: &[[f64; 2]],
-    source: impl Fn(usize) -> usize,
-) -> Vec<Option<Vector2<f64>>> {
+pub(crate) fn boundary_shifts(r: &Rows<'_>, grad: &[[f64; 2]]) -> Vec<Option<Vector2<f64>>> {
     let n = r.offsets.len() - 1;
-    let e = divergence_all(r.offsets, r.index, grad, r.areas, (r.e1, r.e2), source);
+    let e = divergence_all(r.offsets, r.index, grad, r.areas, (r.e1, r.e2), |k| {
+        r.real(k)
+    });
     (0..n)
         .map(|k| {
             let e2 = e[k].norm_squared();

@@ -500,7 +500,7 @@ impl Neighbours {
             };
             if input.boundary_quadrature {
                 // boundary rows sample their gradient inward (docs/theory.md §2)
-                let shifts = boundary_shifts(&rows, &g, |k| ghosts.of(k).0);
+                let shifts = boundary_shifts(&rows, &g);
                 let limit = quadratic_max_condition(input.max_condition);
                 for (i, s) in shifts.iter().enumerate() {
                     let Some(s) = s else { continue };
