@@ -17,17 +17,18 @@ const E: f64 = 1.0e6;
 const NU: f64 = 0.3;
 const T: f64 = 0.01;
 
-/// Per held particle of the edge `x = 0` of a 1 × 0.5 plate (40 × 20 intervals) with the
+/// Per held particle of the edge `x = 0` of a 1 × 0.5 plate (`nx × ny` intervals) with the
 /// constraint `c`, the resultants when the plate is moved to the cylindrical Kirchhoff
 /// field `w(x)` with slope `dw(x)` (directors along the deformed normal), linear
 /// kinematics, no stabilisation.
 fn held_resultants(
+    (nx, ny): (usize, usize),
     gradient: GradientCorrection,
     constraint: fn(Vec<usize>) -> Constraint,
     w: impl Fn(f64) -> f64,
     dw: impl Fn(f64) -> f64,
 ) -> Vec<Resultants> {
-    let cloud = rectangle(1.0, 0.5, 40, 20).unwrap();
+    let cloud = rectangle(1.0, 0.5, nx, ny).unwrap();
     let edge: Vec<usize> = cloud.indices("edge_x0").unwrap().to_vec();
     let mut params = SolverParams::new();
     params.gradient = gradient;
@@ -57,6 +58,23 @@ fn bending_stiffness() -> f64 {
     E * T.powi(3) / (12.0 * (1.0 - NU * NU))
 }
 
+/// The largest relative error of the clamped row's energy on the grid `nx × ny` under
+/// `w = ½ κ x²` (zero deflection and slope at the clamp, uniform curvature κ).
+fn clamped_row_error((nx, ny): (usize, usize), g: GradientCorrection) -> f64 {
+    let kappa = 1.0e-3;
+    let exact = 0.5 * bending_stiffness() * kappa * kappa;
+    held_resultants(
+        (nx, ny),
+        g,
+        Constraint::clamped,
+        |x| 0.5 * kappa * x * x,
+        |x| kappa * x,
+    )
+    .iter()
+    .map(|r| (r.energy / exact - 1.0).abs())
+    .fold(0.0, f64::max)
+}
+
 #[test]
 fn clamped_row_stores_the_bending_energy_without_spurious_shear() {
     // w = ½ κ x²: zero deflection and slope at the clamp, uniform curvature κ
@@ -64,6 +82,7 @@ fn clamped_row_stores_the_bending_energy_without_spurious_shear() {
     let exact = 0.5 * bending_stiffness() * kappa * kappa;
     let run = |g| -> Vec<f64> {
         held_resultants(
+            (40, 20),
             g,
             Constraint::clamped,
             |x| 0.5 * kappa * x * x,
@@ -104,6 +123,7 @@ fn simply_supported_row_carries_no_spurious_moment() {
     // the in-plane block of the moment resultant M̂ (the plate's frame is the global one)
     let run = |g| -> Vec<f64> {
         held_resultants(
+            (40, 20),
             g,
             support,
             |x| eps * (x - x * x * x / 3.0),
@@ -127,4 +147,17 @@ fn simply_supported_row_carries_no_spurious_moment() {
         "CSPM: held-row moment only {:e} of the largest moment",
         worst(&cspm)
     );
+}
+
+/// The same clamped row on a grid of 4 : 3 cells, the coarse interval across the held edge
+/// (30 × 20 intervals, `dx = 1/30`, `dy = 1/40`): `rectangle` gives the geometric mean
+/// `sqrt(dx dy)` as the spacing, so the support reaches two rows inward and the row's
+/// quadratic fit holds, as on square cells. With the smaller interval as the spacing (the
+/// releases before) the support reached a single row inward below `dy/dx = 0.77`, the fit
+/// was singular and the row kept its CSPM weights: a simply supported plate 40 × 30 read
+/// −2.1 % where 40 × 32 read +0.9 % (now +1.19 / +1.11 %, docs/geometry.md §9).
+#[test]
+fn a_grid_of_oblong_cells_keeps_the_second_order_held_row() {
+    let e = clamped_row_error((30, 20), GradientCorrection::Adaptive);
+    assert!(e < 1e-6, "held-row energy off by {e:e} of ½Dκ²");
 }

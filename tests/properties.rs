@@ -3,7 +3,7 @@
 
 use nalgebra::{Rotation3, Vector2, Vector3};
 use proptest::prelude::*;
-use shellsph::model::rectangle;
+use shellsph::model::{Spacing, rectangle};
 use shellsph::prelude::*;
 use shellsph::shell::{ReferenceGeometry, ReferenceInput};
 use shellsph::sph::AllPairs;
@@ -273,4 +273,41 @@ fn adaptive_correction_is_second_order_on_edges_and_held_rows_and_cspm_beside_th
     // the clamped column, the two beside it; three rows along each free edge; the rest
     assert_eq!((held, near), (11, 2 * 11));
     assert!(band > 0 && inside > 0, "band {band}, inside {inside}");
+}
+
+/// The smoothing lengths `h_i` [m] of the model built from `cloud` with default parameters.
+fn smoothing_of(cloud: ParticleCloud) -> Vec<f64> {
+    SimulationBuilder::new()
+        .particles(cloud)
+        .thickness(0.01)
+        .material(SaintVenantKirchhoff::new(1.0e6, 0.3, 1.0).unwrap())
+        .build()
+        .unwrap()
+        .reference()
+        .smoothing
+        .clone()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(24))]
+
+    /// A rectangle of oblong cells builds the model its points give as plain arrays: the
+    /// generator's spacing is the geometric mean `sqrt(dx dy)`, which is what the builder
+    /// derives from the areas (`Spacing::FromNeighbours`), to round-off. (It was the smaller
+    /// interval, which left the coarse direction a single row of support below 1 : 0.77.)
+    #[test]
+    fn a_rectangle_builds_the_model_of_its_plain_arrays(
+        nx in 2usize..40,
+        ny in 2usize..40,
+        (lx, ly) in (0.2f64..3.0, 0.2f64..3.0),
+    ) {
+        let ratio = (lx / nx as f64) / (ly / ny as f64);
+        prop_assume!((0.5..=2.0).contains(&ratio));
+        let cloud = rectangle(lx, ly, nx, ny).unwrap();
+        let mut plain = cloud.clone();
+        plain.spacing = Spacing::FromNeighbours;
+        let (a, b) = (smoothing_of(cloud), smoothing_of(plain));
+        let worst = a.iter().zip(&b).map(|(x, y)| (x / y - 1.0).abs()).fold(0.0, f64::max);
+        prop_assert!(worst < 1e-12, "h differs by {worst:e} (ratio {ratio})");
+    }
 }

@@ -399,6 +399,14 @@ impl ParticleCloud {
 /// Named sets: `edge_x0`, `edge_x1` (the edges `x = 0`, `x = lx`), `edge_y0`, `edge_y1`,
 /// `boundary` (all edge particles once), `corners`, and `centre` (the particle nearest to
 /// the plate centre).
+///
+/// `spacing` is `Spacing::Uniform(sqrt(dx dy))`, `dx = lx/nx`, `dy = ly/ny`: the geometric
+/// mean of the two intervals, which is what the builder derives from the same points given
+/// as plain arrays ([`Spacing::FromNeighbours`]), so both build the same model; on square
+/// cells it is the interval itself, exactly. (The earlier releases took the smaller
+/// interval; then the support `2 (h/dp) dp` reached a single row in the coarse direction
+/// below a cell ratio of 0.77 at `h/dp = 1.3`, and the quadratic fits of the rows along
+/// those edges were singular: docs/geometry.md §9.)
 pub fn rectangle(lx: f64, ly: f64, nx: usize, ny: usize) -> Result<ParticleCloud> {
     if !(lx.is_finite() && lx > 0.0 && ly.is_finite() && ly > 0.0) {
         return Err(ShellError::Geometry(format!(
@@ -414,7 +422,7 @@ pub fn rectangle(lx: f64, ly: f64, nx: usize, ny: usize) -> Result<ParticleCloud
     let (dx, dy) = (lx / nx as f64, ly / ny as f64);
     let idx = |i: usize, j: usize| j * (nx + 1) + i;
     let mut c = ParticleCloud {
-        spacing: Spacing::Uniform(dx.min(dy)),
+        spacing: Spacing::Uniform((dx * dy).sqrt()),
         ..Default::default()
     };
     for j in 0..=ny {
