@@ -124,7 +124,9 @@ proptest! {
     /// spacing ratios up to 2:1), pulled at both ends: with the consistent weights every
     /// particle moves with the uniform stretch to 1e-7 (measured 5e-13); with the tributary
     /// ones the end rows zig-zag. Where the divergence conditions do not reach the edge rows
-    /// (`ConsistencyReport::boundary` false: 15 × 3, 20 × 4 and 22 × 7 of the 60 grids here)
+    /// (`ConsistencyReport::boundary` false: 10 × 4, 15 × 6, 18 × 3, 18 × 7 and 19 × 3 of the
+    /// 77 grids here, where the support reaches just past the second row in the coarse
+    /// direction: docs/theory.md §2)
     /// the boundary vectors are not the boundary's and the patch test cannot hold.
     #[test]
     fn a_uniform_end_traction_gives_a_uniform_stress(nx in 8usize..24, ny in 2usize..8) {
