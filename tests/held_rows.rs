@@ -77,39 +77,17 @@ fn clamped_row_error((nx, ny): (usize, usize), g: GradientCorrection) -> f64 {
 
 #[test]
 fn clamped_row_stores_the_bending_energy_without_spurious_shear() {
-    // w = ½ κ x²: zero deflection and slope at the clamp, uniform curvature κ
-    let kappa = 1.0e-3;
-    let exact = 0.5 * bending_stiffness() * kappa * kappa;
-    let run = |g| -> Vec<f64> {
-        held_resultants(
-            (40, 20),
-            g,
-            Constraint::clamped,
-            |x| 0.5 * kappa * x * x,
-            |x| kappa * x,
-        )
-        .iter()
-        .map(|r| r.energy)
-        .collect()
-    };
-    let worst = |e: &[f64]| {
-        e.iter()
-            .map(|&e| (e / exact - 1.0).abs())
-            .fold(0.0, f64::max)
-    };
-    let adaptive = run(GradientCorrection::Adaptive);
+    let adaptive = clamped_row_error((40, 20), GradientCorrection::Adaptive);
     assert!(
-        worst(&adaptive) < 1e-6,
-        "adaptive: held-row energy off by {:e} of ½Dκ²",
-        worst(&adaptive)
+        adaptive < 1e-6,
+        "adaptive: held-row energy off by {adaptive:e} of ½Dκ²"
     );
     // the same row with CSPM weights: the one-sided slope of ½κx² is O(κh), a shear
     // strain that the held rotation cannot follow (an energy many times the bending one)
-    let cspm = run(GradientCorrection::Cspm);
+    let cspm = clamped_row_error((40, 20), GradientCorrection::Cspm);
     assert!(
-        worst(&cspm) > 1.0,
-        "CSPM: held-row energy off by only {:e} of ½Dκ²",
-        worst(&cspm)
+        cspm > 1.0,
+        "CSPM: held-row energy off by only {cspm:e} of ½Dκ²"
     );
 }
 
