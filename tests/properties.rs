@@ -3,7 +3,7 @@
 
 use nalgebra::{Rotation3, Vector2, Vector3};
 use proptest::prelude::*;
-use shellsph::model::{Spacing, rectangle};
+use shellsph::model::{Spacing, rectangle, twisted_strip};
 use shellsph::prelude::*;
 use shellsph::shell::{ReferenceGeometry, ReferenceInput};
 use shellsph::sph::AllPairs;
@@ -309,5 +309,34 @@ proptest! {
         let (a, b) = (smoothing_of(cloud), smoothing_of(plain));
         let worst = a.iter().zip(&b).map(|(x, y)| (x / y - 1.0).abs()).fold(0.0, f64::max);
         prop_assert!(worst < 1e-12, "h differs by {worst:e} (ratio {ratio})");
+    }
+
+    /// The twisted strip's generator and its points as plain arrays agree the same way: the
+    /// generator's `sqrt(dx ds)` against the builder's largest neighbouring `sqrt(V0)`, which
+    /// the helicoid's metric `sqrt(1 + κ² s²) ≥ 1` raises by at most `(1 + κ² w²/4)^¼`. (With
+    /// the smaller interval, which it gave before, an oblong cell missed by the cell ratio.)
+    #[test]
+    fn a_twisted_strip_builds_the_model_of_its_plain_arrays(
+        n_len in 2usize..40,
+        n_width in 2usize..12,
+        length in 1.0f64..12.0,
+        width in 0.2f64..2.0,
+        twist in -3.2f64..3.2,
+    ) {
+        let ratio = (length / n_len as f64) / (width / n_width as f64);
+        prop_assume!((0.5..=2.0).contains(&ratio));
+        let cloud = twisted_strip(length, width, twist, n_len, n_width).unwrap();
+        let mut plain = cloud.clone();
+        plain.spacing = Spacing::FromNeighbours;
+        let (a, b) = (smoothing_of(cloud), smoothing_of(plain));
+        let kappa = twist / length;
+        let metric = (1.0 + (kappa * width / 2.0).powi(2)).powf(0.25);
+        for (x, y) in a.iter().zip(&b) {
+            let r = y / x;
+            prop_assert!(
+                (1.0 - 1e-12..=metric + 1e-12).contains(&r),
+                "h ratio {r} outside [1, {metric}] (cell ratio {ratio})"
+            );
+        }
     }
 }

@@ -31,7 +31,11 @@ fn helicoid_width_integral(kappa: f64, s: f64) -> f64 {
 ///   straddling the centre (average them for the centre displacement);
 /// * `root_centre`: the same at the root.
 ///
-/// `spacing` is `min(length / n_len, width / n_width)`.
+/// `spacing` is `Spacing::Uniform(sqrt(dx ds))`, the geometric mean of the two intervals
+/// `dx = length / n_len`, `ds = width / n_width`: the square root of a cell's parameter
+/// area, which is what the builder derives from these particles given as plain arrays
+/// (`Spacing::FromNeighbours`, within the helicoid's metric factor `(1 + κ² w²/4)^¼`), as
+/// [`super::rectangle`] does on oblong cells (docs/geometry.md §9).
 ///
 /// ```
 /// use shellsph::model::twisted_strip;
@@ -115,7 +119,7 @@ pub fn twisted_strip(
         positions: Vec::with_capacity(total),
         normals: Vec::with_capacity(total),
         areas: Vec::with_capacity(total),
-        spacing: super::Spacing::Uniform(dx.min(ds)),
+        spacing: super::Spacing::Uniform((dx * ds).sqrt()),
         ..Default::default()
     };
     for i in 0..=n_len {
