@@ -401,12 +401,23 @@ fn beyond_table(
     }
     let mut jobs: Vec<Job> = Vec::new();
     for case in cases::all() {
-        if case.kind == CaseKind::Static && keys.iter().any(|k| k.0 == case.name) {
-            jobs.extend(
+        if !keys.iter().any(|k| k.0 == case.name) {
+            continue;
+        }
+        match case.kind {
+            CaseKind::Static => jobs.extend(
                 BEYOND
                     .iter()
                     .map(|&r| (case, r, default, StaticSolver::Newton)),
-            );
+            ),
+            // a vibration case is continued by its natural modes, from refinement 1 (the
+            // implicit runs of the report are the quasi-static cases' only)
+            CaseKind::Vibration => jobs.extend(
+                std::iter::once(&ROW[2])
+                    .chain(&BEYOND)
+                    .map(|&r| (case, r, default, StaticSolver::Newton)),
+            ),
+            CaseKind::Dynamic | CaseKind::ArcLength => {}
         }
     }
     if jobs.is_empty() {
@@ -428,11 +439,15 @@ fn beyond_table(
          A row above whose three levels do not change in one direction is solved again by \
          Newton–Raphson (the same discrete equations as the relaxation, docs/quasistatic.md) \
          at refinements {BEYOND:?}; with the Newton solve at refinement 1 that is a second \
-         row of three levels, and its limit is the Richardson extrapolation of those.\n"
+         row of three levels, and its limit is the Richardson extrapolation of those. A \
+         free-vibration frequency is continued the same way by the lowest natural mode of \
+         the same model (`natural_modes`: its tangent and the explicit step's lumped mass, \
+         docs/quasistatic.md \"Natural modes\") at refinements 1, {}, {}.\n",
+        BEYOND[0], BEYOND[1]
     );
     let _ = writeln!(
         s,
-        "| case | quantity | error at 0.5 / 0.75 / 1 (relaxation) | error at 1 / {} / {} (Newton) | particles at {} | monotone | limit (order) | limit error |",
+        "| case | quantity | error at 0.5 / 0.75 / 1 (relaxation) | error at 1 / {} / {} (Newton or modal) | particles at {} | monotone | limit (order) | limit error |",
         BEYOND[0], BEYOND[1], BEYOND[1]
     );
     let _ = writeln!(s, "|---|---|---|---|---|---|---|---|");
@@ -444,6 +459,7 @@ fn beyond_table(
             .collect();
         let at1 = implicit
             .iter()
+            .chain(finer.iter().filter(|(r, _)| *r == ROW[2]).map(|(_, m)| m))
             .find(|m| &m.case == case && &m.quantity == quantity);
         let fine: Vec<Option<&Measurement>> = BEYOND
             .iter()

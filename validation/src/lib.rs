@@ -236,17 +236,25 @@ pub enum CaseKind {
     Static,
     /// An explicit dynamic run.
     Dynamic,
+    /// Free vibration by the explicit step; with an implicit solver in
+    /// [`CaseOptions::quasi_static`] its frequencies come from the natural modes of the
+    /// same discrete model instead ([`shellsph::solve::natural_modes`]), the implicit
+    /// counterpart the validation report continues a row with.
+    Vibration,
     /// A load–deflection path followed by arc length through limit points (whatever
     /// [`CaseOptions::quasi_static`] says: load control cannot pass them).
     ArcLength,
 }
 
 impl CaseKind {
-    /// `"dynamic"`, `"arc_length"`, or the name of `solver` for a static case.
+    /// `"dynamic"`, `"arc_length"`, `"modal"` (a vibration case with an implicit solver),
+    /// or the name of `solver` for a static case.
     pub fn solver_name(self, solver: shellsph::solve::StaticSolver) -> &'static str {
         match self {
             CaseKind::Static => solver.name(),
             CaseKind::Dynamic => "dynamic",
+            CaseKind::Vibration if solver == shellsph::solve::StaticSolver::Relaxation => "dynamic",
+            CaseKind::Vibration => "modal",
             CaseKind::ArcLength => "arc_length",
         }
     }
@@ -283,7 +291,7 @@ pub fn all() -> Vec<Case> {
             name: "cantilever_frequency",
             description: "1.6 cantilever strip, first bending frequency",
             run: strips::cantilever_frequency,
-            kind: CaseKind::Dynamic,
+            kind: CaseKind::Vibration,
         },
         Case {
             name: "plate_ssss_uniform",

@@ -6,7 +6,7 @@ use std::ops::ControlFlow;
 use nalgebra::Vector3;
 
 use super::{CaseOptions, Measurement, timed};
-use shellsph::error::Result;
+use shellsph::error::{Result, ShellError};
 use shellsph::model::Constraint;
 use shellsph::model::{Load, TimeFunction};
 use shellsph::model::{ParticleCloud, rectangle_with_spacing};
@@ -14,6 +14,7 @@ use shellsph::solve::Simulation;
 use shellsph::solve::SimulationBuilder;
 use shellsph::solve::solve;
 use shellsph::solve::{Event, keep_going};
+use shellsph::solve::{ModalParams, StaticSolver, natural_modes};
 
 const E: f64 = 1.2e6;
 const T: f64 = 0.1;
@@ -191,11 +192,55 @@ pub fn sze_roll_up(opts: &CaseOptions) -> Result<Vec<Measurement>> {
 /// 1.6: cantilever strip of 1.1 with `ρ = 3.1314e-4`, plucked in its first mode shape
 /// (static tip-load shape), free vibration; frequency from the zero crossings of the tip
 /// deflection against `ω1 = (1.8751/L)² sqrt(EI/(ρA))` = 10 Hz.
+///
+/// With an implicit solver in [`CaseOptions::quasi_static`] (the case is
+/// [`crate::CaseKind::Vibration`]) the frequency is instead the lowest natural mode of the
+/// same model ([`shellsph::solve::natural_modes`]: the tangent and the explicit step's
+/// lumped mass): the explicit run's answer without its time integration and the other
+/// modes its initial shape excites, which the validation report uses to continue the row
+/// past refinement 1.
 pub fn cantilever_frequency(opts: &CaseOptions) -> Result<Vec<Measurement>> {
     let rho = 3.1314e-4;
     let l = 10.0;
     let beta = 1.875_104_1_f64;
     let reference = (beta / l).powi(2) * (EI / (rho * B * T)).sqrt() / (2.0 * PI);
+    let measurement = |measured, particles, steps, wall_s| Measurement {
+        case: "cantilever_frequency".into(),
+        quantity: "f1 [Hz]".into(),
+        reference,
+        measured,
+        particles,
+        steps,
+        wall_s,
+        stabilisation: 0.0,
+        source: "Euler-Bernoulli beam, beta1 L = 1.8751",
+        cost: Default::default(),
+    };
+    if opts.quasi_static.solver != StaticSolver::Relaxation {
+        let ((n, iterations, f), wall) = timed(|| {
+            let (cloud, mid) = strip(l, opts)?;
+            let mut sim = builder(cloud, opts, rho)?.build()?;
+            let found = natural_modes(&mut sim, &ModalParams::new().modes(3))?;
+            // the lowest mode that moves the tip across the strip (the first bending mode;
+            // in-plane bending and torsion lie far above it)
+            let bending = found
+                .modes
+                .iter()
+                .find(|m| {
+                    let u = m.translation[mid];
+                    u.z.abs() > u.x.abs().max(u.y.abs())
+                })
+                .ok_or_else(|| {
+                    ShellError::Geometry(
+                        "cantilever strip: no out-of-plane bending mode among the three \
+                         lowest"
+                            .into(),
+                    )
+                })?;
+            Ok((sim.len(), found.iterations, bending.frequency))
+        })?;
+        return Ok(vec![measurement(f, n, iterations as u64, wall)]);
+    }
     let ((n, steps, f), wall) = timed(|| {
         let (cloud, mid) = strip(l, opts)?;
         let n = cloud.len();
@@ -233,16 +278,5 @@ pub fn cantilever_frequency(opts: &CaseOptions) -> Result<Vec<Measurement>> {
         };
         Ok((n, sim.steps(), f))
     })?;
-    Ok(vec![Measurement {
-        case: "cantilever_frequency".into(),
-        quantity: "f1 [Hz]".into(),
-        reference,
-        measured: f,
-        particles: n,
-        steps,
-        wall_s: wall,
-        stabilisation: 0.0,
-        source: "Euler-Bernoulli beam, beta1 L = 1.8751",
-        cost: Default::default(),
-    }])
+    Ok(vec![measurement(f, n, steps, wall)])
 }

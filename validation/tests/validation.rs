@@ -81,12 +81,20 @@ fn sze_3_2_roll_up_converges_past_refinement_1() {
     }
 }
 
+/// The free vibration's frequency, and its modal counterpart (the lowest natural mode of
+/// the same model, which the validation report continues the row with) agreeing with it:
+/// measured 10.01867 Hz against 10.01938 Hz (7e-5), the explicit run's time integration
+/// and the higher modes its initial shape excites.
 #[test]
 fn cantilever_first_frequency_within_2_percent() {
-    check(
-        &strips::cantilever_frequency(&CaseOptions::new()).unwrap(),
-        0.02,
-    );
+    let explicit = strips::cantilever_frequency(&CaseOptions::new()).unwrap();
+    check(&explicit, 0.02);
+    let mut opts = CaseOptions::new();
+    opts.quasi_static.solver = shellsph::solve::StaticSolver::Newton;
+    let modal = strips::cantilever_frequency(&opts).unwrap();
+    check(&modal, 0.02);
+    let (a, b) = (explicit[0].measured, modal[0].measured);
+    assert!((b / a - 1.0).abs() < 5e-4, "explicit {a} Hz, modal {b} Hz");
 }
 
 #[test]
