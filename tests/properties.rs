@@ -320,16 +320,19 @@ proptest! {
         n_len in 2usize..40,
         n_width in 2usize..12,
         length in 1.0f64..12.0,
-        width in 0.2f64..2.0,
-        twist in -3.2f64..3.2,
+        ratio in 0.5f64..2.0,
+        turn in -1.0f64..1.0,
     ) {
-        let ratio = (length / n_len as f64) / (width / n_width as f64);
-        prop_assume!((0.5..=2.0).contains(&ratio));
+        // cells `dx : ds = ratio`; the twist turns the section by `turn` radians over one
+        // half-width's length (the MacNeal–Harder beam: 0.07): beyond a radian the edges
+        // wind away so fast that a coarse grid's corner particles lose their neighbours
+        let width = n_width as f64 * (length / n_len as f64) / ratio;
+        let twist = turn * 2.0 * length / width;
+        let kappa = twist / length;
         let cloud = twisted_strip(length, width, twist, n_len, n_width).unwrap();
         let mut plain = cloud.clone();
         plain.spacing = Spacing::FromNeighbours;
         let (a, b) = (smoothing_of(cloud), smoothing_of(plain));
-        let kappa = twist / length;
         let metric = (1.0 + (kappa * width / 2.0).powi(2)).powf(0.25);
         for (x, y) in a.iter().zip(&b) {
             let r = y / x;
