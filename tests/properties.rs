@@ -328,12 +328,12 @@ proptest! {
         // wind away so fast that a coarse grid's corner particles lose their neighbours
         let width = n_width as f64 * (length / n_len as f64) / ratio;
         let twist = turn * 2.0 * length / width;
-        let kappa = twist / length;
         let cloud = twisted_strip(length, width, twist, n_len, n_width).unwrap();
         let mut plain = cloud.clone();
         plain.spacing = Spacing::FromNeighbours;
         let (a, b) = (smoothing_of(cloud), smoothing_of(plain));
-        let metric = (1.0 + (kappa * width / 2.0).powi(2)).powf(0.25);
+        // (1 + κ² w²/4)^¼ with κ w/2 = turn
+        let metric = (1.0 + turn * turn).powf(0.25);
         for (x, y) in a.iter().zip(&b) {
             let r = y / x;
             prop_assert!(
