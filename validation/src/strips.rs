@@ -216,10 +216,14 @@ pub fn cantilever_frequency(opts: &CaseOptions) -> Result<Vec<Measurement>> {
         source: "Euler-Bernoulli beam, beta1 L = 1.8751",
         cost: Default::default(),
     };
+    // the clamped strip and its tip-centre particle, for either reading
+    let model = || -> Result<(Simulation, usize)> {
+        let (cloud, mid) = strip(l, opts)?;
+        Ok((builder(cloud, opts, rho)?.build()?, mid))
+    };
     if opts.quasi_static.solver != StaticSolver::Relaxation {
         let ((n, iterations, f), wall) = timed(|| {
-            let (cloud, mid) = strip(l, opts)?;
-            let mut sim = builder(cloud, opts, rho)?.build()?;
+            let (mut sim, mid) = model()?;
             let found = natural_modes(&mut sim, &ModalParams::new().modes(3))?;
             // the lowest mode that moves the tip across the strip (the first bending mode;
             // in-plane bending and torsion lie far above it)
@@ -242,9 +246,8 @@ pub fn cantilever_frequency(opts: &CaseOptions) -> Result<Vec<Measurement>> {
         return Ok(vec![measurement(f, n, iterations as u64, wall)]);
     }
     let ((n, steps, f), wall) = timed(|| {
-        let (cloud, mid) = strip(l, opts)?;
-        let n = cloud.len();
-        let mut sim = builder(cloud, opts, rho)?.build()?;
+        let (mut sim, mid) = model()?;
+        let n = sim.len();
         // initial velocity in the first cantilever mode shape (Euler–Bernoulli)
         let sig = (beta.cosh() + beta.cos()) / (beta.sinh() + beta.sin());
         for i in 0..n {
